@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.20)
+project(saltation VERSION 0.1.0 LANGUAGES CXX)
+
+# Simulation of wind-blown sand after Carneiro, Paehtz & Herrmann (PRL 2011).
+# Targets: saltation_core (no GL), saltation_render (OSMesa), the saltation app,
+# the tests and the benchmarks.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SALTATION_RENDER "Build the OSMesa renderer" ON)
+option(SALTATION_TESTS "Build the tests" ON)
+option(SALTATION_BENCH "Build the benchmarks" ON)
+option(SALTATION_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+# Reproducible floating point: no fused multiply-add contraction, no fast-math.
+add_compile_options(-ffp-contract=off)
+if(SALTATION_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+function(saltation_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                           -Wno-sign-conversion)
+endfunction()
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(src)
+
+if(SALTATION_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SALTATION_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

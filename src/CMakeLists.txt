@@ -1,0 +1,26 @@
+# The simulation core: no GL, no threads beyond the standard library.
+file(GLOB SALTATION_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
+add_library(saltation_core STATIC ${SALTATION_CORE_SOURCES})
+target_include_directories(saltation_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(saltation_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
+                                             nlohmann_json::nlohmann_json)
+target_compile_definitions(saltation_core PUBLIC SALTATION_VERSION="${PROJECT_VERSION}")
+saltation_warnings(saltation_core)
+
+if(SALTATION_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()
+
+add_executable(saltation app/main.cpp)
+file(GLOB SALTATION_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+list(REMOVE_ITEM SALTATION_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
+if(SALTATION_APP_SOURCES)
+  target_sources(saltation PRIVATE ${SALTATION_APP_SOURCES})
+endif()
+target_link_libraries(saltation PRIVATE saltation_core CLI11::CLI11 Threads::Threads)
+if(TARGET saltation_render)
+  target_link_libraries(saltation PRIVATE saltation_render)
+  target_compile_definitions(saltation PRIVATE SALTATION_HAVE_RENDER=1)
+endif()
+saltation_warnings(saltation)
+set_target_properties(saltation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,2 @@
+// saltation: command-line entry point (placeholder while the core is built).
+int main() { return 0; }
