@@ -18,8 +18,28 @@ option(SALTATION_TESTS "Build the tests" ON)
 option(SALTATION_BENCH "Build the benchmarks" ON)
 option(SALTATION_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 
+# Instruction set: x86-64-v3 (AVX2) when this machine runs it, so the drag pass vectorizes. The
+# results do not depend on it: no FMA contraction, and vector add/mul/div/sqrt round as scalar ones.
+include(CheckCXXSourceRuns)
+if(NOT DEFINED SALTATION_ARCH)
+  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+  check_cxx_source_runs("int main() { return __builtin_cpu_supports(\"avx2\") ? 0 : 1; }"
+                        SALTATION_HOST_HAS_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(SALTATION_HOST_HAS_V3)
+    set(SALTATION_ARCH "x86-64-v3" CACHE STRING "Value for -march (empty: compiler default)")
+  else()
+    set(SALTATION_ARCH "" CACHE STRING "Value for -march (empty: compiler default)")
+  endif()
+endif()
+if(SALTATION_ARCH)
+  add_compile_options(-march=${SALTATION_ARCH})
+endif()
+
 # Reproducible floating point: no fused multiply-add contraction, no fast-math.
-add_compile_options(-ffp-contract=off)
+# -fno-math-errno and -fno-trapping-math let loops with sqrt and selects vectorize; neither
+# changes a computed value.
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math -fopenmp-simd)
 if(SALTATION_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

@@ -1,2 +1,157 @@
-// saltation: command-line entry point (placeholder while the core is built).
-int main() { return 0; }
+// saltation: the command line. `saltation run SCENE` simulates a scene and writes its outputs.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "core/run.h"
+#include "core/scene.h"
+#ifdef SALTATION_HAVE_RENDER
+#include "render/frame_sink.h"
+#endif
+
+namespace fs = std::filesystem;
+using namespace saltation;
+
+namespace {
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitNumerical = 3;
+
+std::string default_bed_cache() {
+  if (const char* env = std::getenv("SALTATION_BED_CACHE")) return env;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return (fs::path(xdg) / "saltation" / "beds").string();
+  if (const char* home = std::getenv("HOME")) return (fs::path(home) / ".cache" / "saltation" / "beds").string();
+  return "";
+}
+
+void print_progress(const Progress& p) {
+  const double rate = p.wall > 0 ? p.t / p.wall : 0;
+  const double left = rate > 0 ? (p.duration - p.t) / rate : 0;
+  std::fprintf(stderr, "\r  t = %7.3f / %.3f s  q~ = %.4f  airborne %4d  %.3g sim-s/s  eta %5.0f s ",
+               p.t, p.duration, p.q_tilde, p.airborne, rate, left);
+  std::fflush(stderr);
+}
+
+struct RunArgs {
+  std::string scene;
+  std::vector<std::string> sets;
+  std::string out;
+  std::string bed_cache = default_bed_cache();
+  bool no_bed_cache = false;
+  bool frames = false;
+  bool no_render = false;
+  bool quiet = false;
+};
+
+int run_command(const RunArgs& a) {
+  std::vector<std::string> sets = a.sets;
+  if (a.frames) sets.push_back("render.fps=30");  // any render.* key asks for frames
+  std::unique_ptr<Run> run;
+  Scene scene;
+  try {
+    scene = load_scene(a.scene, sets);
+    if (a.no_render) scene.render.enabled = false;
+    RunOptions opt;
+    opt.bed_cache = a.no_bed_cache ? "" : a.bed_cache;
+    if (!a.quiet) std::fprintf(stderr, "saltation: preparing %s (bed of %d grains)\n", scene.name.c_str(), scene.grains.count);
+    run = std::make_unique<Run>(scene, opt);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
+    return kExitBadInput;
+  }
+  // The input is good: only now does the output folder appear.
+  const fs::path out = a.out.empty() ? fs::path("out") / scene.name : fs::path(a.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    std::fprintf(stderr, "saltation: cannot create output folder %s: %s\n", out.c_str(), ec.message().c_str());
+    return kExitBadInput;
+  }
+  const Model& m = run->model();
+  if (!a.quiet) {
+    std::string effects;
+    for (const auto& e : run->world().effects()) effects += (effects.empty() ? "" : ", ") + e;
+    std::fprintf(stderr,
+                 "saltation: %s: N = %zu mobile + %zu floor grains, theta = %.4g, u* = %.4g m/s, "
+                 "dt = %.3g s (t_c/%.0f), %s bed\n  effects: %s\n",
+                 scene.name.c_str(), run->world().grains().mobile(), run->world().grains().n_fixed,
+                 m.theta, m.u_star, m.dt, m.t_contact / m.dt,
+                 run->bed().from_cache ? "cached" : "newly settled", effects.c_str());
+    for (const auto& w : run->warnings()) std::fprintf(stderr, "saltation: warning: %s\n", w.c_str());
+  }
+  std::vector<std::unique_ptr<SnapshotSink>> sinks;
+  if (scene.render.enabled) {
+#ifdef SALTATION_HAVE_RENDER
+    try {
+      sinks.push_back(make_frame_sink(scene.render, out.string()));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "saltation: renderer: %s\n", e.what());
+      return 1;
+    }
+#else
+    std::fprintf(stderr, "saltation: warning: built without the renderer; no frames\n");
+#endif
+  }
+  std::vector<SnapshotSink*> raw;
+  for (auto& s : sinks) raw.push_back(s.get());
+  const bool tty = isatty(STDERR_FILENO) && !a.quiet;
+  nlohmann::json summary;
+  try {
+    summary = run->execute(out.string(), raw, tty ? print_progress : std::function<void(const Progress&)>{});
+  } catch (const std::exception& e) {
+    if (tty) std::fputc('\n', stderr);
+    std::fprintf(stderr, "saltation: %s\n", e.what());
+    return 1;
+  }
+  if (tty) std::fputc('\n', stderr);
+  if (run->failed()) {
+    std::fprintf(stderr, "saltation: %s\nsaltation: outputs up to the failure are in %s\n",
+                 summary["error"].get<std::string>().c_str(), out.c_str());
+    return kExitNumerical;
+  }
+  if (!a.quiet) {
+    const auto& sat = summary["saturated_flux"];
+    std::fprintf(stderr, "saltation: done in %.1f s (%.3g particle-steps/s); saturated q~ = %.4g +- %.2g over [%.2f, %.2f] s",
+                 summary["wall_seconds"].get<double>(), summary["particle_steps_per_second"].get<double>(),
+                 sat["q_tilde"].get<double>(), sat["error"].get<double>(), sat["t_start"].get<double>(),
+                 sat["t_end"].get<double>());
+    if (summary["settled"].get<bool>())
+      std::fprintf(stderr, "; flux stopped at t = %.3f s", summary["settling_time"].get<double>());
+    std::fprintf(stderr, "\nsaltation: outputs in %s/\n", out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"saltation: grain-by-grain simulation of wind-blown sand (Carneiro, Paehtz & Herrmann, PRL 2011)"};
+  app.set_version_flag("--version", std::string("saltation ") + SALTATION_VERSION);
+  app.require_subcommand(1);
+
+  RunArgs ra;
+  CLI::App* run = app.add_subcommand("run", "Simulate a scene and write its outputs");
+  run->add_option("scene", ra.scene, "Scene file (TOML), e.g. assets/scenes/onset.toml")->required();
+  run->add_option("--set", ra.sets, "Override a scene key, e.g. --set wind.shields=0.05 (repeatable)");
+  run->add_option("--out", ra.out, "Output folder (default: out/<scene name>/)");
+  run->add_option("--bed-cache", ra.bed_cache, "Folder of settled beds to reuse (default: $SALTATION_BED_CACHE or ~/.cache/saltation/beds)");
+  run->add_flag("--no-bed-cache", ra.no_bed_cache, "Settle the bed anew and keep no copy");
+  run->add_flag("--frames", ra.frames, "Render frames even if the scene has no [render] table");
+  run->add_flag("--no-render", ra.no_render, "Do not render, even if the scene has a [render] table");
+  run->add_flag("-q,--quiet", ra.quiet, "Print only errors");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+  if (run->parsed()) return run_command(ra);
+  return 0;
+}

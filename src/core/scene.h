@@ -43,6 +43,7 @@ struct RunSection {
   double gravity = 9.81;         // m/s^2 (0 = off; the stiffness scale k_hat g0 / D keeps g0 = 9.81)
   bool stop_when_settled = false;// end the run once the flux has stopped for settle_window
   double settle_window = 0.5;    // s the flux must stay stopped to count as settled
+  double skin = 0.3;             // neighbour-list skin in D_mean (accuracy-neutral; a speed knob)
 };
 
 struct DomainSection {

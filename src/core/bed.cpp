@@ -1,0 +1,181 @@
+#include "core/bed.h"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/rng.h"
+#include "core/world.h"
+
+namespace saltation {
+
+namespace {
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+double draw_diameter(Rng& rng, const GrainsSection& gs) {
+  return gs.d_mean * std::clamp(1.0 + gs.d_sigma * rng.normal(), 0.5, 1.5);
+}
+
+// One row of touching-or-nearly grains along the wall, spread evenly over the periodic width.
+void lay_floor(Rng& rng, const Scene& sc, const Model& m, Grains& g) {
+  std::vector<double> d;
+  double sum = 0;
+  for (;;) {
+    const double di = draw_diameter(rng, sc.grains);
+    if (sum + di > m.width) break;
+    d.push_back(di);
+    sum += di;
+  }
+  const double gap = (m.width - sum) / static_cast<double>(d.size());
+  double x = 0;
+  for (double di : d) {
+    g.add(x + 0.5 * di, 0.5 * di, 0, 0, di, m.rho_s, true);
+    x += di + gap;
+  }
+}
+
+// Mobile grains on a loose jittered lattice above the floor, ready to fall.
+void place_loose(Rng& rng, const Scene& sc, const Model& m, Grains& g) {
+  const int count = sc.grains.count;
+  const double pitch = 1.6 * m.d_mean;  // > largest diameter (1.5 D): no initial overlap
+  const int cols = std::max(1, static_cast<int>(m.width / pitch));
+  const int rows = (count + cols - 1) / cols;
+  const double y_start = (sc.grains.floor == Floor::kRough ? 1.5 : 0.5) * m.d_mean + pitch;
+  if (y_start + rows * pitch > m.height - m.d_mean) {
+    std::ostringstream s;
+    s << sc.where("grains.count") << ": " << count << " grains do not fit the domain for settling ("
+      << rows << " rows of " << cols << " need " << (y_start + rows * pitch) / m.d_mean
+      << " D_mean; domain.height is " << sc.domain.height << "); raise domain.height";
+    throw SceneError{s.str()};
+  }
+  for (int n = 0; n < count; ++n) {
+    const int r = n / cols, c = n % cols;
+    const double x = (c + 0.5) * (m.width / cols) + rng.uniform(-0.05, 0.05) * m.d_mean;
+    const double y = y_start + r * pitch + rng.uniform(-0.05, 0.05) * m.d_mean;
+    g.add(std::fmod(x + m.width, m.width), y, 0, 0, draw_diameter(rng, sc.grains), m.rho_s, false);
+  }
+}
+
+// Settle under gravity, with a viscous damping that only speeds this preparation up.
+void settle(const Scene& sc, const Model& m, Grains& g, BedInfo& info) {
+  Scene quiet = sc;
+  quiet.wind.enabled = false;
+  quiet.events.clear();
+  quiet.perturbation.probability = 0;
+  Model qm = m;
+  qm.wind_on = false;
+  World world(quiet, qm, std::move(g));
+  world.set_settling_damping(100.0);  // 1/s: terminal speed g/c = 0.1 m/s, decay time 10 ms
+  const double v_stop = 0.01 * m.rest_speed;
+  const long check_every = std::max(1L, static_cast<long>(1e-3 / m.dt));
+  const double t_max = 2.0;
+  for (;;) {
+    for (long k = 0; k < check_every; ++k) world.step();
+    const Grains& w = world.grains();
+    double v2 = 0;
+    for (std::size_t i = w.n_fixed; i < w.size(); ++i)
+      v2 = std::max(v2, w.vx[i] * w.vx[i] + w.vy[i] * w.vy[i]);
+    if ((world.time() > 0.02 && v2 < v_stop * v_stop) || world.time() > t_max) break;
+  }
+  info.settle_time = world.time();
+  info.settle_steps = world.steps();
+  g = world.grains();
+  std::fill(g.vx.begin(), g.vx.end(), 0.0);
+  std::fill(g.vy.begin(), g.vy.end(), 0.0);
+  std::fill(g.ax_old.begin(), g.ax_old.end(), 0.0);
+  std::fill(g.ay_old.begin(), g.ay_old.end(), 0.0);
+}
+
+bool read_cache(const std::string& path, const std::string& key, double rho_s, Grains& g) {
+  std::ifstream in(path);
+  std::string header;
+  if (!in || !std::getline(in, header) || header != key) return false;
+  std::string line;
+  Grains out;
+  while (std::getline(in, line)) {
+    double x, y, d;
+    int fixed;
+    if (std::sscanf(line.c_str(), "%la %la %la %d", &x, &y, &d, &fixed) != 4) return false;
+    out.add(x, y, 0, 0, d, rho_s, fixed != 0);
+  }
+  g = std::move(out);
+  return true;
+}
+
+void write_cache(const std::string& path, const std::string& key, const Grains& g) {
+  // Write to a temporary name and rename, so a reader never sees half a bed.
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << key << '\n';
+    char buf[128];
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%a %a %a %d\n", g.x[i], g.y[i], g.d[i], g.is_fixed(i) ? 1 : 0);
+      out << buf;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+}
+
+}  // namespace
+
+std::string bed_key(const Scene& sc, const Model& m) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "saltation-bed v1 count=%d d_mean=%a d_sigma=%a density=%a width=%a height=%a "
+                "floor=%d seed=%" PRIu64 " k=%a gamma=%a gamma_w=%a damping=%d mass=%d g=%a dt=%a",
+                sc.grains.count, m.d_mean, sc.grains.d_sigma, m.rho_s, m.width, m.height,
+                static_cast<int>(sc.grains.floor), sc.grains.bed_seed.value_or(sc.run.seed),
+                m.grain.k, m.grain.gamma, m.bottom.gamma, static_cast<int>(m.damping),
+                static_cast<int>(m.mass), m.gravity, m.dt);
+  return buf;
+}
+
+Grains make_bed(const Scene& sc, const Model& m, const std::string& cache_dir, BedInfo* info_out) {
+  BedInfo info;
+  Grains g;
+  if (sc.grains.count > 0) {
+    const std::string key = bed_key(sc, m);
+    if (!cache_dir.empty()) {
+      char name[64];
+      std::snprintf(name, sizeof name, "bed-%016" PRIx64 ".txt", fnv1a(key));
+      info.cache_file = (std::filesystem::path(cache_dir) / name).string();
+      info.from_cache = read_cache(info.cache_file, key, m.rho_s, g);
+    }
+    if (!info.from_cache) {
+      Rng rng(sc.grains.bed_seed.value_or(sc.run.seed));
+      if (sc.grains.floor == Floor::kRough) lay_floor(rng, sc, m, g);
+      place_loose(rng, sc, m, g);
+      settle(sc, m, g, info);
+      if (!cache_dir.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(cache_dir, ec);
+        if (!ec) write_cache(info.cache_file, key, g);
+      }
+    }
+  }
+  // Explicit grains: frozen ones join the floor (which comes first), mobile ones follow.
+  Grains all;
+  for (const GrainSpec& s : sc.grains.explicit_grains)
+    if (s.fixed) all.add(s.x, s.y, 0, 0, s.d > 0 ? s.d : m.d_mean, m.rho_s, true);
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (g.is_fixed(i)) all.add(g.x[i], g.y[i], 0, 0, g.d[i], m.rho_s, true);
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (!g.is_fixed(i)) all.add(g.x[i], g.y[i], 0, 0, g.d[i], m.rho_s, false);
+  for (const GrainSpec& s : sc.grains.explicit_grains)
+    if (!s.fixed) all.add(s.x, s.y, s.vx, s.vy, s.d > 0 ? s.d : m.d_mean, m.rho_s, false);
+  if (info_out) *info_out = info;
+  return all;
+}
+
+}  // namespace saltation

@@ -1,0 +1,127 @@
+#include "core/measure.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace saltation {
+
+Recorder::Recorder(const Scene& scene, const Model& model)
+    : model_(model),
+      window_start_(scene.measure.start >= 0 ? scene.measure.start : 0.4 * scene.run.duration),
+      blocks_(scene.measure.blocks),
+      stop_flux_(scene.measure.stop_flux),
+      bin_(scene.measure.profile_bin * model.d_mean) {
+  const std::size_t n = static_cast<std::size_t>(std::ceil(model.height / bin_));
+  u_sum_.assign(n, 0.0);
+  ulog_sum_.assign(n, 0.0);
+  utau_sum_.assign(n, 0.0);
+  conc_sum_.assign(n, 0.0);
+  mom_sum_.assign(n, 0.0);
+}
+
+void Recorder::sample(World& world) {
+  world.refresh_bed_height();
+  Sample s;
+  s.t = world.time();
+  s.theta = world.theta();
+  s.q = world.flux();
+  s.q_tilde = s.q / model_.q_unit;
+  s.q_tilde_air = world.flux_above_bed() / model_.q_unit;
+  s.airborne = world.airborne();
+  s.h0 = world.h0();
+  s.kinetic_energy = world.kinetic_energy();
+  samples_.push_back(s);
+}
+
+void Recorder::sample_profiles(const World& world) {
+  const std::size_t n = u_sum_.size();
+  if (const WindProfile* wind = world.wind()) {
+    for (std::size_t b = 0; b < n; ++b) {
+      const double y = (static_cast<double>(b) + 0.5) * bin_;
+      u_sum_[b] += wind->u(y);
+      ulog_sum_[b] += wind->u_log(y);
+      utau_sum_[b] += wind->u_tau(y);
+    }
+  }
+  const Grains& g = world.grains();
+  const double cell = model_.area * bin_;  // m^3, volume of a bin
+  auto bin_of = [&](double y) {
+    return static_cast<std::size_t>(std::clamp(y / bin_, 0.0, static_cast<double>(n - 1)));
+  };
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    conc_sum_[bin_of(g.y[i])] += M_PI * g.d[i] * g.d[i] * g.d[i] / 6.0 / cell;
+  }
+  if (const FluidForces* fluid = world.fluid()) {
+    for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+      mom_sum_[bin_of(g.y[i])] += g.m[i] * fluid->accel(g, *world.wind(), i).drag_x / cell;
+    }
+  }
+  h0_sum_ += world.h0();
+  ++profile_samples_;
+}
+
+SaturatedFlux Recorder::saturated_flux() const {
+  SaturatedFlux r;
+  std::vector<double> q;
+  for (const Sample& s : samples_) {
+    if (s.t < window_start_) continue;
+    if (q.empty()) r.t_start = s.t;
+    r.t_end = s.t;
+    q.push_back(s.q_tilde);
+  }
+  r.samples = static_cast<int>(q.size());
+  if (q.empty()) return r;
+  double sum = 0;
+  for (double v : q) sum += v;
+  r.mean = sum / static_cast<double>(q.size());
+  // Block averaging: correlated samples make the naive error too small; blocks much longer than
+  // the correlation time are nearly independent.
+  const int nb = std::min<int>(blocks_, r.samples);
+  r.blocks = nb;
+  if (nb < 2) return r;
+  const std::size_t per = q.size() / static_cast<std::size_t>(nb);
+  double ss = 0;
+  for (int b = 0; b < nb; ++b) {
+    double bs = 0;
+    for (std::size_t k = 0; k < per; ++k) bs += q[b * per + k];
+    const double dev = bs / static_cast<double>(per) - r.mean;
+    ss += dev * dev;
+  }
+  r.error = std::sqrt(ss / (nb * (nb - 1.0)));
+  return r;
+}
+
+bool Recorder::stopped(const Sample& s) const {
+  return std::abs(s.q_tilde) < stop_flux_ && s.airborne == 0;
+}
+
+std::optional<double> Recorder::settling_time() const {
+  if (samples_.empty() || !stopped(samples_.back())) return std::nullopt;
+  std::size_t k = samples_.size() - 1;
+  while (k > 0 && stopped(samples_[k - 1])) --k;
+  return samples_[k].t;
+}
+
+bool Recorder::settled_for(double window) const {
+  const auto ts = settling_time();
+  return ts && samples_.back().t - *ts >= window;
+}
+
+Profiles Recorder::profiles() const {
+  Profiles p;
+  p.samples = profile_samples_;
+  if (profile_samples_ == 0) return p;
+  const double inv = 1.0 / profile_samples_;
+  p.h0_mean = h0_sum_ * inv;
+  for (std::size_t b = 0; b < u_sum_.size(); ++b) {
+    p.y.push_back((static_cast<double>(b) + 0.5) * bin_);
+    p.u.push_back(u_sum_[b] * inv);
+    p.u_log.push_back(ulog_sum_[b] * inv);
+    p.u_tau.push_back(utau_sum_[b] * inv);
+    p.concentration.push_back(conc_sum_[b] * inv);
+    p.momentum.push_back(mom_sum_[b] * inv);
+  }
+  return p;
+}
+
+}  // namespace saltation

@@ -1,0 +1,97 @@
+#include "core/model.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace saltation {
+
+namespace {
+constexpr double kG0 = 9.81;  // m/s^2: the stiffness scale k = k_hat g0 / D_mean keeps this g
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+double Model::shear_velocity(double shields) const {
+  const double s = rho_s / rho_a;
+  return std::sqrt(shields * (s - 1.0) * g_scale * d_mean);
+}
+
+double gamma_for_restitution(double k, double e, double c) {
+  // e = exp(-(c gamma/2) t_c) with t_c = pi / sqrt(c k - (c gamma/2)^2): solve for gamma.
+  const double L = -std::log(e);
+  return 2.0 / c * std::sqrt(c * k) * L / std::sqrt(M_PI * M_PI + L * L);
+}
+
+double contact_duration(const ContactLaw& law, double c) {
+  const double half = 0.5 * c * law.gamma;
+  return M_PI / std::sqrt(c * law.k - half * half);
+}
+
+double contact_restitution(const ContactLaw& law, double c) {
+  return std::exp(-0.5 * c * law.gamma * contact_duration(law, c));
+}
+
+Model resolve_model(const Scene& sc) {
+  Model m;
+  m.d_mean = sc.grains.d_mean;
+  m.rho_s = sc.grains.density;
+  m.width = sc.domain.width * m.d_mean;
+  m.height = sc.domain.height * m.d_mean;
+  m.area = m.width * m.d_mean;
+  m.gravity = sc.run.gravity;
+  m.g_scale = m.gravity > 0 ? m.gravity : kG0;
+
+  // Stiffness from k_hat; dashpots keep the paper's ratios gamma/sqrt(k) (k = 0.5, gamma = 0.3,
+  // gamma_w = 0.8) unless a restitution is given.
+  const double k = sc.contact.stiffness * kG0 / m.d_mean;
+  const double ratio = std::sqrt(k / 0.5);
+  m.grain = {k, sc.contact.restitution ? gamma_for_restitution(k, *sc.contact.restitution, 2.0)
+                                       : 0.3 * ratio};
+  m.bottom = {k, sc.contact.wall_restitution
+                     ? gamma_for_restitution(k, *sc.contact.wall_restitution, 1.0)
+                     : 0.8 * ratio};
+  m.top = {k, m.grain.gamma};  // "reflective": the particle gamma (our choice)
+  m.damping = sc.contact.damping;
+  m.mass = sc.contact.mass;
+  m.t_contact = contact_duration(m.grain, 2.0);
+  m.restitution = contact_restitution(m.grain, 2.0);
+  m.t_contact_bottom = contact_duration(m.bottom, 1.0);
+  m.restitution_bottom = contact_restitution(m.bottom, 1.0);
+  m.t_contact_top = contact_duration(m.top, 1.0);
+  m.restitution_top = contact_restitution(m.top, 1.0);
+
+  // Time step: undamped Verlet on xi'' = -2k xi is unstable for sqrt(2k) dt >= 2.
+  m.dt_limit = 2.0 / std::sqrt(2.0 * k);
+  m.dt = sc.run.dt > 0 ? sc.run.dt : sc.run.dt_fraction * m.t_contact;
+  if (m.dt >= m.dt_limit) {
+    const std::string key = sc.run.dt > 0 ? "run.dt" : "run.dt_fraction";
+    throw SceneError{sc.where(key) + ": dt = " + fmt(m.dt) + " s is past the stability limit " +
+                     fmt(m.dt_limit) + " s = 2/sqrt(2k) (" + fmt(m.dt_limit / m.t_contact) +
+                     " t_c); use run.dt < " + fmt(m.dt_limit) + " (t_c = " + fmt(m.t_contact) +
+                     " s)"};
+  }
+  m.skin = sc.run.skin * m.d_mean;
+
+  m.wind_on = sc.wind.enabled;
+  m.rho_a = sc.fluid.density;
+  m.mu = sc.fluid.viscosity;
+  m.theta = sc.wind.shields;
+  m.kappa = sc.wind.kappa;
+  m.y0 = sc.wind.roughness * m.d_mean;
+  m.u_star = m.shear_velocity(m.theta);
+  m.rest_speed = 0.25 * std::sqrt(m.g_scale * m.d_mean);
+  const double s = m.rho_s / m.rho_a;
+  m.q_unit = m.rho_s * std::sqrt((s - 1.0) * m.g_scale * m.d_mean * m.d_mean * m.d_mean);
+  if (m.wind_on && s <= 1.0) {
+    throw SceneError{sc.where("fluid.density") + ": must be below grains.density (got " +
+                     fmt(m.rho_a) + " >= " + fmt(m.rho_s) + " kg/m^3)"};
+  }
+  return m;
+}
+
+}  // namespace saltation

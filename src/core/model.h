@@ -1,0 +1,69 @@
+// The model resolved from a scene: every constant the step uses, in SI units, derived once.
+// physics.md explains each derivation (stiffness scale, damping ratios, wind shear velocity).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace saltation {
+
+/// Contact law constants for one kind of contact (per-mass spring k and dashpot gamma).
+struct ContactLaw {
+  double k = 0;      // s^-2, per-mass spring constant
+  double gamma = 0;  // s^-1, per-mass dashpot
+};
+
+struct Model {
+  // Grains and domain.
+  double d_mean = 0;       // m
+  double rho_s = 0;        // kg/m^3
+  double width = 0;        // m, L_x (periodic)
+  double height = 0;       // m, L_y (top wall)
+  double area = 0;         // m^2, bed area A = L_x * D_mean (thickness W = D_mean)
+  double gravity = 0;      // m/s^2 (0 = off)
+  double g_scale = 0;      // m/s^2 used in Shields number and flux unit (9.81 when gravity is off)
+
+  // Contacts: grain-grain, bottom wall (and floor grains), top wall.
+  ContactLaw grain, bottom, top;
+  Damping damping = Damping::kNormal;
+  ContactMass mass = ContactMass::kOwn;
+  double t_contact = 0;    // s, grain-grain contact duration pi / sqrt(2k - gamma^2)
+  double restitution = 0;  // grain-grain normal restitution exp(-gamma t_c)
+  double t_contact_bottom = 0, restitution_bottom = 0;  // the same against the bottom wall
+  double t_contact_top = 0, restitution_top = 0;        // and against the top wall
+
+  // Integration.
+  double dt = 0;           // s
+  double dt_limit = 0;     // s, undamped Verlet stability limit 2 / sqrt(2k)
+  double skin = 0;         // m, neighbour-list skin
+
+  // Wind (meaningful when wind_on).
+  bool wind_on = false;
+  double theta = 0;        // Shields number at t = 0
+  double u_star = 0;       // m/s
+  double rho_a = 0;        // kg/m^3
+  double mu = 0;           // kg/(m s)
+  double kappa = 0.4;
+  double y0 = 0;           // m, roughness
+  double rest_speed = 0;   // m/s, a grain in contact and slower than this is resting (for h0)
+  double q_unit = 0;       // kg/(m s), rho_s sqrt((s-1) g D^3): q~ = q / q_unit
+
+  /// u* for a Shields number: sqrt(theta (s - 1) g D_mean).
+  double shear_velocity(double shields) const;
+};
+
+/// Resolves a scene into model constants; throws SceneError (naming file, line and key) when a
+/// value is valid on its own but not for this model (a dt past the stability limit, ...).
+Model resolve_model(const Scene& scene);
+
+/// Dashpot that gives restitution e for a contact whose overlap obeys xi'' = -c k xi - c gamma xi'
+/// (c = 2 between two free grains, 1 against a wall or a frozen grain).
+double gamma_for_restitution(double k, double e, double c);
+/// Contact duration pi / sqrt(c k - (c gamma / 2)^2) for the same overlap equation.
+double contact_duration(const ContactLaw& law, double c);
+/// Normal restitution exp(-(c gamma / 2) t_c) for the same overlap equation.
+double contact_restitution(const ContactLaw& law, double c);
+
+}  // namespace saltation

@@ -1,0 +1,188 @@
+#include "core/run.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "core/output.h"
+
+namespace saltation {
+
+Snapshot take_snapshot(const World& world, long frame, double q_tilde) {
+  const Model& m = world.model();
+  const Grains& g = world.grains();
+  Snapshot s;
+  s.frame = frame;
+  s.t = world.time();
+  s.theta = world.theta();
+  s.u_star = world.u_star();
+  s.q_tilde = q_tilde;
+  s.h0 = world.h0();
+  s.width = m.width;
+  s.height = m.height;
+  s.d_mean = m.d_mean;
+  const std::size_t n = g.size();
+  s.x.resize(n), s.y.resize(n), s.vx.resize(n), s.vy.resize(n), s.d.resize(n), s.fixed.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.x[i] = static_cast<float>(g.x[i]);
+    s.y[i] = static_cast<float>(g.y[i]);
+    s.vx[i] = static_cast<float>(g.vx[i]);
+    s.vy[i] = static_cast<float>(g.vy[i]);
+    s.d[i] = static_cast<float>(g.d[i]);
+    s.fixed[i] = g.is_fixed(i);
+  }
+  if (const WindProfile* wind = world.wind()) {
+    // Nodes of half a grain: fine enough to draw, coarse enough to copy cheaply.
+    const double dy = 0.5 * m.d_mean;
+    const int nodes = static_cast<int>(m.height / dy) + 1;
+    std::vector<double> conc(nodes, 0.0), mom(nodes, 0.0);
+    const double cell = m.area * dy;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int b = std::clamp(static_cast<int>(std::lround(g.y[i] / dy)), 0, nodes - 1);
+      conc[b] += M_PI * g.d[i] * g.d[i] * g.d[i] / 6.0 / cell;
+      if (!g.is_fixed(i) && world.fluid()) mom[b] += g.m[i] * world.fluid()->accel(g, *wind, i).drag_x / cell;
+    }
+    for (int k = 0; k < nodes; ++k) {
+      const double y = k * dy;
+      s.profile_y.push_back(static_cast<float>(y));
+      s.wind_u.push_back(static_cast<float>(wind->u(y)));
+      s.wind_u_log.push_back(static_cast<float>(wind->u_log(y)));
+      s.concentration.push_back(static_cast<float>(conc[k]));
+      s.momentum.push_back(static_cast<float>(mom[k]));
+    }
+  }
+  return s;
+}
+
+Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene) {
+  model_ = resolve_model(scene_);
+  if (scene_.wind.enabled && scene_.wind.lift > 0 && scene_.wind.drag == DragLaw::kNone) {
+    throw SceneError{scene_.where("wind.lift") +
+                     ": lift is c_l C_d and needs a drag law (wind.drag = cheng or durst)"};
+  }
+  if (scene_.grains.floor == Floor::kFlat && scene_.grains.count > 0) {
+    warnings_.push_back(
+        "grains.floor = flat: frictionless grains on a flat wall meet no sideways resistance, so "
+        "the bed can slide under the wind and part of the flux is that sliding");
+  }
+  Grains grains = make_bed(scene_, model_, options.bed_cache, &bed_);
+  world_ = std::make_unique<World>(scene_, model_, std::move(grains));
+  world_->release_triggers(scene_.trigger);
+  recorder_ = std::make_unique<Recorder>(scene_, model_);
+}
+
+nlohmann::json Run::execute(const std::string& out_dir, const std::vector<SnapshotSink*>& sinks,
+                            const std::function<void(const Progress&)>& progress) {
+  namespace fs = std::filesystem;
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const double duration = scene_.run.duration;
+  const double out_dt = scene_.run.output_interval;
+  const double prof_dt = scene_.measure.profile_interval;
+  const RenderSection& rs = scene_.render;
+  const double frame_dt = 1.0 / rs.fps;
+  const double frame_end = rs.t_end >= 0 ? std::min(rs.t_end, duration) : duration;
+  const long frames = sinks.empty() ? 0
+                                    : static_cast<long>(std::llround((frame_end - rs.t_start) * rs.fps));
+  std::unique_ptr<GrainsWriter> grains_out;
+  if (scene_.output.grains) grains_out = std::make_unique<GrainsWriter>((fs::path(out_dir) / "grains.csv").string());
+
+  World& w = *world_;
+  Recorder& rec = *recorder_;
+  long next_out = 0, next_frame = 0, next_prof = 0;
+  const double eps = 0.5 * model_.dt;  // a time is reached when within half a step
+  std::string error;
+  auto last_progress = clock::now();
+  try {
+    for (;;) {
+      // Everything due at this time, then one step.
+      if (w.time() + eps >= static_cast<double>(next_out) * out_dt) {
+        w.check();
+        rec.sample(w);
+        if (grains_out) grains_out->write(w);
+        ++next_out;
+        if (scene_.run.stop_when_settled && rec.settled_for(scene_.run.settle_window)) break;
+      }
+      if (w.time() + eps >= rec.window_start() + static_cast<double>(next_prof) * prof_dt) {
+        rec.sample_profiles(w);
+        ++next_prof;
+      }
+      if (next_frame < frames && w.time() + eps >= rs.t_start + static_cast<double>(next_frame) * frame_dt) {
+        const double qt = w.flux() / model_.q_unit;
+        for (std::size_t k = 0; k < sinks.size(); ++k) {
+          Snapshot snap = take_snapshot(w, next_frame, qt);
+          sinks[k]->consume(std::move(snap));
+        }
+        ++next_frame;
+      }
+      if (w.time() + eps >= duration) break;
+      w.step();
+      if (progress && (w.steps() & 1023) == 0 && clock::now() - last_progress > std::chrono::milliseconds(500)) {
+        last_progress = clock::now();
+        const double wall = std::chrono::duration<double>(last_progress - start).count();
+        progress({w.time(), duration, w.steps(), wall, w.flux() / model_.q_unit, w.airborne()});
+      }
+    }
+  } catch (const NumericalError& e) {
+    failed_ = true;
+    error = e.what();
+  }
+  for (SnapshotSink* s : sinks) s->finish();
+  const double wall = std::chrono::duration<double>(clock::now() - start).count();
+  write_timeseries((fs::path(out_dir) / "timeseries.csv").string(), rec.samples());
+  write_profiles((fs::path(out_dir) / "profiles.csv").string(), rec.profiles());
+  nlohmann::json doc = summary(wall, error);
+  write_json((fs::path(out_dir) / "summary.json").string(), doc);
+  return doc;
+}
+
+nlohmann::json Run::summary(double wall_seconds, const std::string& error) const {
+  using nlohmann::json;
+  const World& w = *world_;
+  const Grains& g = w.grains();
+  const SaturatedFlux sat = recorder_->saturated_flux();
+  const auto ts = recorder_->settling_time();
+  const double particle_steps = static_cast<double>(g.mobile()) * static_cast<double>(w.steps());
+  json j;
+  j["scene"] = scene_.name;
+  j["source"] = scene_.source;
+  j["version"] = SALTATION_VERSION;
+  j["status"] = error.empty() ? "ok" : "failed";
+  if (!error.empty()) j["error"] = error;
+  j["parameters"] = {
+      {"u_star", model_.u_star},          {"theta", model_.theta},
+      {"theta_final", w.theta()},         {"dt", model_.dt},
+      {"dt_over_t_c", model_.dt / model_.t_contact},
+      {"t_c", model_.t_contact},          {"k_hat", scene_.contact.stiffness},
+      {"k", model_.grain.k},              {"gamma", model_.grain.gamma},
+      {"gamma_wall", model_.bottom.gamma}, {"gamma_top", model_.top.gamma},
+      {"restitution", model_.restitution}, {"restitution_wall", model_.restitution_bottom},
+      {"restitution_top", model_.restitution_top},
+      {"t_c_wall", model_.t_contact_bottom},
+      {"damping", model_.damping == Damping::kFull ? "full" : "normal"},
+      {"contact_mass", model_.mass == ContactMass::kReduced ? "reduced" : "own"},
+      {"N", g.mobile()},                  {"N_floor", g.n_fixed},
+      {"seed", scene_.run.seed},          {"d_mean", model_.d_mean},
+      {"width", model_.width},            {"height", model_.height},
+      {"area", model_.area},              {"q_unit", model_.q_unit},
+      {"floor", scene_.grains.floor == Floor::kRough ? "rough" : "flat"},
+  };
+  j["effects"] = w.effects();
+  j["warnings"] = warnings_;
+  j["bed"] = {{"from_cache", bed_.from_cache}, {"cache_file", bed_.cache_file},
+              {"settle_time", bed_.settle_time}, {"settle_steps", bed_.settle_steps}};
+  j["saturated_flux"] = {{"q_tilde", sat.mean},  {"error", sat.error},
+                         {"t_start", sat.t_start}, {"t_end", sat.t_end},
+                         {"samples", sat.samples}, {"blocks", sat.blocks}};
+  j["settled"] = ts.has_value();
+  j["settling_time"] = ts ? json(*ts) : json(nullptr);
+  j["perturbations"] = w.perturbations();
+  j["t_end"] = w.time();
+  j["steps"] = w.steps();
+  j["neighbor_rebuilds"] = w.neighbors().builds();
+  j["wall_seconds"] = wall_seconds;
+  j["particle_steps_per_second"] = wall_seconds > 0 ? particle_steps / wall_seconds : 0.0;
+  return j;
+}
+
+}  // namespace saltation

@@ -1,0 +1,64 @@
+#include "core/wind.h"
+
+namespace saltation {
+
+WindProfile::WindProfile(const Model& model, double grid, bool feedback, double relaxation)
+    : grid_(grid),
+      inv_grid_(1.0 / grid),
+      kappa_(model.kappa),
+      y0_(model.y0),
+      rho_a_(model.rho_a),
+      area_(model.area),
+      relaxation_(relaxation),
+      feedback_(feedback),
+      cells_(std::max(1, static_cast<int>(std::ceil(model.height / grid)))),
+      u_star_(model.u_star) {
+  force_.assign(cells_, 0.0);
+  tau_.assign(cells_ + 1, 0.0);
+  base_u_.assign(cells_, 0.0);
+  slope_.assign(cells_, 0.0);
+  inv_base_.assign(cells_, 1.0);
+  rebuild(0.0);
+}
+
+void WindProfile::rebuild(double elapsed) {
+  std::vector<double> u_tau(cells_, u_star_);
+  h0_ = h0_bed_;
+  if (feedback_) {
+    // Measured stress at node k: drag on all grains above it, averaged over the tally's steps,
+    // per bed area. Relax the profile's stress towards it: tau += (1 - e^(-dt/T_w)) (new - tau).
+    if (steps_ > 0) {
+      const double alpha = -std::expm1(-elapsed / relaxation_);
+      double above = 0;
+      for (int k = cells_ - 1; k >= 0; --k) {
+        above += force_[k];
+        const double measured = above / (static_cast<double>(steps_) * area_);
+        tau_[k] += alpha * (measured - tau_[k]);
+      }
+    }
+    std::fill(force_.begin(), force_.end(), 0.0);
+    steps_ = 0;
+    // u_tau = u* sqrt(1 - tau/(rho_a u*^2)), clamped to [0, u*]; tau from the cell's two nodes.
+    const double full = rho_a_ * u_star_ * u_star_;
+    for (int k = 0; k < cells_; ++k) {
+      const double tau = 0.5 * (tau_[k] + tau_[k + 1]);
+      u_tau[k] = full > 0 ? u_star_ * std::sqrt(std::clamp(1.0 - tau / full, 0.0, 1.0)) : 0.0;
+    }
+    // Cells from the bed up where u_tau < 0.1 u* hold bed grains: h0 moves to their top.
+    for (int k = cell_of(h0_); k < cells_ && u_tau[k] < 0.1 * u_star_; ++k) h0_ = (k + 1) * grid_;
+  }
+  // Integrate du/dy = u_tau / (kappa (y - h0 + y0)) upward from u(h0) = 0, exactly per cell.
+  k_h0_ = cell_of(h0_);
+  double u = 0;
+  for (int k = k_h0_; k < cells_; ++k) {
+    const double y_base = std::max(k * grid_, h0_);
+    const double z_base = y_base - h0_ + y0_;
+    base_u_[k] = u;
+    slope_[k] = u_tau[k] / kappa_;
+    inv_base_[k] = 1.0 / z_base;
+    const double z_top = (k + 1) * grid_ - h0_ + y0_;
+    u += slope_[k] * std::log(z_top / z_base);
+  }
+}
+
+}  // namespace saltation

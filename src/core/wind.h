@@ -1,0 +1,83 @@
+// The wind: the regular log profile u(y) = (u*/kappa) ln(1 + (y - h0)/y0) above the bed height
+// h0, zero below, optionally weakened by the grain stress (feedback, supplement Eqs. 2-4).
+//
+// The profile lives on a height grid of cells. In each cell the local shear velocity u_tau is
+// constant and the profile is integrated exactly:
+//   u(y) = u_base + (u_tau/kappa) ln((y - h0 + y0) / (y_base - h0 + y0)),
+// so without grains (u_tau = u* everywhere) it is the log profile itself, at any grid spacing.
+// The grain stress seen by the profile is relaxed towards the measured one with time constant
+// T_w (exact exponential, stable for any update interval): explicit coupling is unstable.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/model.h"
+
+namespace saltation {
+
+class WindProfile {
+ public:
+  /// grid: cell height (m); feedback: whether the grain stress modifies the profile; relaxation: T_w.
+  WindProfile(const Model& model, double grid, bool feedback, double relaxation);
+
+  /// Sets the shear velocity in force (a new Shields number).
+  void set_shear(double u_star) { u_star_ = u_star; }
+  /// Sets the geometric bed height (top of the resting bed, from the grains).
+  void set_bed(double h0) { h0_bed_ = h0; }
+  /// Adds a grain's drag force along x (N) at height y to this step's grain-stress tally.
+  void add_stress(double y, double fx) { force_[cell_of(y)] += fx; }
+  /// Marks the end of a step's tally (the tally is averaged over the steps since the last rebuild).
+  void end_step() { ++steps_; }
+  /// Rebuilds h0 and the profile; `elapsed` is the simulated time since the last rebuild (s).
+  void rebuild(double elapsed);
+
+  /// Wind speed (m/s) at height y.
+  double u(double y) const {
+    if (y <= h0_) return 0.0;
+    const int k = std::max(cell_of(y), k_h0_);
+    return base_u_[k] + slope_[k] * std::log((y - h0_ + y0_) * inv_base_[k]);
+  }
+  /// du/dy (1/s) at height y.
+  double dudy(double y) const {
+    if (y <= h0_) return 0.0;
+    const int k = std::max(cell_of(y), k_h0_);
+    return slope_[k] / (y - h0_ + y0_);
+  }
+  /// The unmodified log profile at the same h0 (m/s).
+  double u_log(double y) const {
+    return y <= h0_ ? 0.0 : u_star_ / kappa_ * std::log1p((y - h0_) / y0_);
+  }
+  /// Local shear velocity u_tau (m/s) at height y.
+  double u_tau(double y) const {
+    if (y <= h0_) return 0.0;
+    return slope_[std::max(cell_of(y), k_h0_)] * kappa_;
+  }
+  /// Grain stress tau_g (Pa) seen by the profile at node k (height k * grid).
+  double stress_at_node(int k) const { return tau_[k]; }
+
+  double h0() const { return h0_; }          // m, effective bed height (after the 0.1 u* rule)
+  double h0_bed() const { return h0_bed_; }  // m, geometric bed height
+  double u_star() const { return u_star_; }
+  int cells() const { return cells_; }
+  double grid() const { return grid_; }
+  bool feedback() const { return feedback_; }
+
+ private:
+  int cell_of(double y) const {
+    return std::clamp(static_cast<int>(y * inv_grid_), 0, cells_ - 1);
+  }
+
+  double grid_, inv_grid_, kappa_, y0_, rho_a_, area_, relaxation_;
+  bool feedback_;
+  int cells_;
+  double u_star_ = 0, h0_bed_ = 0, h0_ = 0;
+  int k_h0_ = 0;
+  long steps_ = 0;
+  std::vector<double> force_;  // N, drag tally per cell (summed over steps)
+  std::vector<double> tau_;    // Pa, relaxed grain stress at nodes 0..cells
+  std::vector<double> base_u_, slope_, inv_base_;  // per cell: u at its base, u_tau/kappa, 1/z_base
+};
+
+}  // namespace saltation

@@ -1,0 +1,296 @@
+#include "core/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "core/bed_surface.h"
+#include "core/contacts.h"
+
+namespace saltation {
+
+namespace {
+std::string describe(long step, double t, long grain, const std::string& cause) {
+  std::ostringstream s;
+  s << "numerical failure at step " << step << " (t = " << t << " s), grain " << grain << ": "
+    << cause;
+  return s.str();
+}
+}  // namespace
+
+NumericalError::NumericalError(long step_, double t_, long grain_, const std::string& cause_)
+    : std::runtime_error(describe(step_, t_, grain_, cause_)),
+      step(step_), t(t_), grain(grain_), cause(cause_) {}
+
+double Timeline::next_time() const {
+  double t = std::numeric_limits<double>::infinity();
+  if (next_event < events.size()) t = events[next_event].t;
+  if (perturb_interval > 0) t = std::min(t, next_perturb);
+  return t;
+}
+
+World::World(const Scene& scene, const Model& model, Grains grains)
+    : model_(model),
+      grains_(std::move(grains)),
+      neighbors_(model.width, model.height, model.skin),
+      rng_(scene.run.seed),
+      theta_(model.theta),
+      wind_interval_(scene.wind.update_interval),
+      lift_height_(scene.perturbation.lift_height * model.d_mean) {
+  if (model_.gravity > 0) effects_.push_back("gravity");
+  effects_.push_back("contacts");
+  effects_.push_back("walls");
+  if (model_.wind_on) {
+    const bool drag = scene.wind.drag != DragLaw::kNone;
+    const bool feedback = scene.wind.feedback && drag;  // without drag there is no grain stress
+    wind_.emplace(model_, scene.wind.grid * model_.d_mean, feedback, scene.wind.relaxation);
+    if (drag) {
+      fluid_.emplace(model_, scene.wind.drag, scene.wind.lift, feedback);
+      effects_.push_back(scene.wind.drag == DragLaw::kCheng ? "drag_cheng" : "drag_durst");
+      if (scene.wind.lift > 0) effects_.push_back("lift");
+      if (feedback) effects_.push_back("wind_feedback");
+    }
+    effects_.push_back("wind_profile");
+  }
+  timeline_.events = scene.events;
+  std::stable_sort(timeline_.events.begin(), timeline_.events.end(),
+                   [](const Event& a, const Event& b) { return a.t < b.t; });
+  if (scene.perturbation.probability > 0) {
+    timeline_.perturb_interval = scene.perturbation.interval;
+    timeline_.perturb_probability = scene.perturbation.probability;
+    timeline_.next_perturb = scene.perturbation.interval;
+    effects_.push_back("perturbation");
+  }
+  if (!timeline_.events.empty()) effects_.push_back("events");
+  grains_changed();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The step: velocity Stoermer-Verlet. Velocity-dependent forces (dashpots, drag, lift) see the
+// predicted velocity v + dt a_old; the update v += dt (a_old + a_new)/2 then completes the step.
+void World::step() {
+  move_grains();                                   // x += dt v + dt^2 a/2;  v -> v + dt a
+  if (neighbors_.stale()) {
+    check();                                       // a guard at every rebuild: cheap, and on time
+    neighbors_.rebuild(grains_);
+  }
+  start_forces();                                  // a = -g e_y
+  add_contact_forces(model_, neighbors_, grains_);
+  add_wall_forces(model_, grains_);
+  if (settling_damping_ > 0) add_settling_damping();
+  if (fluid_) fluid_->add(grains_, *wind_);       // drag, lift, grain-stress tally
+  finish_velocities();                             // v += dt (a_new - a_old)/2
+  t_ += model_.dt;
+  ++steps_;
+  if (wind_ && steps_ % wind_interval_ == 0) update_wind();  // h0 and the wind profile
+  if (t_ >= timeline_.next_time()) apply_due_events();
+}
+// ---------------------------------------------------------------------------------------------
+
+void World::move_grains() {
+  const double dt = model_.dt, half_dt2 = 0.5 * dt * dt, w = model_.width;
+  Grains& g = grains_;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+    const double sx = dt * g.vx[i] + half_dt2 * g.ax[i];
+    const double sy = dt * g.vy[i] + half_dt2 * g.ay[i];
+    neighbors_.moved(i, sx, sy);
+    double x = g.x[i] + sx;
+    if (x >= w) x -= w;
+    if (x < 0) x += w;
+    g.x[i] = x;
+    g.y[i] += sy;
+    g.vx[i] += dt * g.ax[i];
+    g.vy[i] += dt * g.ay[i];
+    g.ax_old[i] = g.ax[i];
+    g.ay_old[i] = g.ay[i];
+  }
+}
+
+void World::start_forces() {
+  Grains& g = grains_;
+  std::fill(g.ax.begin() + g.n_fixed, g.ax.end(), 0.0);
+  std::fill(g.ay.begin() + g.n_fixed, g.ay.end(), -model_.gravity);
+}
+
+void World::add_settling_damping() {
+  Grains& g = grains_;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+    g.ax[i] -= settling_damping_ * g.vx[i];
+    g.ay[i] -= settling_damping_ * g.vy[i];
+  }
+}
+
+void World::finish_velocities() {
+  const double half_dt = 0.5 * model_.dt;
+  Grains& g = grains_;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+    g.vx[i] += half_dt * (g.ax[i] - g.ax_old[i]);
+    g.vy[i] += half_dt * (g.ay[i] - g.ay_old[i]);
+  }
+}
+
+void World::update_bed() {
+  h0_ = bed_height(grains_, resting_grains(model_, neighbors_, grains_));
+  if (wind_) {
+    wind_->set_bed(h0_);
+    wind_->set_shear(model_.shear_velocity(theta_));
+    wind_->rebuild(t_ - last_wind_update_);
+    last_wind_update_ = t_;
+  }
+}
+
+void World::refresh_bed_height() {
+  if (!wind_) h0_ = bed_height(grains_, resting_grains(model_, neighbors_, grains_));
+}
+
+void World::update_wind() {
+  if (ramp_t1_ > ramp_t0_) {
+    const double f = std::clamp((t_ - ramp_t0_) / (ramp_t1_ - ramp_t0_), 0.0, 1.0);
+    theta_ = ramp_from_ + f * (ramp_to_ - ramp_from_);
+    if (f >= 1.0) ramp_t1_ = -1;
+  }
+  update_bed();
+}
+
+void World::apply_due_events() {
+  Timeline& tl = timeline_;
+  while (tl.next_time() <= t_) {
+    if (tl.perturb_interval > 0 && tl.next_perturb <= t_ &&
+        (tl.next_event >= tl.events.size() || tl.next_perturb <= tl.events[tl.next_event].t)) {
+      perturb(tl.perturb_probability);
+      tl.next_perturb += tl.perturb_interval;
+      continue;
+    }
+    const Event& e = tl.events[tl.next_event++];
+    if (e.kind == EventKind::kPerturb) {
+      perturb(e.probability >= 0 ? e.probability : tl.perturb_probability);
+    } else if (e.t_end > e.t) {
+      ramp_t0_ = e.t;
+      ramp_t1_ = e.t_end;
+      ramp_from_ = theta_;
+      ramp_to_ = e.shields;
+    } else {
+      set_shields(e.shields);
+    }
+  }
+}
+
+void World::set_shields(double theta) {
+  theta_ = theta;
+  ramp_t1_ = -1;
+  if (wind_) update_bed();
+}
+
+int World::perturb(double probability) {
+  ++perturbations_;
+  const auto surface = surface_grains(grains_, resting_grains(model_, neighbors_, grains_),
+                                      model_.width);
+  int lifted = 0;
+  for (std::size_t i : surface) {
+    if (rng_.uniform() < probability) {
+      grains_.y[i] += lift_height_;
+      ++lifted;
+    }
+  }
+  if (lifted > 0) {
+    neighbors_.rebuild(grains_);
+    update_bed();
+  }
+  return lifted;
+}
+
+void World::release_triggers(const TriggerSection& trigger) {
+  if (trigger.count <= 0) return;
+  update_bed();
+  const double h0 = h0_, dm = model_.d_mean;
+  const double lo = std::min(h0 + trigger.height_min * dm, model_.height - dm);
+  const double hi = std::min(h0 + trigger.height_max * dm, model_.height - dm);
+  for (int n = 0; n < trigger.count; ++n) {
+    // Diameter from the bed's distribution; a free spot by rejection (a few tries, then anywhere).
+    double d = dm * std::clamp(1.0 + 0.15 * rng_.normal(), 0.5, 1.5);
+    double x = 0, y = 0;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      x = rng_.uniform(0.0, model_.width);
+      y = rng_.uniform(lo, std::max(lo, hi));
+      bool free = true;
+      for (std::size_t j = 0; j < grains_.size() && free; ++j) {
+        const double dx = periodic_dx(grains_.x[j] - x, model_.width), dy = grains_.y[j] - y;
+        const double reach = 0.5 * (grains_.d[j] + d);
+        free = dx * dx + dy * dy >= reach * reach;
+      }
+      if (free) break;
+    }
+    const double vx = (trigger.start == TriggerStart::kWind && wind_) ? wind_->u(y) : 0.0;
+    grains_.add(x, y, vx, 0.0, d, model_.rho_s, false);
+  }
+  grains_changed();
+}
+
+void World::grains_changed() {
+  neighbors_.rebuild(grains_);
+  if (fluid_) fluid_->set_grains(grains_);
+  // Accelerations at the current state, so the first step starts from consistent forces.
+  forces_only(true, true, true, true);
+  update_bed();
+}
+
+void World::forces_only(bool gravity, bool contacts, bool walls, bool fluid) {
+  Grains& g = grains_;
+  std::fill(g.ax.begin() + g.n_fixed, g.ax.end(), 0.0);
+  std::fill(g.ay.begin() + g.n_fixed, g.ay.end(), gravity ? -model_.gravity : 0.0);
+  if (contacts) add_contact_forces(model_, neighbors_, g);
+  if (walls) add_wall_forces(model_, g);
+  if (fluid && fluid_) {
+    // The tally of a diagnostic pass must not reach the profile: tally into a copy.
+    WindProfile scratch = *wind_;
+    fluid_->add(g, scratch);
+  }
+}
+
+void World::check() const {
+  const Grains& g = grains_;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+    const long id = static_cast<long>(i);
+    if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]))
+      throw NumericalError(steps_, t_, id, "position is not finite");
+    if (!std::isfinite(g.vx[i]) || !std::isfinite(g.vy[i]))
+      throw NumericalError(steps_, t_, id, "velocity is not finite");
+    if (g.y[i] < -g.d[i] || g.y[i] > model_.height + g.d[i]) {
+      std::ostringstream s;
+      s << "left the domain through the " << (g.y[i] < 0 ? "bottom" : "top") << " wall (y = "
+        << g.y[i] << " m); the contact stiffness may be too low for the impact speeds, or dt too large";
+      throw NumericalError(steps_, t_, id, s.str());
+    }
+  }
+}
+
+double World::flux() const {
+  double sum = 0;
+  for (std::size_t i = grains_.n_fixed; i < grains_.size(); ++i) sum += grains_.m[i] * grains_.vx[i];
+  return sum / model_.area;
+}
+
+double World::flux_above_bed() const {
+  const double h0 = this->h0();
+  double sum = 0;
+  for (std::size_t i = grains_.n_fixed; i < grains_.size(); ++i)
+    if (grains_.y[i] > h0) sum += grains_.m[i] * grains_.vx[i];
+  return sum / model_.area;
+}
+
+int World::airborne() const {
+  const double h0 = this->h0();
+  int n = 0;
+  for (std::size_t i = grains_.n_fixed; i < grains_.size(); ++i) n += grains_.y[i] > h0;
+  return n;
+}
+
+double World::kinetic_energy() const {
+  double e = 0;
+  for (std::size_t i = grains_.n_fixed; i < grains_.size(); ++i)
+    e += 0.5 * grains_.m[i] * (grains_.vx[i] * grains_.vx[i] + grains_.vy[i] * grains_.vy[i]);
+  return e;
+}
+
+}  // namespace saltation

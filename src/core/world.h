@@ -1,0 +1,123 @@
+// The simulation core: grains, contacts, walls and, when the scene has wind, the fluid forces and
+// the wind profile. step() advances one velocity Stoermer-Verlet step; the effects a scene does not
+// name are not built and cost nothing.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/fluid.h"
+#include "core/grains.h"
+#include "core/model.h"
+#include "core/neighbors.h"
+#include "core/rng.h"
+#include "core/scene.h"
+#include "core/wind.h"
+
+namespace saltation {
+
+/// A run that went bad: names the step, the grain and the cause.
+struct NumericalError : std::runtime_error {
+  NumericalError(long step_, double t_, long grain_, const std::string& cause_);
+  long step;
+  double t;
+  long grain;
+  std::string cause;
+};
+
+/// Scheduled things of a run: the periodic perturbation and the scene's [[event]] list.
+struct Timeline {
+  std::vector<Event> events;       // sorted by time
+  std::size_t next_event = 0;
+  double perturb_interval = 0;     // s; 0 = no periodic perturbation
+  double perturb_probability = 0;
+  double next_perturb = 0;         // s
+  /// Time of the next scheduled thing (infinity when nothing is left).
+  double next_time() const;
+};
+
+class World {
+ public:
+  /// Builds the effects the scene calls for around the given grains (a deposited bed and/or the
+  /// scene's explicit grains); trigger grains are added by release_triggers().
+  World(const Scene& scene, const Model& model, Grains grains);
+
+  /// Advances one time step.
+  void step();
+
+  /// Drops trigger.count grains above the bed (at rest, or moving with the local wind).
+  void release_triggers(const TriggerSection& trigger);
+  /// Lifts each resting surface grain by lift_height with the given probability; returns how many.
+  int perturb(double probability);
+  /// Sets a new Shields number now (and ends any ramp in progress).
+  void set_shields(double theta);
+  /// Adds a viscous damping -c v to every mobile grain (only to settle a deposited bed).
+  void set_settling_damping(double c) { settling_damping_ = c; }
+  /// Recomputes h0 from the grains (and the wind profile when there is wind) right now.
+  void update_bed();
+  /// Recomputes h0 from the grains without touching the wind (for measurements of wind-free runs).
+  void refresh_bed_height();
+  /// Throws NumericalError if a grain is not finite or has left the domain.
+  void check() const;
+
+  // State.
+  const Grains& grains() const { return grains_; }
+  Grains& grains_mutable() { return grains_; }
+  const Model& model() const { return model_; }
+  const NeighborList& neighbors() const { return neighbors_; }
+  const WindProfile* wind() const { return wind_ ? &*wind_ : nullptr; }
+  const FluidForces* fluid() const { return fluid_ ? &*fluid_ : nullptr; }
+  double time() const { return t_; }
+  long steps() const { return steps_; }
+  double theta() const { return theta_; }
+  double u_star() const { return model_.shear_velocity(theta_); }
+  /// Bed height h0 (m): the wind's (after the 0.1 u* rule) when there is wind.
+  double h0() const { return wind_ ? wind_->h0() : h0_; }
+  /// Names of the effects built into the step, in the order the step applies them.
+  const std::vector<std::string>& effects() const { return effects_; }
+  /// Number of perturbations applied so far (periodic and scheduled), and grains they lifted.
+  int perturbations() const { return perturbations_; }
+
+  // Measurements of the current state.
+  double flux() const;              // q = (1/A) sum m v_x over mobile grains, kg/(m s)
+  double flux_above_bed() const;    // the same over grains with centre above h0
+  int airborne() const;             // mobile grains with centre above h0
+  double kinetic_energy() const;    // J, mobile grains
+  /// Recomputes all accelerations at the current state with only the named parts (for tests):
+  /// "gravity", "contacts", "walls", "fluid" (drag and lift together). Does not advance time.
+  void forces_only(bool gravity, bool contacts, bool walls, bool fluid);
+
+ private:
+  void move_grains();
+  void start_forces();
+  void add_settling_damping();
+  void finish_velocities();
+  void update_wind();
+  void apply_due_events();
+  void grains_changed();
+
+  Model model_;
+  Grains grains_;
+  NeighborList neighbors_;
+  std::optional<WindProfile> wind_;
+  std::optional<FluidForces> fluid_;
+  Timeline timeline_;
+  Rng rng_;
+  std::vector<std::string> effects_;
+  double t_ = 0;
+  long steps_ = 0;
+  double theta_ = 0;
+  double h0_ = 0;
+  int wind_interval_ = 1;
+  double last_wind_update_ = 0;
+  double settling_damping_ = 0;
+  double lift_height_ = 0;
+  int perturbations_ = 0;
+  // A Shields ramp in progress: theta goes linearly from ramp_from_ at ramp_t0_ to ramp_to_ at ramp_t1_.
+  double ramp_t0_ = 0, ramp_t1_ = -1, ramp_from_ = 0, ramp_to_ = 0;
+};
+
+}  // namespace saltation

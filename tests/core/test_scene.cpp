@@ -1,0 +1,352 @@
+// Scene files: defaults, the shipped scenes, --set overrides, and the messages of bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace saltation {
+namespace {
+
+const std::string kScenes = std::string(SALTATION_SOURCE_DIR) + "/assets/scenes";
+
+// The message of the SceneError that parsing throws ("" when it does not throw).
+std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    parse_scene(text, "x.toml", overrides);
+  } catch (const SceneError& e) {
+    return e.message;
+  }
+  return "";
+}
+
+// ---- Defaults and shipped scenes ---------------------------------------------------------------
+
+TEST(Scene, EmptyFileGivesTheDefaults) {
+  const Scene s = parse_scene("", "scenes/quiet.toml");
+  EXPECT_EQ(s.name, "quiet");
+  EXPECT_EQ(s.source, "scenes/quiet.toml");
+  EXPECT_FALSE(s.wind.enabled);
+  EXPECT_FALSE(s.render.enabled);
+  EXPECT_EQ(s.grains.count, 500);
+  EXPECT_DOUBLE_EQ(s.grains.d_mean, 200e-6);
+  EXPECT_EQ(s.grains.floor, Floor::kRough);
+  EXPECT_FALSE(s.grains.bed_seed.has_value());
+  EXPECT_FALSE(s.contact.restitution.has_value());
+  EXPECT_DOUBLE_EQ(s.run.dt_fraction, 1.0 / 20);
+  EXPECT_EQ(s.run.seed, 1u);
+  EXPECT_DOUBLE_EQ(s.wind.shields, 0.1);
+  EXPECT_EQ(s.wind.drag, DragLaw::kCheng);
+  EXPECT_TRUE(s.events.empty());
+  EXPECT_TRUE(s.grains.explicit_grains.empty());
+  EXPECT_TRUE(s.key_lines.empty());
+}
+
+TEST(Scene, MissingTableKeepsItsDefaults) {
+  const Scene s = parse_scene("[run]\nduration = 3\n", "x.toml");
+  EXPECT_DOUBLE_EQ(s.run.duration, 3.0);  // an integer is fine for a float key
+  EXPECT_FALSE(s.wind.enabled);
+  EXPECT_DOUBLE_EQ(s.wind.relaxation, 1e-3);
+  EXPECT_DOUBLE_EQ(s.fluid.density, 1.174);
+}
+
+TEST(Scene, PresenceOfWindAndRenderEnablesThem) {
+  const Scene s = parse_scene("[wind]\n[render]\n", "x.toml");
+  EXPECT_TRUE(s.wind.enabled);
+  EXPECT_TRUE(s.render.enabled);
+  const Scene off = parse_scene("[wind]\nenabled = false\n", "x.toml");
+  EXPECT_FALSE(off.wind.enabled);
+}
+
+TEST(Scene, EveryShippedSceneParses) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kScenes)) {
+    if (entry.path().extension() != ".toml") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW({
+      try {
+        load_scene(entry.path().string());
+      } catch (const SceneError& e) {
+        ADD_FAILURE() << e.message;
+      }
+    });
+    ++count;
+  }
+  EXPECT_GE(count, 2);
+}
+
+TEST(Scene, OnsetValues) {
+  const Scene s = load_scene(kScenes + "/onset.toml");
+  EXPECT_EQ(s.name, "onset");
+  EXPECT_DOUBLE_EQ(s.run.duration, 6.0);
+  EXPECT_DOUBLE_EQ(s.run.output_interval, 0.01);
+  EXPECT_EQ(s.run.seed, 1u);
+  EXPECT_DOUBLE_EQ(s.domain.width, 250);
+  EXPECT_DOUBLE_EQ(s.domain.height, 75);
+  EXPECT_EQ(s.grains.count, 500);
+  EXPECT_DOUBLE_EQ(s.grains.d_mean, 200e-6);
+  EXPECT_DOUBLE_EQ(s.grains.d_sigma, 0.15);
+  EXPECT_EQ(s.grains.floor, Floor::kRough);
+  EXPECT_EQ(s.trigger.count, 10);
+  EXPECT_DOUBLE_EQ(s.contact.stiffness, 1e5);
+  EXPECT_TRUE(s.wind.enabled);
+  EXPECT_DOUBLE_EQ(s.wind.shields, 0.1);
+  EXPECT_TRUE(s.wind.feedback);
+  EXPECT_EQ(s.wind.drag, DragLaw::kCheng);
+  EXPECT_DOUBLE_EQ(s.wind.lift, 0);
+  EXPECT_DOUBLE_EQ(s.measure.start, 2.0);
+  EXPECT_TRUE(s.render.enabled);
+  EXPECT_DOUBLE_EQ(s.render.fps, 30);
+  EXPECT_EQ(s.render.width, 1920);
+  EXPECT_EQ(s.render.height, 576);
+  EXPECT_EQ(s.render.color_by, "speed");
+  EXPECT_EQ(s.render.overlays, (std::vector<std::string>{"wind", "h0"}));
+  EXPECT_EQ(s.render.movie, "onset.mp4");
+}
+
+TEST(Scene, Fig2aValues) {
+  const Scene s = load_scene(kScenes + "/fig2a.toml");
+  EXPECT_EQ(s.name, "fig2a");
+  EXPECT_DOUBLE_EQ(s.run.duration, 14.0);
+  EXPECT_DOUBLE_EQ(s.wind.shields, 0.03);
+  EXPECT_FALSE(s.render.enabled);
+  ASSERT_EQ(s.events.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(s.events[i].kind, EventKind::kPerturb);
+    EXPECT_DOUBLE_EQ(s.events[i].t, 9.0 + static_cast<double>(i));
+    EXPECT_DOUBLE_EQ(s.events[i].probability, 0.2);
+  }
+}
+
+TEST(Scene, ExplicitGrainsAndEvents) {
+  const Scene s = parse_scene(R"(
+[[grain]]
+x = 0.01
+y = 0.002
+vx = 1.5
+fixed = true
+[[grain]]
+x = 0.02
+y = 0.003
+d = 3e-4
+[[event]]
+t = 1
+shields = 0.2
+t_end = 3
+[[event]]
+t = 4
+perturb = true
+)",
+                              "x.toml");
+  ASSERT_EQ(s.grains.explicit_grains.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.grains.explicit_grains[0].vx, 1.5);
+  EXPECT_TRUE(s.grains.explicit_grains[0].fixed);
+  EXPECT_DOUBLE_EQ(s.grains.explicit_grains[0].d, 0);  // 0: grains.d_mean
+  EXPECT_DOUBLE_EQ(s.grains.explicit_grains[1].d, 3e-4);
+  ASSERT_EQ(s.events.size(), 2u);
+  EXPECT_EQ(s.events[0].kind, EventKind::kShields);
+  EXPECT_DOUBLE_EQ(s.events[0].shields, 0.2);
+  EXPECT_DOUBLE_EQ(s.events[0].t_end, 3);
+  EXPECT_EQ(s.events[1].kind, EventKind::kPerturb);
+  EXPECT_LT(s.events[1].probability, 0);  // perturbation.probability applies
+}
+
+TEST(Scene, NameFromTableAndOptionalValues) {
+  const Scene s = parse_scene(
+      "[scene]\nname = \"mine\"\n[grains]\nbed_seed = 42\n[contact]\nrestitution = 0.65\n",
+      "x.toml");
+  EXPECT_EQ(s.name, "mine");
+  EXPECT_EQ(s.grains.bed_seed, std::optional<std::uint64_t>(42));
+  EXPECT_EQ(s.contact.restitution, std::optional<double>(0.65));
+}
+
+// ---- Overrides ---------------------------------------------------------------------------------
+
+TEST(Scene, OverridesOfEveryKind) {
+  const Scene s = parse_scene(
+      "[wind]\nshields = 0.1\n", "x.toml",
+      {"wind.shields=0.05", "run.seed=7", "wind.feedback=false", "grains.floor=flat",
+       "contact.damping=\"full\"", "render.overlays=[\"wind\",\"h0\"]", " run.duration = 2 "});
+  EXPECT_DOUBLE_EQ(s.wind.shields, 0.05);
+  EXPECT_EQ(s.run.seed, 7u);
+  EXPECT_FALSE(s.wind.feedback);
+  EXPECT_EQ(s.grains.floor, Floor::kFlat);
+  EXPECT_EQ(s.contact.damping, Damping::kFull);
+  EXPECT_EQ(s.render.overlays, (std::vector<std::string>{"wind", "h0"}));
+  EXPECT_TRUE(s.render.enabled);  // any --set render.* enables rendering
+  EXPECT_DOUBLE_EQ(s.run.duration, 2.0);
+}
+
+TEST(Scene, SetWindEnablesWind) {
+  EXPECT_TRUE(parse_scene("", "x.toml", {"wind.shields=0.2"}).wind.enabled);
+  EXPECT_FALSE(parse_scene("[wind]\n", "x.toml", {"wind.enabled=false"}).wind.enabled);
+  EXPECT_FALSE(parse_scene("", "x.toml", {"run.seed=3"}).wind.enabled);
+}
+
+TEST(Scene, OverridesApplyAfterTheFile) {
+  const Scene s = parse_scene("[grains]\nd_mean = 1e-4\n", "x.toml", {"grains.d_mean=3e-4"});
+  EXPECT_DOUBLE_EQ(s.grains.d_mean, 3e-4);
+}
+
+// ---- key_lines and where() ---------------------------------------------------------------------
+
+TEST(Scene, KeyLinesAndWhere) {
+  const Scene s = parse_scene(
+      "# comment\n[run]\nseed = 3\n\n[wind]\nshields = 0.2\n[[event]]\nt = 1\nperturb = true\n",
+      "dir/x.toml", {"wind.shields=0.3"});
+  EXPECT_EQ(s.key_lines.at("run.seed"), 3);
+  EXPECT_EQ(s.key_lines.at("event[0].t"), 8);
+  EXPECT_EQ(s.where("run.seed"), "dir/x.toml:3: run.seed");
+  EXPECT_EQ(s.where("event[0].perturb"), "dir/x.toml:9: event[0].perturb");
+  EXPECT_EQ(s.where("run.dt"), "dir/x.toml: run.dt");
+  EXPECT_EQ(s.where("wind.shields"), "--set wind.shields");  // the value in force came from --set
+}
+
+// ---- Errors ------------------------------------------------------------------------------------
+
+TEST(SceneError, UnknownKeySuggestsTheClosest) {
+  EXPECT_EQ(error_of("[run]\nseed = 1\n\n\n\n[wind]\nshelds = 0.1\n"),
+            "x.toml:7: wind.shelds: unknown key (did you mean wind.shields?)");
+  EXPECT_EQ(error_of("[wind]\nbanana = 1\n")
+                .rfind("x.toml:2: wind.banana: unknown key ([wind] keys: ", 0),
+            0u);
+  EXPECT_EQ(error_of("[run]\nshields = 1\n"),
+            "x.toml:2: run.shields: unknown key (did you mean wind.shields?)");
+}
+
+TEST(SceneError, UnknownTableAndTopLevelKey) {
+  EXPECT_EQ(error_of("\n[wnd]\nshields = 0.1\n"),
+            "x.toml:2: wnd: unknown table (did you mean wind?)");
+  EXPECT_NE(error_of("[zzzzzz]\n").find("tables: [scene], [run]"), std::string::npos);
+  EXPECT_EQ(error_of("seed = 2\n"),
+            "x.toml:1: seed: unknown key (keys go in a table: did you mean run.seed?)");
+}
+
+TEST(SceneError, WrongType) {
+  EXPECT_EQ(error_of("[run]\n\n\n\nseed = \"one\"\n"),
+            "x.toml:5: run.seed: expected an integer (got string)");
+  EXPECT_EQ(error_of("[grains]\ncount = 3.0\n"),
+            "x.toml:2: grains.count: expected an integer (got float)");
+  EXPECT_EQ(error_of("[wind]\nfeedback = \"true\"\n"),
+            "x.toml:2: wind.feedback: expected true or false (got string)");
+  EXPECT_EQ(error_of("[run]\nduration = \"long\"\n"),
+            "x.toml:2: run.duration: expected a number (got string)");
+  EXPECT_EQ(error_of("run = 3\n"), "x.toml:1: run: expected a table [run] (got integer)");
+  EXPECT_EQ(error_of("[[grains]]\n"), "x.toml:1: grains: expected a table [grains] (got array)");
+  EXPECT_EQ(error_of("[grain]\nx = 1\n"), "x.toml:1: grain: expected [[grain]] tables (got table)");
+}
+
+TEST(SceneError, OutOfRange) {
+  EXPECT_EQ(error_of("[grains]\n\nd_mean = -0.0002\n"),
+            "x.toml:3: grains.d_mean: must be > 0 m (got -0.0002)");
+  EXPECT_EQ(error_of("[run]\ndt_fraction = 0.7\n"),
+            "x.toml:2: run.dt_fraction: must be <= 0.5 (got 0.7)");
+  EXPECT_EQ(error_of("[run]\nseed = -1\n"), "x.toml:2: run.seed: must be >= 0 (got -1)");
+  EXPECT_EQ(error_of("[render]\nwidth = 1921\n"),
+            "x.toml:2: render.width: must be even (got 1921)");
+  EXPECT_EQ(error_of("[contact]\nrestitution = 0\n"),
+            "x.toml:2: contact.restitution: must be > 0 (got 0)");
+  EXPECT_EQ(error_of("[domain]\nwidth = 2\n"),
+            "x.toml:2: domain.width: must be >= 4 D_mean (got 2)");
+  EXPECT_EQ(error_of("[run]\nduration = inf\n"),
+            "x.toml:2: run.duration: must be a finite number (got inf)");
+  EXPECT_EQ(error_of("[trigger]\nheight_min = 40\n"),
+            "x.toml:2: trigger.height_min: must be <= trigger.height_max = 30 D_mean (got 40)");
+}
+
+TEST(SceneError, BadEnum) {
+  EXPECT_EQ(error_of("[wind]\n\n\n\n\n\n\n\ndrag = \"stokes\"\n"),
+            "x.toml:9: wind.drag: must be one of cheng, durst, none (got \"stokes\")");
+  EXPECT_EQ(error_of("[render]\noverlays = [\"wind\", \"fog\"]\n"),
+            "x.toml:2: render.overlays[1]: must be one of wind, concentration, momentum, h0 (got "
+            "\"fog\")");
+}
+
+TEST(SceneError, BadGrain) {
+  const std::string grain = "[[grain]]\nx = 0.01\ny = 0.001\n";
+  EXPECT_EQ(error_of(grain + grain + grain + grain + "d = -1e-4\n"),
+            "x.toml:13: grain[3].d: must be >= 0 m (got -0.0001)");
+  EXPECT_EQ(error_of("[[grain]]\nx = 0.06\ny = 0.001\n"),
+            "x.toml:2: grain[0].x: must be < domain.width * grains.d_mean = 0.05 m (got 0.06)");
+  EXPECT_EQ(error_of("[[grain]]\nx = 0.01\n"),
+            "x.toml:1: grain[0]: needs x and y (m, the centre of the grain)");
+  EXPECT_EQ(error_of("[[grain]]\nx = 0.01\ny = 0.001\nvz = 1\n"),
+            "x.toml:4: grain[0].vz: unknown key (did you mean grain[0].vx?)");
+  // The domain check uses the resolved d_mean, --set included.
+  EXPECT_EQ(error_of("[[grain]]\nx = 0.04\ny = 0.001\n", {"grains.d_mean=1e-4"}),
+            "x.toml:2: grain[0].x: must be < domain.width * grains.d_mean = 0.025 m (got 0.04)");
+}
+
+TEST(SceneError, BadEvent) {
+  EXPECT_EQ(error_of("[[event]]\nt = 1\n"),
+            "x.toml:1: event[0]: needs perturb = true or shields = X");
+  EXPECT_EQ(error_of("[[event]]\nperturb = true\n"), "x.toml:1: event[0]: needs a time t (s)");
+  EXPECT_EQ(error_of("[[event]]\nt = 1\nperturb = true\nshields = 0.1\n"),
+            "x.toml:1: event[0]: give either perturb = true or shields = X, not both");
+  EXPECT_EQ(error_of("[[event]]\nt = 2\nshields = 0.1\nt_end = 1\n"),
+            "x.toml:4: event[0].t_end: must be > event[0].t = 2 s (got 1)");
+  EXPECT_EQ(error_of("[[event]]\nt = -1\nperturb = true\n"),
+            "x.toml:2: event[0].t: must be >= 0 s (got -1)");
+  EXPECT_EQ(error_of("[[event]]\nt = 1\nshields = 0.1\nprobability = 0.5\n"),
+            "x.toml:4: event[0].probability: only applies to a perturb event");
+  EXPECT_EQ(error_of("[[event]]\nt = 1\nperturb = false\n"),
+            "x.toml:3: event[0].perturb: must be true (leave it out for a shields event)");
+}
+
+TEST(SceneError, BadOverride) {
+  EXPECT_EQ(error_of("", {"wind.shields=-1"}), "--set wind.shields: must be >= 0 (got -1)");
+  EXPECT_EQ(error_of("", {"wind.shields"}),
+            "--set wind.shields: expected KEY=VALUE (e.g. wind.shields=0.05)");
+  EXPECT_EQ(error_of("", {"wind.shields="}),
+            "--set wind.shields: missing value (expected KEY=VALUE)");
+  EXPECT_EQ(error_of("", {"wind.shelds=0.1"}),
+            "--set wind.shelds: unknown key (did you mean wind.shields?)");
+  EXPECT_EQ(error_of("", {"seed=3"}),
+            "--set seed: unknown key (keys go in a table: did you mean run.seed?)");
+  EXPECT_EQ(
+      error_of("", {"grain.x=1"}),
+      "--set grain.x: [[grain]] entries cannot be set with --set (write them in the scene file)");
+  EXPECT_EQ(error_of("", {"event[0].t=1"}).rfind("--set event[0].t: [[event]] entries cannot", 0),
+            0u);
+  EXPECT_EQ(error_of("", {"run.seed=7x"}), "--set run.seed: expected an integer (got string)");
+  EXPECT_EQ(error_of("", {"grains.count=3.0"}),
+            "--set grains.count: expected an integer (got float)");
+  EXPECT_EQ(
+      error_of("", {"render.overlays=[\"wind\""}).rfind("--set render.overlays: invalid value", 0),
+      0u);
+  EXPECT_EQ(error_of("", {"grains.floor=stone"}),
+            "--set grains.floor: must be one of rough, flat (got \"stone\")");
+}
+
+TEST(SceneError, MissingFile) {
+  try {
+    load_scene("no/such/scene.toml");
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.message, "no/such/scene.toml: no such scene file");
+  }
+}
+
+TEST(SceneError, InvalidToml) {
+  const std::string message = error_of("[run]\nduration = = 3\n");
+  EXPECT_EQ(message.rfind("x.toml:2:", 0), 0u) << message;
+  EXPECT_NE(message.find("invalid TOML"), std::string::npos) << message;
+}
+
+TEST(SceneError, InvalidTomlFileNamesTheFile) {
+  const auto path = std::filesystem::temp_directory_path() / "saltation_test_scene_bad.toml";
+  std::ofstream(path) << "[wind\nshields = 1\n";
+  try {
+    load_scene(path.string());
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.message.rfind(path.string() + ":1:", 0), 0u) << e.message;
+  }
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace saltation
