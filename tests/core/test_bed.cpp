@@ -1,0 +1,97 @@
+// The deposited bed: settled, disordered, on a rough floor, and reused from the cache.
+#include "core/bed.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <unistd.h>
+
+#include "core/neighbors.h"
+
+using namespace saltation;
+namespace fs = std::filesystem;
+
+namespace {
+
+Scene small(const std::vector<std::string>& sets = {}) {
+  return load_scene(std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/test_small_bed.toml", sets);
+}
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("saltation-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+}  // namespace
+
+TEST(Bed, IsSettledOnARoughFloorWithTheRequestedGrains) {
+  Scene sc = small();
+  Model m = resolve_model(sc);
+  BedInfo info;
+  Grains g = make_bed(sc, m, "", &info);
+  EXPECT_FALSE(info.from_cache);
+  EXPECT_GT(info.settle_time, 0.0);
+  EXPECT_EQ(g.mobile(), 120u);
+  ASSERT_GT(g.n_fixed, 30u);  // one floor row of ~40 grains in 40 D
+  for (std::size_t i = 0; i < g.n_fixed; ++i) EXPECT_DOUBLE_EQ(g.y[i], 0.5 * g.d[i]);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    EXPECT_EQ(g.vx[i], 0.0);
+    EXPECT_GE(g.d[i], 0.5 * m.d_mean);
+    EXPECT_LE(g.d[i], 1.5 * m.d_mean);
+  }
+  // Settled: overlaps are the tiny static ones of a bed under gravity (~ weight / k).
+  NeighborList nl(m.width, m.height, 0.0);
+  nl.rebuild(g);
+  double worst = 0;
+  for (const auto* list : {&nl.mobile_pairs(), &nl.fixed_pairs()})
+    for (const Pair& p : *list) {
+      const double dx = periodic_dx(g.x[p.j] - g.x[p.i], m.width), dy = g.y[p.j] - g.y[p.i];
+      worst = std::max(worst, 0.5 * (g.d[p.i] + g.d[p.j]) - std::hypot(dx, dy));
+    }
+  EXPECT_LT(worst, 1e-3 * m.d_mean);
+  // Disordered: the grains' heights are not a few lattice rows.
+  double top = 0;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) top = std::max(top, g.y[i]);
+  EXPECT_LT(top, 6 * m.d_mean);  // 120 grains in 40 D: about three layers above the floor
+}
+
+TEST(Bed, SameSceneReusesTheCachedBedAndAnotherSeedDoesNot) {
+  const fs::path dir = fresh_dir("beds");
+  Scene sc = small();
+  Model m = resolve_model(sc);
+  BedInfo first, second, other;
+  Grains a = make_bed(sc, m, dir.string(), &first);
+  Grains b = make_bed(sc, m, dir.string(), &second);
+  EXPECT_FALSE(first.from_cache);
+  EXPECT_TRUE(second.from_cache);
+  EXPECT_EQ(first.cache_file, second.cache_file);
+  EXPECT_EQ(a.x, b.x);  // bit for bit (hex floats in the file)
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.d, b.d);
+  EXPECT_EQ(a.n_fixed, b.n_fixed);
+  Scene sc2 = small({"grains.bed_seed=99"});
+  Grains c = make_bed(sc2, resolve_model(sc2), dir.string(), &other);
+  EXPECT_FALSE(other.from_cache);
+  EXPECT_NE(other.cache_file, first.cache_file);
+  EXPECT_NE(a.x, c.x);
+  // The wind does not change the bed: a scene that differs only in theta shares it.
+  Scene sc3 = small({"wind.shields=0.3"});
+  BedInfo windy;
+  make_bed(sc3, resolve_model(sc3), dir.string(), &windy);
+  EXPECT_TRUE(windy.from_cache);
+  fs::remove_all(dir);
+}
+
+TEST(Bed, TooManyGrainsForTheDomainIsABadScene) {
+  Scene sc = small({"grains.count=5000"});
+  EXPECT_THROW(make_bed(sc, resolve_model(sc), ""), SceneError);
+}
+
+TEST(Bed, FlatFloorHasNoFrozenGrains) {
+  Scene sc = small({"grains.floor=\"flat\"", "grains.count=40"});
+  Grains g = make_bed(sc, resolve_model(sc), "");
+  EXPECT_EQ(g.n_fixed, 0u);
+  EXPECT_EQ(g.mobile(), 40u);
+}

@@ -1,0 +1,154 @@
+// The world as a whole: determinism, a bed at rest staying at rest, triggers, perturbations,
+// timeline events and the guards against numerical failure.
+#include "core/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/bed.h"
+
+using namespace saltation;
+
+namespace {
+
+const std::string kSmallBed = std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/test_small_bed.toml";
+
+struct Built {
+  Scene scene;
+  Model model;
+  std::unique_ptr<World> world;
+};
+
+Built build(const std::vector<std::string>& sets, bool triggers = true) {
+  Built b;
+  b.scene = load_scene(kSmallBed, sets);
+  b.model = resolve_model(b.scene);
+  b.world = std::make_unique<World>(b.scene, b.model, make_bed(b.scene, b.model, ""));
+  if (triggers) b.world->release_triggers(b.scene.trigger);
+  return b;
+}
+
+void advance(World& w, double t) {
+  while (w.time() < t) w.step();
+}
+
+double max_speed(const World& w) {
+  const Grains& g = w.grains();
+  double v = 0;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) v = std::max(v, std::hypot(g.vx[i], g.vy[i]));
+  return v;
+}
+
+}  // namespace
+
+TEST(World, SameSceneAndSeedGiveBitIdenticalStates) {
+  Built a = build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02"});
+  Built b = build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02"});
+  Built c = build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02",
+                   "run.seed=8"});
+  advance(*a.world, 0.05);
+  advance(*b.world, 0.05);
+  advance(*c.world, 0.05);
+  EXPECT_GT(a.world->perturbations(), 0);
+  EXPECT_EQ(a.world->grains().x, b.world->grains().x);
+  EXPECT_EQ(a.world->grains().vy, b.world->grains().vy);
+  EXPECT_NE(a.world->grains().x, c.world->grains().x);
+}
+
+TEST(World, SettledBedStaysAtRestWithoutTriggerLiftOrPerturbation) {
+  // theta = 0.1 is far above onset, yet no grain sticks out above h0, so the wind touches none.
+  Built b = build({"wind.shields=0.1"}, /*triggers=*/false);
+  World& w = *b.world;
+  const Grains start = w.grains();
+  advance(w, 0.2);
+  const Grains& g = w.grains();
+  double moved = 0;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i)
+    moved = std::max(moved, std::hypot(periodic_dx(g.x[i] - start.x[i], b.model.width), g.y[i] - start.y[i]));
+  EXPECT_LT(moved, 1e-4 * b.model.d_mean) << "the bed crept";
+  EXPECT_LT(max_speed(w), 1e-5);
+  EXPECT_LT(std::abs(w.flux()) / b.model.q_unit, 1e-7);
+  EXPECT_EQ(w.airborne(), 0);
+}
+
+TEST(World, TriggerGrainsAreReleasedAboveTheBed) {
+  Built b = build({}, /*triggers=*/false);
+  World& w = *b.world;
+  const std::size_t before = w.grains().size();
+  const double h0 = w.h0();
+  w.release_triggers(b.scene.trigger);
+  const Grains& g = w.grains();
+  ASSERT_EQ(g.size(), before + 4);
+  for (std::size_t i = before; i < g.size(); ++i) {
+    EXPECT_GE(g.y[i], h0 + 5 * b.model.d_mean - 1e-12);
+    EXPECT_LE(g.y[i], h0 + 15 * b.model.d_mean + 1e-12);
+    EXPECT_EQ(g.vx[i], 0.0);
+  }
+  EXPECT_EQ(w.airborne(), 4);
+}
+
+TEST(World, PerturbationLiftsSurfaceGrainsByOneDiameter) {
+  Built b = build({}, /*triggers=*/false);
+  World& w = *b.world;
+  const Grains before = w.grains();
+  const int lifted = w.perturb(1.0);
+  EXPECT_GT(lifted, 10);  // about one grain per surface column of a 40 D wide bed
+  int moved = 0;
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    const double dy = w.grains().y[i] - before.y[i];
+    if (dy != 0) {
+      EXPECT_DOUBLE_EQ(dy, b.model.d_mean);
+      EXPECT_FALSE(before.is_fixed(i));
+      ++moved;
+    }
+  }
+  EXPECT_EQ(moved, lifted);
+  EXPECT_EQ(w.perturb(0.0), 0);
+}
+
+TEST(World, ScheduledEventsChangeTheWindAndPerturbAtTheirTimes) {
+  Scene sc = parse_scene(
+      "[grains]\ncount = 40\n[domain]\nwidth = 20\nheight = 30\n[trigger]\ncount = 0\n"
+      "[wind]\nshields = 0.1\n"
+      "[[event]]\nt = 0.01\nshields = 0.05\n"
+      "[[event]]\nt = 0.02\nt_end = 0.04\nshields = 0.15\n"
+      "[[event]]\nt = 0.03\nperturb = true\nprobability = 1.0\n",
+      "events.toml");
+  Model m = resolve_model(sc);
+  World w(sc, m, make_bed(sc, m, ""));
+  advance(w, 0.009);
+  EXPECT_DOUBLE_EQ(w.theta(), 0.1);
+  advance(w, 0.011);
+  EXPECT_DOUBLE_EQ(w.theta(), 0.05);
+  EXPECT_EQ(w.perturbations(), 0);
+  advance(w, 0.03 + m.dt);
+  EXPECT_NEAR(w.theta(), 0.1, 0.002);  // half-way up the ramp 0.05 -> 0.15
+  EXPECT_EQ(w.perturbations(), 1);
+  advance(w, 0.045);
+  EXPECT_DOUBLE_EQ(w.theta(), 0.15);
+  EXPECT_NEAR(w.u_star(), m.shear_velocity(0.15), 1e-15);
+}
+
+TEST(World, GuardNamesTheStepTheGrainAndTheCause) {
+  Built b = build({});
+  World& w = *b.world;
+  advance(w, 0.001);
+  w.grains_mutable().vy[w.grains().n_fixed + 3] = std::nan("");
+  try {
+    w.check();
+    FAIL() << "no error";
+  } catch (const NumericalError& e) {
+    EXPECT_EQ(e.grain, static_cast<long>(w.grains().n_fixed + 3));
+    EXPECT_EQ(e.step, w.steps());
+    EXPECT_NE(std::string(e.what()).find("velocity is not finite"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("step"), std::string::npos);
+  }
+}
+
+TEST(World, GrainLeavingTheDomainStopsTheRun) {
+  Built b = build({});
+  World& w = *b.world;
+  w.grains_mutable().y[w.grains().size() - 1] = -1.0;
+  EXPECT_THROW(w.check(), NumericalError);
+}
