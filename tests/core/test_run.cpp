@@ -1,0 +1,139 @@
+// Whole runs of shipped scenes: saltation sustained above onset, the flux stopping far below it,
+// insensitivity to the feedback relaxation time, and bit-identical outputs for a seed.
+#include "core/run.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+using namespace saltation;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string scene_path(const std::string& name) {
+  return std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/" + name;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("saltation-run-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+std::string bed_cache() { return (fs::temp_directory_path() / "saltation-test-beds").string(); }
+
+nlohmann::json run_scene(const std::string& scene, const std::vector<std::string>& sets,
+                         const fs::path& out) {
+  saltation::Run run(load_scene(scene_path(scene), sets), RunOptions{bed_cache()});
+  return run.execute(out.string());
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Mean q~ over [t0, t1) of a run's time series, with a block-averaged standard error.
+std::pair<double, double> mean_flux(const Run& run, double t0, double t1) {
+  std::vector<double> q;
+  for (const Sample& s : run.recorder().samples())
+    if (s.t >= t0 && s.t < t1) q.push_back(s.q_tilde);
+  const std::size_t nb = 5, per = q.size() / nb;
+  double mean = 0, ss = 0;
+  std::vector<double> blocks;
+  for (std::size_t b = 0; b < nb; ++b) {
+    double sum = 0;
+    for (std::size_t k = 0; k < per; ++k) sum += q[b * per + k];
+    blocks.push_back(sum / per);
+    mean += blocks.back() / nb;
+  }
+  for (double b : blocks) ss += (b - mean) * (b - mean);
+  return {mean, std::sqrt(ss / (nb * (nb - 1.0)))};
+}
+
+}  // namespace
+
+TEST(WholeRun, OnsetSceneAtTheta01SaltatesWithAStationaryFlux) {
+  const fs::path out = fresh_dir("onset");
+  saltation::Run run(load_scene(scene_path("onset.toml"), {"wind.shields=0.1", "run.duration=2.5",
+                                                "measure.start=1.0", "render.enabled=false"}),
+          RunOptions{bed_cache()});
+  const nlohmann::json s = run.execute(out.string());
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_FALSE(s["settled"].get<bool>());
+  const double q = s["saturated_flux"]["q_tilde"].get<double>();
+  const double err = s["saturated_flux"]["error"].get<double>();
+  EXPECT_GT(q, 0.01) << "saltation at theta = 0.1 should carry a clear flux";
+  EXPECT_LT(err, 0.1 * q);
+  for (const Sample& x : run.recorder().samples())
+    if (x.t > 0.5) EXPECT_GT(x.airborne, 0) << "saltation died at t = " << x.t;
+  // Stationary: the two halves of the window agree within their errors (4 sigma).
+  const auto [q1, e1] = mean_flux(run, 1.0, 1.75);
+  const auto [q2, e2] = mean_flux(run, 1.75, 2.5);
+  EXPECT_LT(std::abs(q1 - q2), 4 * std::hypot(e1, e2)) << q1 << " vs " << q2;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
+  EXPECT_TRUE(fs::exists(out / "profiles.csv"));
+  fs::remove_all(out);
+}
+
+TEST(WholeRun, OnsetSceneAtTheta0003StopsSaltating) {
+  const fs::path out = fresh_dir("stop");
+  const nlohmann::json s = run_scene("onset.toml",
+                                     {"wind.shields=0.003", "run.duration=6", "run.stop_when_settled=true",
+                                      "run.settle_window=0.3", "render.enabled=false"},
+                                     out);
+  EXPECT_TRUE(s["settled"].get<bool>());
+  EXPECT_LT(s["settling_time"].get<double>(), 5.0);
+  EXPECT_LT(s["t_end"].get<double>(), 6.0) << "stop_when_settled ends the run early";
+  fs::remove_all(out);
+}
+
+TEST(WholeRun, SameSeedGivesBitIdenticalOutputsAndAnotherSeedOthers) {
+  const std::vector<std::string> sets = {"wind.lift=0.425", "output.grains=true",
+                                         "perturbation.probability=0.2", "perturbation.interval=0.05"};
+  const fs::path a = fresh_dir("a"), b = fresh_dir("b"), c = fresh_dir("c");
+  run_scene("test_small_bed.toml", sets, a);
+  run_scene("test_small_bed.toml", sets, b);
+  auto other = sets;
+  other.push_back("run.seed=8");
+  run_scene("test_small_bed.toml", other, c);
+  for (const char* f : {"timeseries.csv", "profiles.csv", "grains.csv"}) {
+    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+    EXPECT_NE(slurp(a / f), slurp(c / f)) << f;
+  }
+  for (const auto& p : {a, b, c}) fs::remove_all(p);
+}
+
+TEST(WholeRun, SaturatedFluxBarelyDependsOnTheFeedbackRelaxationTime) {
+  // q~ at theta = 0.1 for T_w = 0.3 ms and 3 ms (the default 1 ms lies between): less than 5% apart.
+  // 8 s of saltation each gives errors near 1%, so a 5% difference would stand out at ~4 sigma.
+  auto flux = [](double tw, double* q, double* err) {
+    const fs::path out = fresh_dir("tw" + std::to_string(tw));
+    saltation::Run run(load_scene(scene_path("onset.toml"),
+                       {"wind.relaxation=" + std::to_string(tw), "run.duration=9",
+                        "measure.start=1.0", "render.enabled=false"}),
+            RunOptions{bed_cache()});
+    const nlohmann::json s = run.execute(out.string());
+    *q = s["saturated_flux"]["q_tilde"].get<double>();
+    *err = s["saturated_flux"]["error"].get<double>();
+    fs::remove_all(out);
+  };
+  double q_fast = 0, e_fast = 0, q_slow = 0, e_slow = 0;
+  std::thread fast(flux, 0.3e-3, &q_fast, &e_fast);  // two cores: both at once
+  flux(3e-3, &q_slow, &e_slow);
+  fast.join();
+  const double mean = 0.5 * (q_fast + q_slow);
+  std::printf("q~(T_w = 0.3 ms) = %.5f +- %.5f, q~(T_w = 3 ms) = %.5f +- %.5f\n", q_fast, e_fast,
+              q_slow, e_slow);
+  EXPECT_LT(std::abs(q_fast - q_slow), 0.05 * mean);
+}
