@@ -77,12 +77,12 @@ int run_command(const RunArgs& a) {
   if (!a.quiet) {
     std::string effects;
     for (const auto& e : run->world().effects()) effects += (effects.empty() ? "" : ", ") + e;
-    std::fprintf(stderr,
-                 "saltation: %s: N = %zu mobile + %zu floor grains, theta = %.4g, u* = %.4g m/s, "
-                 "dt = %.3g s (t_c/%.0f), %s bed\n  effects: %s\n",
-                 scene.name.c_str(), run->world().grains().mobile(), run->world().grains().n_fixed,
-                 m.theta, m.u_star, m.dt, m.t_contact / m.dt,
-                 run->bed().from_cache ? "cached" : "newly settled", effects.c_str());
+    const char* bed = scene.grains.count == 0 ? "no generated" : run->bed().from_cache ? "cached" : "newly settled";
+    std::fprintf(stderr, "saltation: %s: N = %zu mobile + %zu floor grains, dt = %.3g s (t_c/%.0f), %s bed\n",
+                 scene.name.c_str(), run->world().grains().mobile(), run->world().grains().n_fixed, m.dt,
+                 m.t_contact / m.dt, bed);
+    if (m.wind_on) std::fprintf(stderr, "  wind: theta = %.4g, u* = %.4g m/s\n", m.theta, m.u_star);
+    std::fprintf(stderr, "  effects: %s\n", effects.c_str());
     for (const auto& w : run->warnings()) std::fprintf(stderr, "saltation: warning: %s\n", w.c_str());
   }
   std::vector<std::unique_ptr<SnapshotSink>> sinks;

@@ -72,7 +72,7 @@ World::World(const Scene& scene, const Model& model, Grains grains)
 void World::step() {
   move_grains();                                   // x += dt v + dt^2 a/2;  v -> v + dt a
   if (neighbors_.stale()) {
-    check();                                       // a guard at every rebuild: cheap, and on time
+    check_at(steps_ + 1, t_ + model_.dt);          // a guard at every rebuild: cheap, and on time
     neighbors_.rebuild(grains_);
   }
   start_forces();                                  // a = -g e_y
@@ -248,19 +248,19 @@ void World::forces_only(bool gravity, bool contacts, bool walls, bool fluid) {
   }
 }
 
-void World::check() const {
+void World::check_at(long step, double t) const {
   const Grains& g = grains_;
   for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
     const long id = static_cast<long>(i);
     if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]))
-      throw NumericalError(steps_, t_, id, "position is not finite");
+      throw NumericalError(step, t, id, "position is not finite");
     if (!std::isfinite(g.vx[i]) || !std::isfinite(g.vy[i]))
-      throw NumericalError(steps_, t_, id, "velocity is not finite");
+      throw NumericalError(step, t, id, "velocity is not finite");
     if (g.y[i] < -g.d[i] || g.y[i] > model_.height + g.d[i]) {
       std::ostringstream s;
       s << "left the domain through the " << (g.y[i] < 0 ? "bottom" : "top") << " wall (y = "
         << g.y[i] << " m); the contact stiffness may be too low for the impact speeds, or dt too large";
-      throw NumericalError(steps_, t_, id, s.str());
+      throw NumericalError(step, t, id, s.str());
     }
   }
 }

@@ -60,8 +60,9 @@ class World {
   void update_bed();
   /// Recomputes h0 from the grains without touching the wind (for measurements of wind-free runs).
   void refresh_bed_height();
-  /// Throws NumericalError if a grain is not finite or has left the domain.
-  void check() const;
+  /// Throws NumericalError if a grain is not finite or has left the domain. Inside a step the
+  /// guard names the step being computed (steps() + 1).
+  void check() const { check_at(steps_, t_); }
 
   // State.
   const Grains& grains() const { return grains_; }
@@ -98,6 +99,7 @@ class World {
   void update_wind();
   void apply_due_events();
   void grains_changed();
+  void check_at(long step, double t) const;
 
   Model model_;
   Grains grains_;

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages saltation needs to build, test and render (only what is missing).
+set -euo pipefail
+packages=(cmake ninja-build g++ pkg-config libeigen3-dev libpng-dev libosmesa6-dev libgtest-dev
+          libbenchmark-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfreetype-dev
+          fonts-dejavu-core ffmpeg)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all packages present"
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "install-deps: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,55 @@
+// The renderer as a SnapshotSink: snapshots are queued (blocking when the queue is full, so no
+// frame is lost), rendered on a thread that owns the GL context, and encoded to PNG by a pool of
+// worker threads while the next frame renders. Optionally a movie through ffmpeg, and a contact
+// sheet. Output: <out>/frames/frame_000000.png ..., <out>/frames/manifest.json,
+// <out>/contact_sheet.png and <out>/<render.movie>.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "core/scene.h"
+#include "core/sink.h"
+
+namespace saltation::render {
+
+struct FrameSinkOptions {
+  std::size_t queue_capacity = 4;  // snapshots waiting for the render thread
+  int encoder_threads = 0;         // PNG encoders; 0: one per hardware thread
+  bool contact_sheet = true;       // write <out>/contact_sheet.png
+};
+
+class FrameSink final : public SnapshotSink {
+ public:
+  /// Starts the render thread (making its GL context) and the encoders; throws
+  /// std::runtime_error when the GL context, the output folders or ffmpeg cannot be had, or the
+  /// section is invalid. Without ffmpeg on PATH it says so on stderr and writes only frames.
+  FrameSink(const RenderSection& render, const std::string& out_dir, FrameSinkOptions options = {});
+  /// Finishes if finish() was not called (errors are then only reported on stderr).
+  ~FrameSink() override;
+
+  /// Queues a snapshot (waiting while the queue is full); snapshots outside
+  /// [render.t_start, render.t_end] are skipped. Rethrows an error of the render or encoder
+  /// threads.
+  void consume(Snapshot snapshot) override;
+  /// Waits for every frame, then writes the manifest, contact sheet and movie; rethrows the
+  /// first error of any thread. Further calls do nothing.
+  void finish() override;
+
+  /// Whether finish() produced the movie; movie_status() says what happened either way.
+  bool movie_written() const;
+  std::string movie_status() const;
+  /// PNG frames written so far.
+  std::size_t frames_written() const;
+
+ private:
+  class Pipeline;
+  std::unique_ptr<Pipeline> pipeline_;
+};
+
+/// The sink the app attaches when the scene has a [render] table.
+std::unique_ptr<saltation::SnapshotSink> make_frame_sink(const saltation::RenderSection& render,
+                                                         const std::string& out_dir);
+
+}  // namespace saltation::render

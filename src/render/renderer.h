@@ -1,0 +1,50 @@
+// One frame from one snapshot: grains as disks, then overlays and labels, into an offscreen GL
+// context. Usable on its own (tests, benchmarks); FrameSink runs one on its render thread.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/scene.h"
+#include "core/snapshot.h"
+#include "render/overlay_pass.h"
+
+namespace saltation::render {
+
+class GlContext;
+class DiskPass;
+
+class Renderer {
+ public:
+  /// Makes the GL context (render.width x render.height) and the passes on the calling thread;
+  /// throws std::runtime_error when there is no GL context or the section names an unknown
+  /// colour quantity or overlay.
+  explicit Renderer(const RenderSection& render);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Draws the snapshot; returns RGBA pixels, top row first, valid until the next draw.
+  const std::vector<std::uint8_t>& draw(const Snapshot& snapshot);
+  /// Draws the snapshot into `rgba` (width * height * 4 bytes, the caller's).
+  void draw_into(const Snapshot& snapshot, std::uint8_t* rgba);
+
+  int width() const { return render_.width; }
+  int height() const { return render_.height; }
+  /// The profile scales of the last frame drawn.
+  const FrameLayout& layout() const { return layout_; }
+
+ private:
+  RenderSection render_;
+  std::vector<std::uint8_t> pixels_;  // the frame of draw()
+  std::unique_ptr<GlContext> context_;
+  std::unique_ptr<DiskPass> disks_;
+  std::unique_ptr<OverlayPass> overlays_;
+  FrameLayout layout_;
+};
+
+/// Background of every frame.
+inline constexpr Rgba8 kBackground{255, 255, 255, 255};
+
+}  // namespace saltation::render

@@ -1,0 +1,137 @@
+#include "render/shape_pass.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <utility>
+
+#include "render/embedded_shaders.h"
+
+namespace saltation::render {
+
+void ShapeBatch::line(Point a, Point b, double width, Rgba8 color) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double length = std::hypot(dx, dy);
+  if (!(length > 0)) return;
+  const double half = 0.5 * width;
+  // The quad reaches one pixel past the stroke's edge, where the shader ramps coverage to 0.
+  const double reach = half + 1;
+  const double ux = dx / length, uy = dy / length;  // along
+  const double nx = -uy * reach, ny = ux * reach;   // across
+  const double ax = a.x - ux * half, ay = a.y - uy * half;
+  const double bx = b.x + ux * half, by = b.y + uy * half;
+  auto vertex = [&](double x, double y, double across) {
+    vertices_.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(across),
+                         static_cast<float>(half), color});
+  };
+  vertex(ax + nx, ay + ny, reach);
+  vertex(ax - nx, ay - ny, -reach);
+  vertex(bx + nx, by + ny, reach);
+  vertex(bx + nx, by + ny, reach);
+  vertex(ax - nx, ay - ny, -reach);
+  vertex(bx - nx, by - ny, -reach);
+}
+
+namespace {
+
+/// Ramer-Douglas-Peucker: drops the points that lie within `tolerance` px of the line through
+/// their neighbours. A profile has a node every quarter grain, mostly a pixel or two apart, and
+/// llvmpipe pays about a microsecond per triangle; this keeps the curve and loses the cost.
+std::vector<Point> simplify(const std::vector<Point>& points, double tolerance) {
+  if (points.size() < 3) return points;
+  std::vector<bool> keep(points.size(), false);
+  keep.front() = keep.back() = true;
+  std::vector<std::pair<std::size_t, std::size_t>> spans = {{0, points.size() - 1}};
+  while (!spans.empty()) {
+    const auto [first, last] = spans.back();
+    spans.pop_back();
+    const Point a = points[first], b = points[last];
+    const double dx = b.x - a.x, dy = b.y - a.y, length = std::hypot(dx, dy);
+    double farthest = -1;
+    std::size_t split = first;
+    for (std::size_t k = first + 1; k < last; ++k) {
+      const double ex = points[k].x - a.x, ey = points[k].y - a.y;
+      const double distance =
+          length > 0 ? std::abs(ex * dy - ey * dx) / length : std::hypot(ex, ey);
+      if (distance > farthest) farthest = distance, split = k;
+    }
+    if (farthest > tolerance) {
+      keep[split] = true;
+      spans.push_back({first, split});
+      spans.push_back({split, last});
+    }
+  }
+  std::vector<Point> kept;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    if (keep[k]) kept.push_back(points[k]);
+  return kept;
+}
+
+}  // namespace
+
+void ShapeBatch::polyline(const std::vector<Point>& all_points, double width, Rgba8 color,
+                          double dash) {
+  const std::vector<Point> points = simplify(all_points, 0.2);
+  if (dash <= 0) {
+    for (std::size_t i = 1; i < points.size(); ++i) line(points[i - 1], points[i], width, color);
+    return;
+  }
+  // Walk the polyline by arc length, so the dashes run on across its corners.
+  double phase = 0;  // arc length into the current dash + gap period
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const Point a = points[i - 1], b = points[i];
+    const double length = std::hypot(b.x - a.x, b.y - a.y);
+    double s = 0;
+    while (s < length) {
+      const bool on = phase < dash;
+      const double step = std::min(length - s, (on ? dash : 2 * dash) - phase);
+      if (on) {
+        auto at = [&](double u) { return Point{a.x + (b.x - a.x) * u, a.y + (b.y - a.y) * u}; };
+        // Squared-off ends would lengthen each dash by a width: pull them back in.
+        const double inset = std::min(0.5 * width, 0.5 * step);
+        line(at((s + inset) / length), at((s + step - inset) / length), width, color);
+      }
+      s += step;
+      phase = std::fmod(phase + step, 2 * dash);
+    }
+  }
+}
+
+void ShapeBatch::rect(Point a, Point b, Rgba8 color) {
+  constexpr float kSolid = 1e6f;  // half width no pixel can be outside of: flat coverage 1
+  auto vertex = [&](double x, double y) {
+    vertices_.push_back({static_cast<float>(x), static_cast<float>(y), 0.0f, kSolid, color});
+  };
+  vertex(a.x, a.y);
+  vertex(b.x, a.y);
+  vertex(a.x, b.y);
+  vertex(a.x, b.y);
+  vertex(b.x, a.y);
+  vertex(b.x, b.y);
+}
+
+ShapePass::ShapePass()
+    : program_(shaders::shape_vert, shaders::shape_frag, "shape"),
+      viewport_(program_.uniform("viewport")) {
+  using Vertex = ShapeBatch::Vertex;
+  stream_.bind();
+  const auto stride = static_cast<GLsizei>(sizeof(Vertex));
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<void*>(offsetof(Vertex, x)));
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<void*>(offsetof(Vertex, across)));
+  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
+                        reinterpret_cast<void*>(offsetof(Vertex, color)));
+  for (GLuint attribute = 0; attribute < 3; ++attribute) glEnableVertexAttribArray(attribute);
+}
+
+void ShapePass::draw(const ShapeBatch& batch, int width, int height) {
+  const auto& vertices = batch.vertices();
+  if (vertices.empty()) return;
+  program_.use();
+  glUniform2f(viewport_, static_cast<float>(width), static_cast<float>(height));
+  stream_.upload(vertices.data(), vertices.size() * sizeof(ShapeBatch::Vertex));
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
+}
+
+}  // namespace saltation::render

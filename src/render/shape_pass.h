@@ -1,0 +1,48 @@
+// Antialiased lines and flat rectangles in pixel coordinates: the strokes of every overlay
+// (profiles, h0, axes, colour bar). A ShapeBatch collects them on the CPU, ShapePass draws them.
+#pragma once
+
+#include <vector>
+
+#include "render/colormap.h"
+#include "render/gl_program.h"
+
+namespace saltation::render {
+
+struct Point {
+  double x = 0, y = 0;  // px, y down
+};
+
+class ShapeBatch {
+ public:
+  /// A straight stroke of the given width (px), its ends squared off by half the width.
+  void line(Point a, Point b, double width, Rgba8 color);
+  /// Consecutive points joined by strokes; dash > 0 draws dash px, skips dash px, and so on.
+  void polyline(const std::vector<Point>& points, double width, Rgba8 color, double dash = 0);
+  /// A filled axis-aligned rectangle from corner a to corner b.
+  void rect(Point a, Point b, Rgba8 color);
+  void clear() { vertices_.clear(); }
+
+  struct Vertex {
+    float x, y;                // px
+    float across, half_width;  // px: distance from the centre line, and the stroke's half width
+    Rgba8 color;
+  };
+  const std::vector<Vertex>& vertices() const { return vertices_; }
+
+ private:
+  std::vector<Vertex> vertices_;
+};
+
+class ShapePass {
+ public:
+  ShapePass();
+  void draw(const ShapeBatch& batch, int width, int height);
+
+ private:
+  GlProgram program_;
+  GlVertexStream stream_;
+  GLint viewport_;
+};
+
+}  // namespace saltation::render

@@ -1,0 +1,31 @@
+#include "render/view.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace saltation::render {
+
+View::View(const RenderSection& render, const Snapshot& snapshot)
+    : width_(render.width), height_(render.height) {
+  double window_width = snapshot.width, window_height = snapshot.height;
+  if (render.view_width > 0) {
+    if (snapshot.d_mean <= 0)
+      throw std::runtime_error(
+          "render view: render.view_* are in D_mean, but the snapshot's "
+          "d_mean is not positive");
+    x0_ = render.view_x * snapshot.d_mean;
+    y0_ = render.view_y * snapshot.d_mean;
+    window_width = render.view_width * snapshot.d_mean;
+    window_height = render.view_height > 0 ? render.view_height * snapshot.d_mean
+                                           : window_width * height_ / width_;
+  }
+  if (!(window_width > 0) || !(window_height > 0))
+    throw std::runtime_error(
+        "render view: the snapshot has no domain size (width and height "
+        "must be positive)");
+  scale_ = std::min(width_ / window_width, height_ / window_height);
+  offset_x_ = 0.5 * (width_ - window_width * scale_);
+  offset_y_ = 0.5 * (height_ - window_height * scale_);
+}
+
+}  // namespace saltation::render

@@ -1,0 +1,136 @@
+// The command line as a user meets it: help, version, bad input (exit 2, nothing written), a
+// small run and its outputs, and a numerical failure (exit 3, outputs so far kept).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+fs::path temp(const std::string& name) {
+  return fs::temp_directory_path() / ("saltation-cli-" + name + "-" + std::to_string(::getpid()));
+}
+
+Result saltation(const std::string& args) {
+  const fs::path log = temp("log");
+  const std::string cmd = std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1";
+  const int raw = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, s.str()};
+}
+
+std::string scene(const std::string& name) {
+  return std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/" + name;
+}
+
+fs::path write_scene(const std::string& name, const std::string& text) {
+  const fs::path p = temp(name + ".toml");
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string first_line(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+}  // namespace
+
+TEST(Cli, HelpAndVersion) {
+  const Result help = saltation("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.output.find("run"), std::string::npos);
+  const Result run_help = saltation("run --help");
+  EXPECT_EQ(run_help.status, 0);
+  EXPECT_NE(run_help.output.find("--set"), std::string::npos);
+  EXPECT_NE(run_help.output.find("--out"), std::string::npos);
+  const Result version = saltation("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_NE(version.output.find("saltation 0."), std::string::npos);
+}
+
+TEST(Cli, UnknownKeyIsRefusedWithItsLineAndNoOutputFolder) {
+  const fs::path bad = write_scene("typo", "[run]\nduration = 0.01\n[wind]\nshelds = 0.1\n");
+  const fs::path out = temp("typo-out");
+  const Result r = saltation("run " + bad.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find(bad.string() + ":4: wind.shelds"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("did you mean wind.shields"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove(bad);
+}
+
+TEST(Cli, OutOfRangeValuesAndBadOverridesAreRefused) {
+  const fs::path out = temp("range-out");
+  for (const std::string& set : {"grains.d_mean=-2e-4", "wind.shields=-1", "run.seed=\\\"x\\\"",
+                                 "run.dt=1e-3", "nokey=1", "wind.drag=stokes"}) {
+    const Result r = saltation("run " + scene("test_small_bed.toml") + " --set \"" + set +
+                               "\" --out " + out.string());
+    EXPECT_EQ(r.status, 2) << set << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << set;
+  }
+  const Result dt = saltation("run " + scene("test_small_bed.toml") + " --set run.dt=1e-3 --out " + out.string());
+  EXPECT_NE(dt.output.find("stability limit"), std::string::npos) << dt.output;
+  const Result missing = saltation("run /nonexistent/scene.toml --out " + out.string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("/nonexistent/scene.toml"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, SmallRunWritesItsOutputs) {
+  const fs::path out = temp("small-out");
+  const Result r = saltation("run " + scene("test_small_bed.toml") +
+                             " --set run.duration=0.03 --set output.grains=true --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(first_line(out / "timeseries.csv"), "t,q,q_tilde,q_tilde_air,airborne,h0,kinetic_energy,theta");
+  EXPECT_EQ(first_line(out / "profiles.csv"), "y,y_above_h0,u,u_log,u_tau,concentration,momentum_transfer");
+  EXPECT_EQ(first_line(out / "grains.csv"), "t,id,x,y,vx,vy,d");
+  nlohmann::json s;
+  std::ifstream(out / "summary.json") >> s;
+  for (const char* key : {"u_star", "theta", "dt", "t_c", "k", "gamma", "gamma_wall", "restitution",
+                          "restitution_wall", "N", "seed"})
+    EXPECT_TRUE(s["parameters"].contains(key)) << key;
+  EXPECT_EQ(s["parameters"]["N"], 124);
+  EXPECT_EQ(s["effects"], (nlohmann::json{"gravity", "contacts", "walls", "drag_cheng", "wind_feedback", "wind_profile"}));
+  for (const char* key : {"saturated_flux", "settling_time", "steps", "wall_seconds", "particle_steps_per_second"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_TRUE(s["saturated_flux"].contains("error"));
+  EXPECT_GT(s["steps"].get<long>(), 0);
+  fs::remove_all(out);
+}
+
+TEST(Cli, NumericalBlowUpStopsWithExitThreeAndKeepsTheOutputs) {
+  // A very soft contact (k_hat = 1) and a grain thrown at the wall at 50 m/s: it goes through.
+  const fs::path bad = write_scene("blowup",
+                                   "[run]\nduration = 1.0\noutput_interval = 0.001\n[grains]\ncount = 0\n"
+                                   "[trigger]\ncount = 0\n[contact]\nstiffness = 1\n"
+                                   "[[grain]]\nx = 0.01\ny = 0.005\nvy = -50\n");
+  const fs::path out = temp("blowup-out");
+  const Result r = saltation("run " + bad.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("grain 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("step"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bottom wall"), std::string::npos) << r.output;
+  nlohmann::json s;
+  std::ifstream(out / "summary.json") >> s;
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
+  fs::remove_all(out);
+  fs::remove(bad);
+}
