@@ -4,6 +4,8 @@
 // 60 000 steps (0.1 s), so every repetition does the same work.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <sstream>
 #include <string>
 
 #include "core/run.h"
@@ -21,6 +23,11 @@ std::unique_ptr<Run> prepared(int grains, bool all_effects) {
   if (all_effects) {
     sets.push_back("wind.lift=0.425");
     sets.push_back("perturbation.probability=0.2");
+  }
+  // Extra overrides for experiments: SALTATION_BENCH_SET="run.skin=0.5 wind.update_interval=20".
+  if (const char* extra = std::getenv("SALTATION_BENCH_SET")) {
+    std::istringstream words(extra);
+    for (std::string w; words >> w;) sets.push_back(w);
   }
   Scene scene = load_scene(std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/onset.toml", sets);
   RunOptions opt;

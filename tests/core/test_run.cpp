@@ -80,6 +80,18 @@ TEST(WholeRun, OnsetSceneAtTheta01SaltatesWithAStationaryFlux) {
   const auto [q1, e1] = mean_flux(run, 1.0, 1.75);
   const auto [q2, e2] = mean_flux(run, 1.75, 2.5);
   EXPECT_LT(std::abs(q1 - q2), 4 * std::hypot(e1, e2)) << q1 << " vs " << q2;
+  // The grains weaken the wind near the bed; at the top, above nearly all of them, the local shear
+  // velocity is back to u* (the profile runs parallel to the log profile there).
+  const Profiles p = run.recorder().profiles();
+  ASSERT_GT(p.samples, 100);
+  const double u_star = run.model().u_star;
+  const std::size_t top = p.y.size() - 1;
+  EXPECT_NEAR(p.u_tau[top], u_star, 0.03 * u_star);
+  for (std::size_t b = 0; b < p.y.size(); ++b) {
+    if (p.y[b] > p.h0_mean + 2 * run.model().d_mean && p.y[b] < p.h0_mean + 10 * run.model().d_mean)
+      EXPECT_LT(p.u[b], 0.5 * p.u_log[b]) << "y = " << p.y[b];
+    if (b > 0) EXPECT_GE(p.u_tau[b] + 1e-12, p.u_tau[b - 1]) << "u_tau grows with height";
+  }
   EXPECT_TRUE(fs::exists(out / "summary.json"));
   EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
   EXPECT_TRUE(fs::exists(out / "profiles.csv"));
