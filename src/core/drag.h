@@ -10,7 +10,8 @@
 
 namespace saltation {
 
-/// Cube root of x >= 0 to within a few ulp (checked against std::cbrt in the tests); 0 for x <= 0.
+/// Cube root of x >= 0 to within 8 ulp, 2e-15 relative (checked against std::cbrt in the tests);
+/// 0 for x <= 0.
 /// A first guess from the high word (fdlibm's hx/3 + B1, about 5%) and three Halley steps
 /// (cubic convergence: 5% -> 1e-4 -> 1e-12 -> rounding). Branch-free, so the drag pass
 /// vectorizes; several times faster than libm's cbrt, which dominated that pass.

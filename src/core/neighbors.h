@@ -30,7 +30,7 @@ class NeighborList {
     ux += dx;
     uy += dy;
     const double d2 = ux * ux + uy * uy;
-    if (d2 > max_disp2_) max_disp2_ = d2;
+    if (d2 > max_disp2_ || d2 != d2) max_disp2_ = d2;  // a NaN sticks: stale() then says so
   }
   /// True when a grain has moved far enough that a contact could be missed.
   bool stale() const { return !(max_disp2_ <= 0.25 * skin_ * skin_); }  // NaN counts as stale
