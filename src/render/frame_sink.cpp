@@ -333,9 +333,9 @@ std::size_t FrameSink::frames_written() const {
   return pipeline_->frames_written();
 }
 
-std::unique_ptr<saltation::SnapshotSink> make_frame_sink(const saltation::RenderSection& render,
-                                                         const std::string& out_dir) {
-  return std::make_unique<FrameSink>(render, out_dir);
-}
-
 }  // namespace saltation::render
+
+std::unique_ptr<saltation::SnapshotSink> saltation::make_frame_sink(
+    const saltation::RenderSection& render, const std::string& out_dir) {
+  return std::make_unique<render::FrameSink>(render, out_dir);
+}

@@ -23,8 +23,9 @@ struct FrameSinkOptions {
 class FrameSink final : public SnapshotSink {
  public:
   /// Starts the render thread (making its GL context) and the encoders; throws
-  /// std::runtime_error when the GL context, the output folders or ffmpeg cannot be had, or the
-  /// section is invalid. Without ffmpeg on PATH it says so on stderr and writes only frames.
+  /// std::runtime_error when there is no GL context, the output folder cannot be made, or the
+  /// section is invalid (colour quantity, overlay, movie extension). Without ffmpeg on PATH it
+  /// says so on stderr and writes the frames only.
   FrameSink(const RenderSection& render, const std::string& out_dir, FrameSinkOptions options = {});
   /// Finishes if finish() was not called (errors are then only reported on stderr).
   ~FrameSink() override;
@@ -33,8 +34,9 @@ class FrameSink final : public SnapshotSink {
   /// [render.t_start, render.t_end] are skipped. Rethrows an error of the render or encoder
   /// threads.
   void consume(Snapshot snapshot) override;
-  /// Waits for every frame, then writes the manifest, contact sheet and movie; rethrows the
-  /// first error of any thread. Further calls do nothing.
+  /// Waits for every frame and the movie, then writes the manifest and contact sheet; rethrows
+  /// the first error of any thread (a failed ffmpeg after the manifest is written). Further calls
+  /// do nothing.
   void finish() override;
 
   /// Whether finish() produced the movie; movie_status() says what happened either way.
@@ -48,8 +50,13 @@ class FrameSink final : public SnapshotSink {
   std::unique_ptr<Pipeline> pipeline_;
 };
 
-/// The sink the app attaches when the scene has a [render] table.
+}  // namespace saltation::render
+
+namespace saltation {
+
+/// The sink the app attaches when the scene has a [render] table: a render::FrameSink (cast to
+/// it for movie_written() and movie_status()).
 std::unique_ptr<saltation::SnapshotSink> make_frame_sink(const saltation::RenderSection& render,
                                                          const std::string& out_dir);
 
-}  // namespace saltation::render
+}  // namespace saltation

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 namespace saltation::render {
@@ -62,6 +64,23 @@ std::string power_of_ten(int exponent) {
   return text;
 }
 
+/// Three significant digits, as printed: "0.35", "1.2×10⁴" rather than "1.2e+04".
+std::string number(double value) {
+  const double magnitude = std::abs(value);
+  if (magnitude == 0 || (magnitude >= 1e-3 && magnitude < 1e3)) return format("%.3g", value);
+  if (magnitude >= 1e3 && magnitude < 1e4) return format("%.0f", value);  // %.3g: "1e+03"
+  // printf rounds the mantissa and carries into the exponent; then drop the trailing zeros.
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2e", magnitude);
+  std::string mantissa(buffer, std::strchr(buffer, 'e'));
+  const int exponent = std::atoi(std::strchr(buffer, 'e') + 1);
+  while (mantissa.back() == '0') mantissa.pop_back();
+  if (mantissa.back() == '.') mantissa.pop_back();
+  const std::string sign = value < 0 ? "\u2212" : "";
+  if (mantissa == "1") return sign + power_of_ten(exponent);
+  return sign + mantissa + "\u00d7" + power_of_ten(exponent);
+}
+
 /// Centre of the pixel row or column at p, so one-pixel strokes cover exactly one pixel.
 double snap(double p) {
   return std::floor(p) + 0.5;
@@ -98,19 +117,14 @@ OverlayPass::OverlayPass(int width, int height, const Overlays& overlays)
 FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const ColorScale& scale) {
   batch_.clear();
   FrameLayout layout;
-  const double row = text_.line_height();
   const bool has_profiles = !snapshot.profile_y.empty();
 
-  // The axes, each in its profile's colour: the wind's under the status line on the left, level
-  // with the colour bar; the others stacked under the colour bar's labels on the right.
-  const double wind_axis = margin_ + row + 0.5 * bar_height_;
-  double right_axis = margin_ + 2.5 * row + bar_height_;
+  // Curves first, so the axes and labels drawn after them stay legible on top.
   if (overlays_.wind && has_profiles) {
     double full = interpolate(snapshot.profile_y, snapshot.wind_u_log, view.top());
     if (!(full > 0)) full = max_abs(snapshot.wind_u);
     if (full > 0) {
       layout.wind = {margin_, 1, full, 0.4 * width_};
-      axis(layout.wind, wind_axis, kInk, "wind u [m/s]   (dashed: log law)");
       // The wind is nil inside the bed: start the curves at the node just below h0.
       profile(snapshot, view, snapshot.wind_u_log, layout.wind, 0.75 * line_width_, kInk,
               4 * line_width_, snapshot.h0);
@@ -124,17 +138,14 @@ FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const 
     if (largest > 0) {
       const double full = std::pow(10.0, std::ceil(std::log10(largest) - 1e-9));
       layout.concentration = {width_ - margin_, -1, full, 0.15 * width_, 4};
-      axis(layout.concentration, right_axis, kConcentrationInk, "concentration");
       profile(snapshot, view, snapshot.concentration, layout.concentration, line_width_,
               kConcentrationInk);
-      right_axis += 2 * row;
     }
   }
   if (overlays_.momentum && has_profiles) {
     const double full = nice_ceil(max_abs(snapshot.momentum));
     if (full > 0) {
       layout.momentum = {width_ - margin_, -1, full, 0.15 * width_};
-      axis(layout.momentum, right_axis, kMomentumInk, "momentum transfer [N/m\u00b3]");
       profile(snapshot, view, snapshot.momentum, layout.momentum, line_width_, kMomentumInk);
     }
   }
@@ -142,9 +153,21 @@ FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const 
     const double y = view.py(snapshot.h0);
     batch_.polyline({{0, y}, {double(width_), y}}, line_width_, kBedInk, 3 * line_width_);
     // Labelled left of where the right-hand profiles can reach, clear of the wind's foot.
-    label("h\u2080", 0.8 * width_ - margin_, y - 0.4 * row, kBedInk, Align::kRight);
+    label("h\u2080", 0.8 * width_ - margin_, y - 0.4 * text_.line_height(), kBedInk, Align::kRight);
   }
 
+  // The axes, each in its profile's colour: the wind's under the status line on the left, level
+  // with the colour bar; the others stacked under the colour bar's labels on the right.
+  const double row = text_.line_height();
+  if (layout.wind.full_scale > 0)
+    axis(layout.wind, margin_ + row + 0.5 * bar_height_, kInk, "wind u [m/s]   (dashed: log law)");
+  double right_axis = margin_ + 2.5 * row + bar_height_;
+  if (layout.concentration.full_scale > 0) {
+    axis(layout.concentration, right_axis, kConcentrationInk, "concentration");
+    right_axis += 2 * row;
+  }
+  if (layout.momentum.full_scale > 0)
+    axis(layout.momentum, right_axis, kMomentumInk, "momentum transfer [N/m\u00b3]");
   color_bar(scale);
   status_line(snapshot);
   shapes_.draw(batch_, width_, height_);
@@ -167,7 +190,7 @@ void OverlayPass::status_line(const Snapshot& snapshot) {
   const std::string line = "t = " + format("%.3f", snapshot.t) +
                            " s    \u03b8 = " + format("%.3f", snapshot.theta) +
                            "    u* = " + format("%.3f", snapshot.u_star) +
-                           " m/s    q\u0303 = " + format("%.3g", snapshot.q_tilde);
+                           " m/s    q\u0303 = " + number(snapshot.q_tilde);
   label(line, margin_, margin_ + text_.ascent(), kInk);
 }
 
@@ -188,9 +211,9 @@ void OverlayPass::color_bar(const ColorScale& scale) {
   batch_.line({left, top}, {left, bottom}, 1, kInk);
   batch_.line({right, top}, {right, bottom}, 1, kInk);
   const double labels_y = y1 + 2 + text_.ascent();
-  const std::string low = format("%.3g", scale.min()), high = format("%.3g", scale.max());
+  const std::string low = number(scale.min()), high = number(scale.max());
   // + 0.0 turns the -0 of a symmetric range into 0.
-  const std::string middle = format("%.3g", 0.5 * (scale.min() + scale.max()) + 0.0);
+  const std::string middle = number(0.5 * (scale.min() + scale.max()) + 0.0);
   label(low, x0, labels_y, kInk, Align::kLeft);
   label(high, x1, labels_y, kInk, Align::kRight);
   // The middle value only where it cannot run into the end values.
@@ -209,7 +232,7 @@ void OverlayPass::axis(const ProfileAxis& a, double y, Rgba8 color, const std::s
   batch_.line({x_full, y_line - tick}, {x_full, y_line + tick}, 1, color);
   const double labels_y = y_line + tick + 1 + text_.ascent();
   const bool from_left = a.direction > 0;
-  std::string zero_label = "0", full_label = format("%.3g", a.full_scale);
+  std::string zero_label = "0", full_label = number(a.full_scale);
   if (a.decades > 0) {
     const int top = static_cast<int>(std::lround(std::log10(a.full_scale)));
     zero_label = power_of_ten(top - a.decades);

@@ -9,29 +9,6 @@
 
 namespace saltation::render {
 
-void ShapeBatch::line(Point a, Point b, double width, Rgba8 color) {
-  const double dx = b.x - a.x, dy = b.y - a.y;
-  const double length = std::hypot(dx, dy);
-  if (!(length > 0)) return;
-  const double half = 0.5 * width;
-  // The quad reaches one pixel past the stroke's edge, where the shader ramps coverage to 0.
-  const double reach = half + 1;
-  const double ux = dx / length, uy = dy / length;  // along
-  const double nx = -uy * reach, ny = ux * reach;   // across
-  const double ax = a.x - ux * half, ay = a.y - uy * half;
-  const double bx = b.x + ux * half, by = b.y + uy * half;
-  auto vertex = [&](double x, double y, double across) {
-    vertices_.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(across),
-                         static_cast<float>(half), color});
-  };
-  vertex(ax + nx, ay + ny, reach);
-  vertex(ax - nx, ay - ny, -reach);
-  vertex(bx + nx, by + ny, reach);
-  vertex(bx + nx, by + ny, reach);
-  vertex(ax - nx, ay - ny, -reach);
-  vertex(bx - nx, by - ny, -reach);
-}
-
 namespace {
 
 /// Ramer-Douglas-Peucker: drops the points that lie within `tolerance` px of the line through
@@ -68,6 +45,29 @@ std::vector<Point> simplify(const std::vector<Point>& points, double tolerance) 
 }
 
 }  // namespace
+
+void ShapeBatch::line(Point a, Point b, double width, Rgba8 color) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double length = std::hypot(dx, dy);
+  if (!(length > 0)) return;
+  const double half = 0.5 * width;
+  // The quad reaches one pixel past the stroke's edge, where the shader ramps coverage to 0.
+  const double reach = half + 1;
+  const double ux = dx / length, uy = dy / length;  // along
+  const double nx = -uy * reach, ny = ux * reach;   // across
+  const double ax = a.x - ux * half, ay = a.y - uy * half;
+  const double bx = b.x + ux * half, by = b.y + uy * half;
+  auto vertex = [&](double x, double y, double across) {
+    vertices_.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(across),
+                         static_cast<float>(half), color});
+  };
+  vertex(ax + nx, ay + ny, reach);
+  vertex(ax - nx, ay - ny, -reach);
+  vertex(bx + nx, by + ny, reach);
+  vertex(bx + nx, by + ny, reach);
+  vertex(ax - nx, ay - ny, -reach);
+  vertex(bx - nx, by - ny, -reach);
+}
 
 void ShapeBatch::polyline(const std::vector<Point>& all_points, double width, Rgba8 color,
                           double dash) {

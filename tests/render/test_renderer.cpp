@@ -1,0 +1,196 @@
+// The Renderer draws what the snapshot says where the camera says: reference frame, grain
+// colour and size, overlay positions.
+#include "render/renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+
+#include "render/colormap.h"
+#include "render/png_io.h"
+#include "render/view.h"
+#include "render_test_support.h"
+
+namespace saltation::render {
+namespace {
+
+using testing::difference;
+using testing::pixel;
+using testing::small_scene;
+using testing::small_section;
+
+// The reference frame: tests/render/reference/small_scene.png, the small scene with every
+// overlay. Regenerate it after an intended change of the picture with
+//   SALTATION_UPDATE_REFERENCES=1 ./build-render/tests/saltation_render_tests
+// and look at it before committing.
+TEST(Renderer, SmallSceneMatchesReferenceFrame) {
+  Renderer renderer(small_section({"wind", "concentration", "momentum", "h0"}));
+  const std::vector<std::uint8_t>& frame = renderer.draw(small_scene());
+  const std::string reference =
+      std::string(SALTATION_SOURCE_DIR) + "/tests/render/reference/small_scene.png";
+  if (const char* update = std::getenv("SALTATION_UPDATE_REFERENCES"); update && *update == '1') {
+    write_png(reference, frame, renderer.width(), renderer.height());
+    GTEST_SKIP() << "wrote " << reference;
+  }
+  const Image expected = read_png(reference);
+  ASSERT_EQ(expected.width, renderer.width());
+  ASSERT_EQ(expected.height, renderer.height());
+
+  // Tolerance: each channel within 2 of the reference at every pixel but 0.5 % of them, which
+  // absorbs rounding differences of another llvmpipe or FreeType build at edges and glyphs but
+  // not a moved, missing or recoloured element.
+  int off = 0, worst = 0;
+  for (int y = 0; y < renderer.height(); ++y)
+    for (int x = 0; x < renderer.width(); ++x) {
+      const int d = difference(pixel(frame, renderer.width(), x, y),
+                               pixel(expected.rgba, expected.width, x, y));
+      worst = std::max(worst, d);
+      if (d > 2) ++off;
+    }
+  EXPECT_LE(off, renderer.width() * renderer.height() / 200) << "worst difference " << worst;
+}
+
+// One big grain of known speed, on its own in the lower middle of the frame.
+struct LoneGrain {
+  RenderSection render = small_section();
+  Snapshot snapshot = [] {
+    Snapshot s;
+    s.d_mean = 200e-6;
+    s.width = 40 * s.d_mean;
+    s.height = 12 * s.d_mean;  // 8 px per D at 320 x 96
+    testing::add_grain(s, 17.3 * s.d_mean, 3.7 * s.d_mean, 0.6, -0.8, 2.66 * s.d_mean, false);
+    return s;
+  }();
+  LoneGrain() {
+    render.color_min = 0;
+    render.color_max = 2;  // m/s: speed 1 is mid-range
+  }
+};
+
+TEST(Renderer, GrainIsDrawnInItsSpeedColourAtItsPosition) {
+  LoneGrain scene;
+  Renderer renderer(scene.render);
+  const auto& frame = renderer.draw(scene.snapshot);
+  const View view(scene.render, scene.snapshot);
+  const double cx = view.px(scene.snapshot.x[0]), cy = view.py(scene.snapshot.y[0]);
+  ASSERT_NEAR(cx, 138.4, 1e-3);  // 17.3 D at 8 px per D: the camera maps as it should
+  ASSERT_NEAR(cy, 96 - 29.6, 1e-3);
+
+  const Rgba8 expected = Colormap::viridis().at(0.5);  // |(0.6, -0.8)| = 1 m/s on 0..2
+  EXPECT_EQ(pixel(frame, renderer.width(), static_cast<int>(cx), static_cast<int>(cy)), expected);
+  // ...and nowhere else: a pixel two radii away is background.
+  EXPECT_EQ(pixel(frame, renderer.width(), static_cast<int>(cx + 22), static_cast<int>(cy)),
+            kBackground);
+}
+
+TEST(Renderer, GrainIsDrawnAtItsTrueDiameter) {
+  LoneGrain scene;
+  Renderer renderer(scene.render);
+  const auto& frame = renderer.draw(scene.snapshot);
+  const View view(scene.render, scene.snapshot);
+  const double cx = view.px(scene.snapshot.x[0]), cy = view.py(scene.snapshot.y[0]);
+  const double diameter = scene.snapshot.d[0] * view.scale();  // 21.28 px
+  const Rgba8 grain = Colormap::viridis().at(0.5);
+  // A pixel counts as grain when it is nearer the grain's colour than the background's.
+  auto is_grain = [&](int x, int y) {
+    const Rgba8 p = pixel(frame, renderer.width(), x, y);
+    return difference(p, grain) < difference(p, kBackground);
+  };
+  // Scan two diameters around the centre (the status line is further up the same column).
+  int across = 0, down = 0;
+  const int reach = static_cast<int>(diameter);
+  for (int k = -reach; k <= reach; ++k) {
+    across += is_grain(static_cast<int>(cx) + k, static_cast<int>(cy));
+    down += is_grain(static_cast<int>(cx), static_cast<int>(cy) + k);
+  }
+  EXPECT_NEAR(across, diameter, 1.0);
+  EXPECT_NEAR(down, diameter, 1.0);
+}
+
+TEST(Renderer, FloorGrainsAreGrey) {
+  LoneGrain scene;
+  scene.snapshot.fixed[0] = 1;
+  Renderer renderer(scene.render);
+  const auto& frame = renderer.draw(scene.snapshot);
+  const View view(scene.render, scene.snapshot);
+  EXPECT_EQ(pixel(frame, renderer.width(), static_cast<int>(view.px(scene.snapshot.x[0])),
+                  static_cast<int>(view.py(scene.snapshot.y[0]))),
+            kFloorGrey);
+}
+
+TEST(Renderer, GrainAcrossThePeriodicBoundaryShowsOnBothSides) {
+  LoneGrain scene;
+  scene.snapshot.x[0] = static_cast<float>(0.2 * scene.snapshot.d_mean);  // sticks out left
+  Renderer renderer(scene.render);
+  const auto& frame = renderer.draw(scene.snapshot);
+  const int row = static_cast<int>(View(scene.render, scene.snapshot).py(scene.snapshot.y[0]));
+  const Rgba8 grain = Colormap::viridis().at(0.5);
+  EXPECT_EQ(pixel(frame, renderer.width(), 2, row), grain);
+  EXPECT_EQ(pixel(frame, renderer.width(), renderer.width() - 3, row), grain);
+}
+
+TEST(Renderer, WindOverlayPassesThroughTheProfileValues) {
+  // Linear profiles, so the curve is straight between nodes and easy to predict anywhere.
+  Snapshot s;
+  s.d_mean = 200e-6;
+  s.width = 40 * s.d_mean;
+  s.height = 12 * s.d_mean;
+  s.h0 = 1 * s.d_mean;
+  for (int k = 0; k <= 48; ++k) {
+    const double y = 0.25 * k * s.d_mean;
+    s.profile_y.push_back(static_cast<float>(y));
+    s.wind_u.push_back(static_cast<float>(std::max(0.0, 600 * (y - s.h0))));  // m/s
+    s.wind_u_log.push_back(static_cast<float>(std::max(0.0, 1500 * (y - s.h0))));
+  }
+  const RenderSection render = small_section({"wind"});
+  Renderer renderer(render);
+  const auto& frame = renderer.draw(s);
+  const View view(render, s);
+  const ProfileAxis& axis = renderer.layout().wind;
+  // Full scale: the log profile at the top of the frame, 1500 * 11 D, over 40 % of the width.
+  ASSERT_NEAR(axis.full_scale, 1500 * 11 * s.d_mean, 1e-3);
+  ASSERT_NEAR(axis.x(axis.full_scale) - axis.anchor, 0.4 * render.width, 1e-9);
+
+  for (const int row : {45, 60, 75}) {
+    const double y = view.top() - (row + 0.5) / view.scale();  // world height of the row centre
+    const double expected_x = axis.x(600 * (y - s.h0));
+    // The ink-weighted centre of the stroke in this row, searched within 8 px of the prediction.
+    double ink = 0, moment = 0;
+    for (int x = static_cast<int>(expected_x) - 8; x <= static_cast<int>(expected_x) + 8; ++x) {
+      const double darkness = 255 - pixel(frame, render.width, x, row).g;
+      ink += darkness;
+      moment += darkness * (x + 0.5);
+    }
+    ASSERT_GT(ink, 255) << "no curve near x = " << expected_x << " in row " << row;
+    EXPECT_NEAR(moment / ink, expected_x, 1.0) << "row " << row;
+  }
+}
+
+TEST(Renderer, AutomaticSpeedRangeEndsAtTheFastestGrain) {
+  Snapshot s = small_scene();
+  RenderSection render = small_section();  // color_max < color_min: automatic
+  const ColorScale scale(render, s);
+  double fastest = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (!s.fixed[i]) fastest = std::max(fastest, std::hypot(double{s.vx[i]}, double{s.vy[i]}));
+  EXPECT_DOUBLE_EQ(scale.min(), 0);
+  EXPECT_DOUBLE_EQ(scale.max(), fastest);
+
+  render.color_by = "vx";
+  const ColorScale vx(render, s);
+  EXPECT_DOUBLE_EQ(vx.min(), -vx.max());  // symmetric, so zero sits at the map's middle
+  EXPECT_EQ(&vx.map(), &Colormap::coolwarm());
+}
+
+TEST(Renderer, UnknownColourQuantityOrOverlayIsRefused) {
+  RenderSection render = small_section();
+  render.color_by = "temperature";
+  EXPECT_THROW(Renderer{render}, std::runtime_error);
+  render = small_section({"vorticity"});
+  EXPECT_THROW(Renderer{render}, std::runtime_error);
+}
+
+}  // namespace
+}  // namespace saltation::render
