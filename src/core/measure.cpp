@@ -5,6 +5,23 @@
 
 namespace saltation {
 
+void add_sphere_volume(std::vector<double>& bins, double bin, double y, double d) {
+  // Volume of a sphere of radius r below height z above its centre: pi (r^2 z - z^3/3) + 2 pi r^3/3.
+  const double r = 0.5 * d;
+  auto below = [r](double z) {
+    z = std::clamp(z, -r, r);
+    return M_PI * (r * r * z - z * z * z / 3.0);
+  };
+  const long n = static_cast<long>(bins.size());
+  const long first = std::clamp(static_cast<long>(std::floor((y - r) / bin)), 0L, n - 1);
+  const long last = std::clamp(static_cast<long>(std::floor((y + r) / bin)), 0L, n - 1);
+  for (long k = first; k <= last; ++k) {
+    const double lo = k == 0 ? -r : static_cast<double>(k) * bin - y;  // bin 0 takes what is below
+    const double hi = k == n - 1 ? r : static_cast<double>(k + 1) * bin - y;
+    bins[k] += below(hi) - below(lo);
+  }
+}
+
 Recorder::Recorder(const Scene& scene, const Model& model)
     : model_(model),
       window_start_(scene.measure.start >= 0 ? scene.measure.start : 0.4 * scene.run.duration),
@@ -48,9 +65,9 @@ void Recorder::sample_profiles(const World& world) {
   auto bin_of = [&](double y) {
     return static_cast<std::size_t>(std::clamp(y / bin_, 0.0, static_cast<double>(n - 1)));
   };
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    conc_sum_[bin_of(g.y[i])] += M_PI * g.d[i] * g.d[i] * g.d[i] / 6.0 / cell;
-  }
+  std::vector<double> volume(n, 0.0);
+  for (std::size_t i = 0; i < g.size(); ++i) add_sphere_volume(volume, bin_, g.y[i], g.d[i]);
+  for (std::size_t b = 0; b < n; ++b) conc_sum_[b] += volume[b] / cell;
   if (const FluidForces* fluid = world.fluid()) {
     for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
       mom_sum_[bin_of(g.y[i])] += g.m[i] * fluid->accel(g, *world.wind(), i).drag_x / cell;

@@ -39,6 +39,10 @@ struct Profiles {
   int samples = 0;
 };
 
+/// Adds the volume of a sphere (centre height y, diameter d) to height bins [k*bin, (k+1)*bin),
+/// each by the slice of the sphere it holds, so a solid fraction never exceeds what is there.
+void add_sphere_volume(std::vector<double>& bins, double bin, double y, double d);
+
 class Recorder {
  public:
   Recorder(const Scene& scene, const Model& model);

@@ -35,13 +35,15 @@ Snapshot take_snapshot(const World& world, long frame, double q_tilde) {
     // Nodes of half a grain: fine enough to draw, coarse enough to copy cheaply.
     const double dy = 0.5 * m.d_mean;
     const int nodes = static_cast<int>(m.height / dy) + 1;
+    // Bins of height dy; the value of bin k is drawn at node k (its lower edge).
     std::vector<double> conc(nodes, 0.0), mom(nodes, 0.0);
     const double cell = m.area * dy;
     for (std::size_t i = 0; i < n; ++i) {
-      const int b = std::clamp(static_cast<int>(std::lround(g.y[i] / dy)), 0, nodes - 1);
-      conc[b] += M_PI * g.d[i] * g.d[i] * g.d[i] / 6.0 / cell;
+      add_sphere_volume(conc, dy, g.y[i], g.d[i]);
+      const int b = std::clamp(static_cast<int>(g.y[i] / dy), 0, nodes - 1);
       if (!g.is_fixed(i) && world.fluid()) mom[b] += g.m[i] * world.fluid()->accel(g, *wind, i).drag_x / cell;
     }
+    for (double& c : conc) c /= cell;
     for (int k = 0; k < nodes; ++k) {
       const double y = k * dy;
       s.profile_y.push_back(static_cast<float>(y));

@@ -134,3 +134,42 @@ TEST(Cli, NumericalBlowUpStopsWithExitThreeAndKeepsTheOutputs) {
   fs::remove_all(out);
   fs::remove(bad);
 }
+
+TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrames) {
+  const fs::path a = temp("frames-a"), b = temp("frames-b");
+  const std::string args = "run " + scene("test_small_bed.toml") +
+                           " --set run.duration=0.05 --set render.fps=100 --set render.width=320"
+                           " --set render.height=160 --set 'render.overlays=[\"wind\",\"h0\",\"concentration\"]'"
+                           " --set render.movie=small.mp4 --out ";
+  const Result ra = saltation(args + a.string());
+  ASSERT_EQ(ra.status, 0) << ra.output;
+  ASSERT_EQ(saltation(args + b.string()).status, 0);
+  nlohmann::json manifest;
+  std::ifstream(a / "frames" / "manifest.json") >> manifest;
+  ASSERT_EQ(manifest["frames"].size(), 5u);  // 0.05 s x 100 frames/s
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(a / "frames")) files += entry.path().extension() == ".png";
+  EXPECT_EQ(files, 5);
+  for (std::size_t k = 0; k < 5; ++k) {
+    const auto& f = manifest["frames"][k];
+    EXPECT_EQ(f["index"], k);
+    EXPECT_NEAR(f["t"].get<double>(), 0.01 * static_cast<double>(k), 1e-5);
+    const fs::path png = a / "frames" / f["file"].get<std::string>();
+    ASSERT_TRUE(fs::exists(png)) << png;
+    std::ifstream fa(png, std::ios::binary), fb(b / "frames" / f["file"].get<std::string>(), std::ios::binary);
+    std::stringstream sa, sb;
+    sa << fa.rdbuf();
+    sb << fb.rdbuf();
+    EXPECT_EQ(sa.str(), sb.str()) << "frame " << k << " differs between two runs of the same seed";
+  }
+  EXPECT_TRUE(fs::exists(a / "contact_sheet.png"));
+  if (std::system("command -v ffprobe > /dev/null 2>&1") == 0) {
+    const fs::path count = temp("count");
+    std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames "
+                 "-of csv=p=0 " + (a / "small.mp4").string() + " > " + count.string()).c_str());
+    EXPECT_EQ(first_line(count), "5");
+    fs::remove(count);
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
