@@ -47,11 +47,26 @@ struct RunArgs {
   bool frames = false;
   bool no_render = false;
   bool quiet = false;
+  // Render shortcuts (each is the same as a --set render.KEY=VALUE).
+  double fps = 0;
+  std::string size, color_by, movie;
 };
 
 int run_command(const RunArgs& a) {
   std::vector<std::string> sets = a.sets;
-  if (a.frames) sets.push_back("render.fps=30");  // any render.* key asks for frames
+  if (a.frames) sets.push_back("render.enabled=true");
+  if (a.fps > 0) sets.push_back("render.fps=" + std::to_string(a.fps));
+  if (!a.color_by.empty()) sets.push_back("render.color_by=\"" + a.color_by + "\"");
+  if (!a.movie.empty()) sets.push_back("render.movie=\"" + a.movie + "\"");
+  if (!a.size.empty()) {
+    const auto x = a.size.find('x');
+    if (x == std::string::npos) {
+      std::fprintf(stderr, "saltation: --size: expected WIDTHxHEIGHT in pixels, e.g. 1920x576 (got %s)\n", a.size.c_str());
+      return kExitBadInput;
+    }
+    sets.push_back("render.width=" + a.size.substr(0, x));
+    sets.push_back("render.height=" + a.size.substr(x + 1));
+  }
   std::unique_ptr<Run> run;
   Scene scene;
   try {
@@ -145,6 +160,10 @@ int main(int argc, char** argv) {
   run->add_flag("--frames", ra.frames, "Render frames even if the scene has no [render] table");
   run->add_flag("--no-render", ra.no_render, "Do not render, even if the scene has a [render] table");
   run->add_flag("-q,--quiet", ra.quiet, "Print only errors");
+  run->add_option("--fps", ra.fps, "Frames per simulated second (render.fps)");
+  run->add_option("--size", ra.size, "Frame size WIDTHxHEIGHT in pixels (render.width, render.height)");
+  run->add_option("--color-by", ra.color_by, "speed, vx, vy or height (render.color_by)");
+  run->add_option("--movie", ra.movie, "Movie file name in the output folder, .mp4 or .gif (render.movie)");
 
   try {
     app.parse(argc, argv);

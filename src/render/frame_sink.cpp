@@ -337,5 +337,8 @@ std::size_t FrameSink::frames_written() const {
 
 std::unique_ptr<saltation::SnapshotSink> saltation::make_frame_sink(
     const saltation::RenderSection& render, const std::string& out_dir) {
-  return std::make_unique<render::FrameSink>(render, out_dir);
+  // The simulation keeps one core busy: leave it alone (one encoder fewer than the cores).
+  render::FrameSinkOptions options;
+  options.encoder_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency() - 1));
+  return std::make_unique<render::FrameSink>(render, out_dir, options);
 }

@@ -96,7 +96,9 @@ MovieWriter::MovieWriter(const std::string& ffmpeg, const std::string& path, int
   } else {
     // yuv420p halves the chroma resolution, so it needs even sizes: pad odd ones by a pixel.
     if (width % 2 || height % 2) args.insert(args.end(), {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"});
-    args.insert(args.end(), {"-c:v", "libx264", "-preset", "veryfast", "-pix_fmt", "yuv420p"});
+    // One encoder thread: a movie is a few frames per wall second, and more threads would only
+    // take the simulation's core.
+    args.insert(args.end(), {"-c:v", "libx264", "-preset", "veryfast", "-threads", "1", "-pix_fmt", "yuv420p"});
   }
   args.push_back(path);
 

@@ -1,6 +1,7 @@
 // GlContext on OSMesa (Mesa 22.3, llvmpipe). Measured on this machine: a core 3.3 or 4.5 context
 // works (4.6 fails), RGB buffers render corrupted so the buffer is RGBA, and the buffer is filled
 // at glFinish.
+#include <cstdlib>
 #include <GL/osmesa.h>
 
 #include <stdexcept>
@@ -32,6 +33,9 @@ class OsMesaContext final : public GlContext {
                            OSMESA_CONTEXT_MINOR_VERSION,
                            3,
                            0};
+    // llvmpipe rasterizes on as many threads as there are cores; one keeps the simulation's core
+    // free (frames are small) unless the user asked otherwise.
+    setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
     context_ = OSMesaCreateContextAttribs(attribs, nullptr);
     if (!context_)
       throw std::runtime_error(
