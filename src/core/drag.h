@@ -30,6 +30,38 @@ inline double cbrt_nonneg(double x) {
   return x > 0.0 ? y : 0.0;
 }
 
+/// 1 - exp(-h) for h >= 0 (-expm1(-h)), to within a few ulp relative, also for tiny h where
+/// 1 - std::exp(-h) would lose the digits (h = beta dt is ~1e-5 for sand). Branch-free, so the
+/// drag pass vectorizes (libm's expm1 would not): -h = k ln2 + r with |r| <= ln2/2 (Cody-Waite
+/// split of ln2, k by the 1.5 2^52 rounding trick), expm1(r) by its Taylor series to r^13
+/// (truncation < 2e-17 relative), and 1 - e^(-h) = (1 - 2^k) - 2^k expm1(r): for k = 0 that is
+/// -expm1(r) itself, for k <= -1 there is no cancellation. h is capped at 700 (e^-700 ~ 1e-304:
+/// nothing left of the relative velocity), which keeps 2^k normal. NaN stays NaN.
+inline double one_minus_exp_neg(double h) {
+  const double x = -(h > 700.0 ? 700.0 : h);  // written so that a NaN h stays NaN
+  const double shifter = 0x1.8p52;            // adding it rounds to an integer (ulp 1)
+  const double t = x * 1.4426950408889634 + shifter;
+  const double kd = t - shifter;  // k = round(x / ln2), exact
+  const double r = (x - kd * 6.93147180369123816490e-01) - kd * 1.90821492927058770002e-10;
+  std::uint64_t tb;
+  std::memcpy(&tb, &t, sizeof tb);
+  // 2^k as bits: t's bits are those of the shifter plus k (k in [-1010, 0], same binade).
+  const std::uint64_t sb = (tb - 0x4338000000000000ULL + 1023ULL) << 52;
+  double s;
+  std::memcpy(&s, &sb, sizeof s);
+  // expm1(r) = r + r^2 q(r), q the Taylor series sum_n r^n / (n + 2)! to r^11, summed by
+  // Estrin's scheme (pairs, then powers r^2, r^4, r^8): a short dependency chain, so the pass is
+  // not bound by the latency of 12 chained multiply-adds.
+  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const double a0 = 1.0 / 2 + r * (1.0 / 6), a1 = 1.0 / 24 + r * (1.0 / 120);
+  const double a2 = 1.0 / 720 + r * (1.0 / 5040), a3 = 1.0 / 40320 + r * (1.0 / 362880);
+  const double a4 = 1.0 / 3628800 + r * (1.0 / 39916800);
+  const double a5 = 1.0 / 479001600 + r * (1.0 / 6227020800);
+  const double q = (a0 + r2 * a1) + r4 * (a2 + r2 * a3) + r8 * (a4 + r2 * a5);
+  const double em1 = r + r2 * q;
+  return (1.0 - s) - s * em1;
+}
+
 /// Cheng (1997), paper Eq. 3: C_d = ((32/Re)^(2/3) + 1)^(3/2) with Re = rho_a |v_r| D_mean / mu.
 struct ChengDrag {
   double a;  // (32 mu / (rho_a D_mean))^(2/3), m^(2/3) s^(-2/3)

@@ -18,12 +18,26 @@ struct FluidAccel {
 
 class FluidForces {
  public:
-  /// lift: c_l (C_l = c_l C_d; 0 = off); feedback: tally the grain stress for the profile.
-  FluidForces(const Model& model, DragLaw law, double lift, bool feedback);
+  /// lift: c_l (C_l = c_l C_d; 0 = off); feedback: tally the grain stress for the profile;
+  /// integrator: how the step integrates the drag (see step()).
+  FluidForces(const Model& model, DragLaw law, double lift, bool feedback,
+              DragIntegrator integrator = DragIntegrator::kExponential);
 
   /// Adds drag and lift to g.ax/g.ay of every mobile grain (velocities: the predicted ones) and,
-  /// with feedback, tallies the grain stress into the profile.
+  /// with feedback, tallies the grain stress into the profile: the forces as they are, for
+  /// World::forces_only(). Also records the other accelerations for a following step().
   void add(Grains& g, WindProfile& wind) { pass_(*this, g, wind); }
+  /// The fluid part of a step. On entry g.ax/g.ay hold every other acceleration at the new
+  /// positions (velocities: the predicted ones). Explicit: as add() (the world then completes the
+  /// Verlet velocity update). Exponential: adds lift, relaxes the velocity exactly under the drag
+  /// (the velocity update is done here), leaves in g.ax/g.ay the mean acceleration to expect over
+  /// the next step (for its position update and prediction) and tallies the drag's momentum for
+  /// the profile. Derivation in fluid.cpp.
+  void step(Grains& g, WindProfile& wind) { step_(*this, g, wind); }
+  bool exponential() const { return integrator_ == DragIntegrator::kExponential; }
+  /// Records g.ax/g.ay as the non-fluid accelerations of the current state (after forces are
+  /// recomputed without the fluid, World::forces_only(..., fluid = false)).
+  void set_other_accel(const Grains& g);
   /// The same accelerations for one grain, term by term (diagnostics, measurements, tests).
   FluidAccel accel(const Grains& g, const WindProfile& wind, std::size_t i) const;
 
@@ -35,18 +49,30 @@ class FluidForces {
   void set_grains(const Grains& g);
 
  private:
-  template <class Law, bool kLift, bool kFeedback>
+  // kMode: what a pass is for (add(), or step() with either integrator).
+  static constexpr int kForces = 0, kExplicitStep = 1, kExponentialStep = 2;
+  template <class Law, bool kLift, bool kFeedback, int kMode>
   static void pass(FluidForces& self, Grains& g, WindProfile& wind);
   using Pass = void (*)(FluidForces&, Grains&, WindProfile&);
+  template <int kMode>
+  static Pass pick(DragLaw law, bool lift, bool feedback);
 
   DragLaw law_;
+  DragIntegrator integrator_;
   double rho_a_, mu_, d_mean_, rho_s_;
+  double dt_;          // s, the step
   double lift_;        // c_l
   double lift_scale_;  // 3 rho_a c_l / (2 rho_s): lift acceleration per (C_d|v_r|) (u - v_x)/|v_r| u'
   bool feedback_;
   std::vector<double> drag_scale_;  // 1/m, 3 rho_a / (4 rho_s d_i)
-  Pass pass_ = nullptr;
-  std::vector<double> rx_, dudy_;  // scratch of the pass: relative velocity, shear, drag
+  Pass pass_ = nullptr;  // forces only (add)
+  Pass step_ = nullptr;  // the step's pass (step)
+  // Scratch of the pass: relative velocity (then the drag), shear (then the lift), and for the
+  // exponential integrator beta dt (then 1 - E) and P.
+  std::vector<double> rx_, dudy_, h_, p_;
+  // Non-fluid acceleration (gravity, contacts, walls; lift included) of each grain at the last
+  // force evaluation, m/s^2: the old half of the trapezoid in step().
+  std::vector<double> other_x_, other_y_;
 };
 
 }  // namespace saltation

@@ -325,6 +325,7 @@ std::vector<Field> make_fields() {
       boolean(KEY(run, stop_when_settled)),
       real(KEY(run, settle_window), Limits("s").gt(0)),
       real(KEY(run, skin), Limits("D_mean").gt(0).le(5)),
+      word(KEY(run, preset), {"draft", "standard", "reference"}),
       real(KEY(domain, width), Limits("D_mean").ge(4)),
       real(KEY(domain, height), Limits("D_mean").ge(4)),
       integer(KEY(grains, count), Limits().ge(0).le(10000000)),
@@ -351,6 +352,9 @@ std::vector<Field> make_fields() {
       choice(KEY(wind, drag),
              Choices<DragLaw>{
                  {"cheng", DragLaw::kCheng}, {"durst", DragLaw::kDurst}, {"none", DragLaw::kNone}}),
+      choice(KEY(wind, drag_integrator),
+             Choices<DragIntegrator>{{"exponential", DragIntegrator::kExponential},
+                                     {"explicit", DragIntegrator::kExplicit}}),
       real(KEY(wind, lift), Limits().ge(0)),
       real(KEY(wind, relaxation), Limits("s").gt(0)),
       integer(KEY(wind, update_interval), Limits().ge(1)),
@@ -736,7 +740,31 @@ void check_explicit_grains(const Scene& s) {
   }
 }
 
+// The numerical presets (docs/accuracy.md has the study behind them). "standard" is the defaults
+// of scene.h; a preset fills only the knobs that neither the scene nor a --set gives.
+struct Preset {
+  const char* name;
+  double dt_fraction;   // run.dt_fraction
+  int update_interval;  // wind.update_interval
+  double grid;          // wind.grid, D_mean
+};
+constexpr Preset kPresets[] = {
+    {"draft", 1.0 / 10, 10, 0.25},
+    {"standard", 1.0 / 20, 10, 0.25},
+    {"reference", 1.0 / 50, 1, 0.125},
+};
+
+void apply_preset(Scene& s) {
+  for (const Preset& p : kPresets) {
+    if (s.run.preset != p.name) continue;
+    if (!given(s, "run.dt_fraction")) s.run.dt_fraction = p.dt_fraction;
+    if (!given(s, "wind.update_interval")) s.wind.update_interval = p.update_interval;
+    if (!given(s, "wind.grid")) s.wind.grid = p.grid;
+  }
+}
+
 void resolve(Scene& s) {
+  apply_preset(s);
   resolve_presence(s, "wind", s.wind.enabled);
   resolve_presence(s, "render", s.render.enabled);
   check_trigger_heights(s);

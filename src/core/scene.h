@@ -11,6 +11,8 @@
 namespace saltation {
 
 enum class DragLaw { kCheng, kDurst, kNone };
+// How a step integrates the drag: exact relaxation of the relative velocity, or inside Verlet.
+enum class DragIntegrator { kExponential, kExplicit };
 enum class Damping { kNormal, kFull };       // dashpot on v_n (paper Eq. 9) or on the full v_ij
 enum class ContactMass { kOwn, kReduced };    // per-mass law of the paper, or momentum-conserving
 enum class Floor { kRough, kFlat };           // frozen grain layer on the wall, or the bare wall
@@ -43,7 +45,10 @@ struct RunSection {
   double gravity = 9.81;         // m/s^2 (0 = off; the stiffness scale k_hat g0 / D keeps g0 = 9.81)
   bool stop_when_settled = false;// end the run once the flux has stopped for settle_window
   double settle_window = 0.5;    // s the flux must stay stopped to count as settled
-  double skin = 0.3;             // neighbour-list skin in D_mean (accuracy-neutral; a speed knob)
+  double skin = 0.3;             // neighbour-list skin in D_mean (a speed knob: changes only round-off)
+  // Numerical preset: "draft", "standard" or "reference" (docs/accuracy.md) sets dt_fraction,
+  // wind.update_interval and wind.grid where the scene and --set do not; "" is standard.
+  std::string preset;
 };
 
 struct DomainSection {
@@ -81,6 +86,9 @@ struct WindSection {
   double shields = 0.1;          // theta
   bool feedback = true;          // grain-stress feedback on the profile
   DragLaw drag = DragLaw::kCheng;
+  // exponential: the relative velocity relaxes exactly over a step (stable for any dt * beta);
+  // explicit: drag inside velocity Verlet like the other forces (unstable for dt * beta > ~2).
+  DragIntegrator drag_integrator = DragIntegrator::kExponential;
   double lift = 0;               // c_l in C_l = c_l C_d (0 = off; the paper uses 0.425)
   double relaxation = 1e-3;      // s, T_w: relaxation time of the grain stress seen by the profile
   int update_interval = 10;      // steps between rebuilds of h0 and the profile

@@ -11,6 +11,15 @@
 namespace saltation {
 
 namespace {
+// x wrapped into [0, L) when the one-box shift of the step was not enough: a grain that moved more
+// than L_x in one step, or x = -tiny where -tiny + L rounds to L itself. Rare: off the fast path.
+double wrap_periodic(double x, double w) {
+  if (x != x) return x;  // NaN stays NaN (the guard reports it)
+  x = std::fmod(x, w);   // exact, in (-w, w); fmod of an infinity is NaN
+  if (x < 0) x += w;     // in [0, w], where rounding can land on w
+  return x < w || x != x ? x : 0.0;
+}
+
 std::string describe(long step, double t, long grain, const std::string& cause) {
   std::ostringstream s;
   s << "numerical failure at step " << step << " (t = " << t << " s), grain " << grain << ": "
@@ -46,7 +55,8 @@ World::World(const Scene& scene, const Model& model, Grains grains)
     const bool feedback = scene.wind.feedback && drag;  // without drag there is no grain stress
     wind_.emplace(model_, scene.wind.grid * model_.d_mean, feedback, scene.wind.relaxation);
     if (drag) {
-      fluid_.emplace(model_, scene.wind.drag, scene.wind.lift, feedback);
+      fluid_.emplace(model_, scene.wind.drag, scene.wind.lift, feedback,
+                     scene.wind.drag_integrator);
       effects_.push_back(scene.wind.drag == DragLaw::kCheng ? "drag_cheng" : "drag_durst");
       if (scene.wind.lift > 0) effects_.push_back("lift");
       if (feedback) effects_.push_back("wind_feedback");
@@ -69,6 +79,9 @@ World::World(const Scene& scene, const Model& model, Grains grains)
 // ---------------------------------------------------------------------------------------------
 // The step: velocity Stoermer-Verlet. Velocity-dependent forces (dashpots, drag, lift) see the
 // predicted velocity v + dt a_old; the update v += dt (a_old + a_new)/2 then completes the step.
+// With the exponential drag integrator (the default when there is drag) the fluid pass completes
+// the step instead: the same trapezoid for the other forces, exact relaxation under the drag
+// (stable for any dt; fluid.cpp has the derivation).
 void World::step() {
   move_grains();                                   // x += dt v + dt^2 a/2;  v -> v + dt a
   if (neighbors_.stale()) {
@@ -79,8 +92,10 @@ void World::step() {
   add_contact_forces(model_, neighbors_, grains_);
   add_wall_forces(model_, grains_);
   if (settling_damping_ > 0) add_settling_damping();
-  if (fluid_) fluid_->add(grains_, *wind_);       // drag, lift, grain-stress tally
-  finish_velocities();                             // v += dt (a_new - a_old)/2
+  if (fluid_) fluid_->step(grains_, *wind_);      // drag, lift, grain-stress tally
+  if (!fluid_ || !fluid_->exponential()) {
+    finish_velocities();                           // v += dt (a_new - a_old)/2
+  }                                                // (exponential: done by the fluid pass)
   t_ += model_.dt;
   ++steps_;
   if (wind_ && steps_ % wind_interval_ == 0) update_wind();  // h0 and the wind profile
@@ -98,6 +113,7 @@ void World::move_grains() {
     double x = g.x[i] + sx;
     if (x >= w) x -= w;
     if (x < 0) x += w;
+    if (!(x < w) || x < 0) x = wrap_periodic(x, w);  // rare; keeps x in [0, L_x) exactly
     g.x[i] = x;
     g.y[i] += sy;
     g.vx[i] += dt * g.ax[i];
@@ -245,13 +261,41 @@ void World::forces_only(bool gravity, bool contacts, bool walls, bool fluid) {
     // The tally of a diagnostic pass must not reach the profile: tally into a copy.
     WindProfile scratch = *wind_;
     fluid_->add(g, scratch);
+  } else if (fluid_) {
+    fluid_->set_other_accel(g);  // the next exponential step's trapezoid starts from these
   }
 }
 
+// Runs at every neighbour-list rebuild (inside a step, after the move) and at each output time
+// (between steps), never as a pass of its own. A NaN or infinity from any force (contacts, walls,
+// drag, lift) shows first in the acceleration, which every step carries into the velocity and
+// position of the next: the checks go in that order so the message names the earliest cause. In
+// both places g.ax/g.ay hold the accelerations computed by the last completed step (steps_).
+// A branch-free screen first (it vectorizes, so the guard stays a small fraction of the rebuild it
+// rides on); the grain-by-grain search for the message runs only when the screen fails.
 void World::check_at(long step, double t) const {
   const Grains& g = grains_;
+  {
+    const double big = std::numeric_limits<double>::max(), w = model_.width, top = model_.height;
+    const double *x = g.x.data(), *y = g.y.data(), *vx = g.vx.data(), *vy = g.vy.data();
+    const double *ax = g.ax.data(), *ay = g.ay.data(), *d = g.d.data();
+    int bad = 0;  // |v| <= big is false for NaN and infinities
+#pragma omp simd reduction(| : bad)
+    for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+      bad |= !(std::abs(ax[i]) <= big) | !(std::abs(ay[i]) <= big) | !(std::abs(vx[i]) <= big) |
+             !(std::abs(vy[i]) <= big) | !(x[i] >= 0) | !(x[i] < w) | !(y[i] >= -d[i]) |
+             !(y[i] <= top + d[i]);
+    }
+    if (!bad) return;
+  }
   for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
     const long id = static_cast<long>(i);
+    if (!std::isfinite(g.ax[i]) || !std::isfinite(g.ay[i])) {
+      std::ostringstream s;
+      s << "acceleration is not finite (ax = " << g.ax[i] << ", ay = " << g.ay[i]
+        << " m/s^2 from the forces of step " << steps_ << ")";
+      throw NumericalError(step, t, id, s.str());
+    }
     if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]))
       throw NumericalError(step, t, id, "position is not finite");
     if (!std::isfinite(g.vx[i]) || !std::isfinite(g.vy[i]))
@@ -260,6 +304,12 @@ void World::check_at(long step, double t) const {
       std::ostringstream s;
       s << "left the domain through the " << (g.y[i] < 0 ? "bottom" : "top") << " wall (y = "
         << g.y[i] << " m); the contact stiffness may be too low for the impact speeds, or dt too large";
+      throw NumericalError(step, t, id, s.str());
+    }
+    if (!(g.x[i] >= 0 && g.x[i] < model_.width)) {
+      std::ostringstream s;
+      s << "outside the periodic box along x (x = " << g.x[i] << " m, L_x = " << model_.width
+        << " m)";
       throw NumericalError(step, t, id, s.str());
     }
   }

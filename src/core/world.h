@@ -60,8 +60,10 @@ class World {
   void update_bed();
   /// Recomputes h0 from the grains without touching the wind (for measurements of wind-free runs).
   void refresh_bed_height();
-  /// Throws NumericalError if a grain is not finite or has left the domain. Inside a step the
-  /// guard names the step being computed (steps() + 1).
+  /// Throws NumericalError if a grain's acceleration, velocity or position is not finite or it
+  /// has left the domain (y beyond a wall by more than its diameter, x outside [0, L_x)). Runs
+  /// at every neighbour-list rebuild and at each output time; inside a step the guard names the
+  /// step being computed (steps() + 1).
   void check() const { check_at(steps_, t_); }
 
   // State.

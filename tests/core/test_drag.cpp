@@ -1,5 +1,5 @@
 // Drag (paper Eqs. 2-3 and the Durst alternative): terminal fall speed of a lone grain in still
-// air, finiteness at zero relative velocity, and the fast cube root the drag pass relies on.
+// air, finiteness at zero relative velocity, and the fast cube root and 1 - e^-h the drag pass relies on.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -171,4 +171,24 @@ TEST(Drag, FastCubeRootMatchesStdCbrtOverSixtyDecades) {
 }
 
 }  // namespace
+// The branch-free 1 - e^-h of the exponential drag integrator.
+TEST(Drag, FastOneMinusExpMatchesStdExpm1FromTinyToHugeArguments) {
+  double worst = 0, worst_h = 0;
+  auto check = [&](double h) {
+    const double ref = -std::expm1(-h);
+    const double err = std::abs(one_minus_exp_neg(h) - ref) / ref;
+    if (err > worst) {
+      worst = err;
+      worst_h = h;
+    }
+  };
+  const int n = 200000;  // 1e-15 .. 700
+  for (int i = 0; i <= n; ++i) check(std::pow(10.0, -15.0 + (15.0 + std::log10(700.0)) * i / n));
+  for (double h : {1e-300, 1e-20, 0.5 * std::log(2.0), std::log(2.0), 1.0, 2.0, 700.0}) check(h);
+  EXPECT_LE(worst, 4e-16) << "worst at h = " << worst_h;
+  EXPECT_EQ(one_minus_exp_neg(0.0), 0.0);
+  EXPECT_EQ(one_minus_exp_neg(1e6), 1.0);
+  EXPECT_TRUE(std::isnan(one_minus_exp_neg(std::nan(""))));
+}
+
 }  // namespace saltation

@@ -348,5 +348,54 @@ TEST(SceneError, InvalidTomlFileNamesTheFile) {
   std::filesystem::remove(path);
 }
 
+// ---- Numerical presets (docs/accuracy.md) -------------------------------------------------------
+
+TEST(ScenePreset, StandardIsTheDefaults) {
+  const Scene none = parse_scene("", "x.toml");
+  const Scene standard = parse_scene("[run]\npreset = \"standard\"\n", "x.toml");
+  EXPECT_TRUE(none.run.preset.empty());
+  EXPECT_EQ(standard.run.preset, "standard");
+  EXPECT_EQ(standard.run.dt_fraction, none.run.dt_fraction);
+  EXPECT_EQ(standard.wind.update_interval, none.wind.update_interval);
+  EXPECT_EQ(standard.wind.grid, none.wind.grid);
+  EXPECT_EQ(standard.run.skin, none.run.skin);
+  EXPECT_EQ(standard.wind.relaxation, none.wind.relaxation);
+  EXPECT_EQ(standard.contact.stiffness, none.contact.stiffness);  // physics: no preset touches it
+}
+
+TEST(ScenePreset, ReferenceAndDraftSetTheNumericalKnobs) {
+  const Scene ref = parse_scene("", "x.toml", {"run.preset=reference"});
+  EXPECT_DOUBLE_EQ(ref.run.dt_fraction, 1.0 / 50);
+  EXPECT_EQ(ref.wind.update_interval, 1);
+  EXPECT_DOUBLE_EQ(ref.wind.grid, 0.125);
+  EXPECT_FALSE(ref.wind.enabled) << "a preset must not switch the wind on";
+  const Scene draft = parse_scene("", "x.toml", {"run.preset=draft"});
+  const Scene none = parse_scene("", "x.toml");
+  EXPECT_GT(draft.run.dt_fraction, none.run.dt_fraction);  // cheaper: a longer step
+  EXPECT_DOUBLE_EQ(draft.contact.stiffness, none.contact.stiffness);
+}
+
+TEST(ScenePreset, ExplicitKeysInTheFileOrSetWinOverThePreset) {
+  // A key in the file wins over a preset from --set, and a --set over a preset in the file.
+  const Scene a = parse_scene("[run]\ndt_fraction = 0.04\n[wind]\ngrid = 0.5\n", "x.toml",
+                              {"run.preset=reference"});
+  EXPECT_DOUBLE_EQ(a.run.dt_fraction, 0.04);
+  EXPECT_DOUBLE_EQ(a.wind.grid, 0.5);
+  EXPECT_EQ(a.wind.update_interval, 1);  // not given: the preset's
+  const Scene b = parse_scene("[run]\npreset = \"reference\"\n", "x.toml",
+                              {"wind.update_interval=7"});
+  EXPECT_DOUBLE_EQ(b.run.dt_fraction, 1.0 / 50);
+  EXPECT_EQ(b.wind.update_interval, 7);
+  // The order of --set does not matter.
+  const Scene c = parse_scene("", "x.toml", {"run.dt_fraction=0.03", "run.preset=reference"});
+  EXPECT_DOUBLE_EQ(c.run.dt_fraction, 0.03);
+}
+
+TEST(ScenePreset, UnknownPresetIsRefusedWithTheChoices) {
+  const std::string message = error_of("[run]\npreset = \"fast\"\n");
+  EXPECT_EQ(message.rfind("x.toml:2: run.preset", 0), 0u) << message;
+  EXPECT_NE(message.find("must be one of draft, standard, reference"), std::string::npos) << message;
+}
+
 }  // namespace
 }  // namespace saltation
