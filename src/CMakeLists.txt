@@ -11,16 +11,19 @@ if(SALTATION_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt
   add_subdirectory(render)
 endif()
 
-add_executable(saltation app/main.cpp)
+# The commands (sweeps, studies, live sessions, ...) in a library of their own, so the app tests
+# can call them directly; main.cpp only parses the command line.
 file(GLOB SALTATION_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 list(REMOVE_ITEM SALTATION_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
-if(SALTATION_APP_SOURCES)
-  target_sources(saltation PRIVATE ${SALTATION_APP_SOURCES})
-endif()
-target_link_libraries(saltation PRIVATE saltation_core CLI11::CLI11 Threads::Threads)
+add_library(saltation_app STATIC ${SALTATION_APP_SOURCES})
+target_link_libraries(saltation_app PUBLIC saltation_core CLI11::CLI11 Threads::Threads)
 if(TARGET saltation_render)
-  target_link_libraries(saltation PRIVATE saltation_render)
-  target_compile_definitions(saltation PRIVATE SALTATION_HAVE_RENDER=1)
+  target_link_libraries(saltation_app PUBLIC saltation_render)
+  target_compile_definitions(saltation_app PUBLIC SALTATION_HAVE_RENDER=1)
 endif()
+saltation_warnings(saltation_app)
+
+add_executable(saltation app/main.cpp)
+target_link_libraries(saltation PRIVATE saltation_app)
 saltation_warnings(saltation)
 set_target_properties(saltation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -11,7 +11,7 @@ gtest_discover_tests(saltation_core_tests TEST_PREFIX core. DISCOVERY_TIMEOUT 60
 file(GLOB APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 if(APP_TESTS)
   add_executable(saltation_app_tests ${APP_TESTS})
-  target_link_libraries(saltation_app_tests PRIVATE saltation_core GTest::gtest_main)
+  target_link_libraries(saltation_app_tests PRIVATE saltation_app GTest::gtest_main)
   target_compile_definitions(saltation_app_tests PRIVATE ${SALTATION_TEST_DEFS}
                              SALTATION_EXE="$<TARGET_FILE:saltation>")
   add_dependencies(saltation_app_tests saltation)

@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/study.h"
 #include "core/run.h"
 #include "core/scene.h"
 #ifdef SALTATION_HAVE_RENDER
@@ -165,6 +166,22 @@ int main(int argc, char** argv) {
   run->add_option("--color-by", ra.color_by, "speed, vx, vy or height (render.color_by)");
   run->add_option("--movie", ra.movie, "Movie file name in the output folder, .mp4 or .gif (render.movie)");
 
+  StudyOptions sa;
+  bool study_no_bed_cache = false;
+  sa.bed_cache = default_bed_cache();
+  CLI::App* study = app.add_subcommand("study", "Studies of the numerics");
+  study->require_subcommand(1);
+  CLI::App* accuracy = study->add_subcommand(
+      "accuracy", "What accuracy costs: a grid over dt, stiffness, wind update, T_w, skin and grid; "
+                  "writes accuracy.csv, accuracy.md and accuracy.png");
+  accuracy->add_flag("--reduced", sa.reduced, "CI-sized grid and runs (a few minutes)");
+  accuracy->add_option("--out", sa.out_dir, "Output folder (default: docs)");
+  accuracy->add_option("--jobs", sa.jobs, "Points run in parallel (default: the number of cores)");
+  accuracy->add_option("--scene", sa.scene, "Scene of the flux runs (default: assets/scenes/onset.toml)");
+  accuracy->add_option("--bed-cache", sa.bed_cache, "Folder of settled beds to reuse");
+  accuracy->add_flag("--no-bed-cache", study_no_bed_cache, "Settle every bed anew");
+  accuracy->add_flag("-q,--quiet", sa.quiet, "Print only errors");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -172,5 +189,11 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kExitBadInput;
   }
   if (run->parsed()) return run_command(ra);
+  if (accuracy->parsed()) {
+    if (study_no_bed_cache) sa.bed_cache.clear();
+    sa.command = "saltation";
+    for (int i = 1; i < argc; ++i) sa.command += std::string(" ") + argv[i];
+    return run_accuracy_study(sa);
+  }
   return 0;
 }
