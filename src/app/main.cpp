@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/study.h"
+#include "app/sweep.h"
 #include "core/run.h"
 #include "core/scene.h"
 #ifdef SALTATION_HAVE_RENDER
@@ -182,6 +183,8 @@ int main(int argc, char** argv) {
   accuracy->add_flag("--no-bed-cache", study_no_bed_cache, "Settle every bed anew");
   accuracy->add_flag("-q,--quiet", sa.quiet, "Print only errors");
 
+  saltation::sweep::SweepCommands sweep_commands(app);  // sweep, merge, figures
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -189,6 +192,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kExitBadInput;
   }
   if (run->parsed()) return run_command(ra);
+  if (const int status = sweep_commands.execute(); status >= 0) return status;
   if (accuracy->parsed()) {
     if (study_no_bed_cache) sa.bed_cache.clear();
     sa.command = "saltation";

@@ -1,0 +1,460 @@
+// Sweeps as a user meets them (the binary SALTATION_EXE): the reduced plan runs and merges into a
+// row per run; a killed sweep restarts without losing or repeating a run; two shards cover every
+// run once and merge to bit-identical results; and the fits behind Fig. 3 return known
+// parameters, with honest uncertainties, from synthetic data.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "app/figures.h"
+
+namespace fs = std::filesystem;
+using saltation::sweep::fit_flux;
+using saltation::sweep::fit_settling;
+using saltation::sweep::flux_law;
+using saltation::sweep::settling_law;
+
+namespace {
+
+fs::path temp(const std::string& name) {
+  return fs::temp_directory_path() / ("saltation-sweep-" + name + "-" + std::to_string(::getpid()));
+}
+
+// One bed cache (and one sweep of the reduced plan) for the whole test binary, removed at the end.
+struct BedCache : ::testing::Environment {
+  void TearDown() override {
+    fs::remove_all(temp("beds"));
+    fs::remove_all(temp("reduced"));
+  }
+};
+const auto* const kBedCacheEnvironment = ::testing::AddGlobalTestEnvironment(new BedCache);
+
+std::string bed_cache() {
+  return " --bed-cache " + temp("beds").string();
+}
+
+struct Result {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+Result run_saltation(const std::string& args) {
+  const fs::path log = temp("log");
+  const std::string cmd = std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1";
+  const int raw = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, s.str()};
+}
+
+// Starts the binary in a child process (output into log); returns its pid.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<std::string> all = {SALTATION_EXE};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(SALTATION_EXE, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_for(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string source(const std::string& rel) {
+  return std::string(SALTATION_SOURCE_DIR) + "/" + rel;
+}
+
+/// results.csv as rows of named cells, keyed by "branch theta seed".
+std::map<std::string, std::map<std::string, std::string>> results(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream h(line);
+    std::string cell;
+    while (std::getline(h, cell, ',')) header.push_back(cell);
+  }
+  std::map<std::string, std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream l(line);
+    std::string cell;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; std::getline(l, cell, ','); ++i)
+      if (i < header.size()) row[header[i]] = cell;
+    rows[row["branch"] + " " + row["theta"] + " " + row["seed"]] = row;
+  }
+  return rows;
+}
+
+/// Finished run folders (relative, e.g. runs/trigger/theta_0.1/seed_1) of a sweep folder.
+std::set<std::string> finished_runs(const fs::path& dir) {
+  std::set<std::string> out;
+  if (!fs::exists(dir / "runs")) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "runs"))
+    if (e.path().filename() == "summary.json" &&
+        e.path().parent_path().filename().string().find(".tmp-") == std::string::npos)
+      out.insert(fs::relative(e.path().parent_path(), dir).string());
+  return out;
+}
+
+std::vector<fs::path> temporary_runs(const fs::path& dir) {
+  std::vector<fs::path> out;
+  if (!fs::exists(dir / "runs")) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "runs"))
+    if (e.is_directory() && e.path().filename().string().find(".tmp-") != std::string::npos)
+      out.push_back(e.path());
+  return out;
+}
+
+const std::vector<std::string> kReducedRuns = {
+    "trigger 0.005 1", "trigger 0.02 1", "trigger 0.05 1", "trigger 0.1 1",
+    "down 0.005 1",    "down 0.02 1",    "down 0.05 1",    "down 0.1 1"};
+
+// The reduced plan, swept once per test process.
+const fs::path& reduced_sweep() {
+  static const fs::path dir = [] {
+    const fs::path d = temp("reduced");
+    fs::remove_all(d);
+    const auto start = std::chrono::steady_clock::now();
+    const Result r = run_saltation("sweep " + source("assets/plans/reduced.toml") + " --out " +
+                                   d.string() + " --jobs 2" + bed_cache());
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("reduced plan: %.1f s wall\n", wall);
+    EXPECT_EQ(r.status, 0) << r.output;
+    return d;
+  }();
+  return dir;
+}
+
+}  // namespace
+
+TEST(Sweep, ReducedPlanRunsAndMergesARowPerRun) {
+  const fs::path& dir = reduced_sweep();
+  const auto rows = results(dir / "results.csv");
+  ASSERT_EQ(rows.size(), kReducedRuns.size());
+  for (const std::string& key : kReducedRuns) {
+    ASSERT_TRUE(rows.count(key)) << key;
+    const auto& row = rows.at(key);
+    EXPECT_EQ(row.at("status"), "ok") << key;
+    for (const char* file : {"summary.json", "timeseries.csv", "profiles.csv", "run.json"})
+      EXPECT_TRUE(fs::exists(dir / row.at("run") / file)) << key << ": " << file;
+    EXPECT_EQ(row.at("t_target"), key.rfind("down", 0) == 0 ? "0.5" : "0") << key;
+  }
+  EXPECT_TRUE(temporary_runs(dir).empty());
+  // Strong wind keeps the flux going; far below onset it stops, and the run says when.
+  EXPECT_EQ(rows.at("trigger 0.1 1").at("sustained"), "true");
+  EXPECT_GT(std::stod(rows.at("trigger 0.1 1").at("q_tilde")), 0.01);
+  EXPECT_EQ(rows.at("trigger 0.005 1").at("settled"), "true");
+  EXPECT_GT(std::stod(rows.at("trigger 0.005 1").at("settling_time")), 0.0);
+  // A down run starts saltating at theta = 0.1 and ends at its target.
+  const std::string ts = read_text(dir / rows.at("down 0.02 1").at("run") / "timeseries.csv");
+  std::istringstream lines(ts);
+  std::string line, first, last;
+  std::getline(lines, line);
+  std::getline(lines, first);
+  while (std::getline(lines, line))
+    if (!line.empty()) last = line;
+  EXPECT_NEAR(std::stod(first.substr(first.rfind(',') + 1)), 0.1, 1e-12);
+  EXPECT_NEAR(std::stod(last.substr(last.rfind(',') + 1)), 0.02, 1e-12);
+  EXPECT_GT(std::stoi(rows.at("down 0.02 1").at("airborne_at_target")), 0);
+  // Figures and the CSVs behind them.
+  for (const char* f : {"fig3.csv", "fits.csv", "fits.json", "fig2.csv"})
+    EXPECT_TRUE(fs::exists(dir / "figures" / f)) << f;
+  for (const char* f : {"fig2.png", "fig3a.png", "fig3b.png", "fig3c.png"})
+    EXPECT_TRUE(fs::exists(dir / "figures" / f)) << f;
+  // A second sweep of a finished folder runs nothing and changes nothing.
+  const std::string before = read_text(dir / "results.csv");
+  const Result again = run_saltation("sweep " + source("assets/plans/reduced.toml") + " --out " +
+                                     dir.string() + bed_cache());
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("ran 0 runs"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("8 finished before"), std::string::npos) << again.output;
+  const auto rows2 = results(dir / "results.csv");
+  for (const std::string& key : kReducedRuns)
+    EXPECT_EQ(rows2.at(key).at("q_tilde"), rows.at(key).at("q_tilde"));
+}
+
+TEST(Sweep, KilledSweepRestartsWithoutLosingOrRepeatingARun) {
+  const fs::path plan = temp("tiny.toml"), dir = temp("killed"), log = temp("killed.log");
+  fs::remove_all(dir);
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1, 0.08, 0.06, 0.04]\nseeds = [1]\nduration = "
+                         "0.25\nbranches = [\"trigger\"]\n";
+  const std::vector<std::string> args = {
+      "sweep",  plan.string(), "--out",       dir.string(),
+      "--jobs", "1",           "--bed-cache", temp("beds").string()};
+  const pid_t child = spawn(args, log);
+  // Kill it as soon as its first run is finished.
+  std::set<std::string> done;
+  for (int i = 0; i < 6000 && done.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    done = finished_runs(dir);
+  }
+  ::kill(child, SIGKILL);
+  EXPECT_EQ(wait_for(child), -1);  // killed, not exited
+  done = finished_runs(dir);
+  ASSERT_GE(done.size(), 1u) << read_text(log);
+  ASSERT_LT(done.size(), 4u) << "the sweep finished before it was killed";
+  std::map<std::string, fs::file_time_type> stamps;
+  for (const auto& run : done) stamps[run] = fs::last_write_time(dir / run / "summary.json");
+  // A half run is never taken for a finished one.
+  const Result merged = run_saltation("merge " + dir.string() + " --no-figures");
+  ASSERT_EQ(merged.status, 0) << merged.output;
+  EXPECT_EQ(results(dir / "results.csv").size(), done.size());
+
+  const Result restart = run_saltation("sweep " + plan.string() + " --out " + dir.string() +
+                                       " --jobs 1" + bed_cache());
+  ASSERT_EQ(restart.status, 0) << restart.output;
+  EXPECT_NE(restart.output.find(std::to_string(done.size()) + " finished before"),
+            std::string::npos)
+      << restart.output;
+  EXPECT_NE(restart.output.find("ran " + std::to_string(4 - done.size()) + " run"),
+            std::string::npos)
+      << restart.output;
+  EXPECT_EQ(finished_runs(dir).size(), 4u);
+  EXPECT_TRUE(temporary_runs(dir).empty());
+  for (const auto& [run, stamp] : stamps) {
+    EXPECT_EQ(fs::last_write_time(dir / run / "summary.json"), stamp) << run << " was run again";
+    nlohmann::json info;
+    std::ifstream(dir / run / "run.json") >> info;
+    EXPECT_EQ(info["pid"].get<long>(), static_cast<long>(child)) << run;
+  }
+  EXPECT_EQ(results(dir / "results.csv").size(), 4u);
+  fs::remove_all(dir);
+  fs::remove(plan);
+  fs::remove(log);
+}
+
+TEST(Sweep, TwoShardsCoverEveryRunOnceAndMergeToTheSameResults) {
+  const fs::path& full = reduced_sweep();
+  const fs::path a = temp("shard0"), b = temp("shard1"), merged = temp("merged");
+  for (const auto& d : {a, b, merged}) fs::remove_all(d);
+  const std::string plan = source("assets/plans/reduced.toml");
+  // Both at once, sharing the bed cache.
+  const pid_t p0 = spawn({"sweep", plan, "--shard", "0/2", "--jobs", "1", "--out", a.string(),
+                          "--bed-cache", temp("beds").string()},
+                         temp("s0.log"));
+  const pid_t p1 = spawn({"sweep", plan, "--shard", "1/2", "--jobs", "1", "--out", b.string(),
+                          "--bed-cache", temp("beds").string()},
+                         temp("s1.log"));
+  ASSERT_EQ(wait_for(p0), 0) << read_text(temp("s0.log"));
+  ASSERT_EQ(wait_for(p1), 0) << read_text(temp("s1.log"));
+  const auto ra = finished_runs(a), rb = finished_runs(b);
+  EXPECT_EQ(ra.size() + rb.size(), kReducedRuns.size());
+  for (const auto& run : ra) EXPECT_FALSE(rb.count(run)) << run << " ran in both shards";
+  std::set<std::string> all(ra);
+  all.insert(rb.begin(), rb.end());
+  EXPECT_EQ(all, finished_runs(full));
+  EXPECT_FALSE(fs::exists(a / "results.csv")) << "a shard alone does not merge";
+
+  const Result r =
+      run_saltation("merge " + a.string() + " " + b.string() + " --out " + merged.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto m = results(merged / "results.csv"), f = results(full / "results.csv");
+  ASSERT_EQ(m.size(), f.size());
+  for (const auto& [key, row] : f) {
+    ASSERT_TRUE(m.count(key)) << key;
+    for (const char* col :
+         {"q_tilde", "error", "settled", "settling_time", "t_end", "steps", "q_tilde_at_target"})
+      EXPECT_EQ(m.at(key).at(col), row.at(col)) << key << ": " << col;
+    EXPECT_TRUE(fs::exists(merged / m.at(key).at("run") / "timeseries.csv")) << m.at(key).at("run");
+  }
+  EXPECT_TRUE(fs::exists(merged / "figures" / "fits.json"));
+  // Merging a folder with itself counts each run once.
+  const Result twice = run_saltation("merge " + a.string() + " " + a.string() + " --out " +
+                                     merged.string() + " --no-figures");
+  EXPECT_NE(twice.output.find("found twice"), std::string::npos) << twice.output;
+  EXPECT_EQ(results(merged / "results.csv").size(), ra.size());
+  for (const auto& d : {a, b, merged}) fs::remove_all(d);
+  fs::remove(temp("s0.log"));
+  fs::remove(temp("s1.log"));
+}
+
+TEST(Sweep, BadPlansAndShardsAreRefused) {
+  const fs::path plan = temp("bad.toml"), dir = temp("bad-out");
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1]\nduration = 0.1\nbranchs = [\"trigger\"]\n";
+  Result r = run_saltation("sweep " + plan.string() + " --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(plan.string() + ":5: plan.branchs: unknown key"), std::string::npos)
+      << r.output;
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1]\nduration = 0.1\nbranches = [\"trigger\"]\nset = "
+                         "[\"wind.shelds=1\"]\n";
+  r = run_saltation("sweep " + plan.string() + " --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("did you mean wind.shields"), std::string::npos) << r.output;
+  r = run_saltation("sweep " + source("assets/plans/reduced.toml") + " --shard 2/2 --out " +
+                    dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_FALSE(fs::exists(dir));
+  fs::remove(plan);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fits.
+
+TEST(Fit, FluxLawReturnsKnownParametersWithHonestUncertainties) {
+  const double q0 = 0.01, a = 1.52, tc = 0.048, noise = 5e-4;
+  std::vector<double> theta;
+  for (double t = 0.05; t <= 0.2001; t += 0.01) theta.push_back(t);
+  std::vector<double> sigma(theta.size(), noise), exact;
+  for (double t : theta) exact.push_back(flux_law(t, q0, a, tc));
+  // Exact data: the parameters themselves.
+  const auto e = fit_flux(theta, exact, sigma);
+  ASSERT_TRUE(e.ok) << e.message;
+  EXPECT_NEAR(e.p(0), q0, 1e-9);
+  EXPECT_NEAR(e.p(1), a, 1e-7);
+  EXPECT_NEAR(e.p(2), tc, 1e-9);
+  // Noisy data: unbiased, and the reported uncertainty matches the scatter of the estimates.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0, noise);
+  const int trials = 400;
+  std::vector<std::vector<double>> est(3), unc(3);
+  for (int k = 0; k < trials; ++k) {
+    std::vector<double> y = exact;
+    for (double& v : y) v += gauss(rng);
+    const auto f = fit_flux(theta, y, sigma);
+    ASSERT_TRUE(f.ok) << f.message;
+    for (int i = 0; i < 3; ++i) est[i].push_back(f.p(i)), unc[i].push_back(f.sigma(i));
+  }
+  const double truth[3] = {q0, a, tc};
+  for (int i = 0; i < 3; ++i) {
+    double m = 0, ss = 0;
+    for (double v : est[i]) m += v / trials;
+    for (double v : est[i]) ss += (v - m) * (v - m);
+    const double sd = std::sqrt(ss / (trials - 1));
+    std::sort(unc[i].begin(), unc[i].end());
+    const double median = unc[i][trials / 2];
+    EXPECT_NEAR(m, truth[i], 4 * sd / std::sqrt(trials)) << "parameter " << i;
+    EXPECT_NEAR(median / sd, 1.0, 0.15)
+        << "parameter " << i << ": reported " << median << ", scatter " << sd;
+  }
+}
+
+TEST(Fit, SettlingLawReturnsKnownParametersWithHonestUncertainties) {
+  const double t0 = 0.524, tc = 0.048, p = 1.5, rel = 0.05;
+  const std::vector<double> theta = {0.030, 0.033, 0.036, 0.039, 0.041, 0.043, 0.044, 0.045, 0.046};
+  std::vector<double> exact, sigma;
+  for (double t : theta)
+    exact.push_back(settling_law(t, t0, tc, p)), sigma.push_back(rel * exact.back());
+  const auto e = fit_settling(theta, exact, sigma);
+  ASSERT_TRUE(e.ok) << e.message;
+  EXPECT_NEAR(e.p(0), t0, 1e-7);
+  EXPECT_NEAR(e.p(1), tc, 1e-9);
+  EXPECT_NEAR(e.p(2), p, 1e-7);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0, 1);
+  const int trials = 400;
+  std::vector<std::vector<double>> est(3), unc(3);
+  for (int k = 0; k < trials; ++k) {
+    std::vector<double> y = exact;
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] += sigma[i] * gauss(rng);
+    const auto f = fit_settling(theta, y, sigma);
+    ASSERT_TRUE(f.ok) << f.message;
+    for (int i = 0; i < 3; ++i) est[i].push_back(f.p(i)), unc[i].push_back(f.sigma(i));
+  }
+  const double truth[3] = {t0, tc, p};
+  for (int i = 0; i < 3; ++i) {
+    double m = 0, ss = 0;
+    for (double v : est[i]) m += v / trials;
+    for (double v : est[i]) ss += (v - m) * (v - m);
+    const double sd = std::sqrt(ss / (trials - 1));
+    std::sort(unc[i].begin(), unc[i].end());
+    const double median = unc[i][trials / 2];
+    // A nonlinear fit is slightly biased at this noise; allow a tenth of the scatter besides.
+    EXPECT_NEAR(m, truth[i], 4 * sd / std::sqrt(trials) + 0.1 * sd) << "parameter " << i;
+    EXPECT_NEAR(median / sd, 1.0, 0.2)
+        << "parameter " << i << ": reported " << median << ", scatter " << sd;
+  }
+}
+
+TEST(Fit, FiguresCommandFitsSyntheticResults) {
+  // A results.csv as a sweep would merge it: 4 seeds per theta, the paper's laws plus noise.
+  const fs::path dir = temp("synthetic");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(0, 1);
+  std::ofstream csv(dir / "results.csv");
+  csv.precision(17);
+  csv << "branch,theta,seed,status,sustained,q_tilde,error,settled,settling_time\n";
+  const double q0 = 0.01, a = 1.52, tc = 0.048, t0 = 0.524, p = 1.5;
+  for (double t :
+       {0.030, 0.034, 0.038, 0.041, 0.043, 0.045, 0.046, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1, 0.12}) {
+    for (int seed = 1; seed <= 4; ++seed) {
+      if (t > tc)
+        csv << "trigger," << t << ',' << seed << ",ok,true,"
+            << flux_law(t, q0, a, tc) + 3e-4 * gauss(rng) << ",3e-4,false,nan\n";
+      else
+        csv << "trigger," << t << ',' << seed << ",ok,false,0,0,true,"
+            << settling_law(t, t0, tc, p) * (1 + 0.1 * gauss(rng)) << '\n';
+    }
+  }
+  csv.close();
+  const Result r = run_saltation("figures " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  nlohmann::json fits;
+  std::ifstream(dir / "figures" / "fits.json") >> fits;
+  auto check = [&](const char* fig, const char* name, double truth) {
+    const auto& par = fits[fig]["trigger"]["parameters"][name];
+    const double v = par["value"].get<double>(), u = par["uncertainty"].get<double>();
+    EXPECT_TRUE(std::isfinite(u) && u > 0) << fig << " " << name;
+    EXPECT_NEAR(v, truth, 3.5 * u) << fig << " " << name << " = " << v << " +- " << u;
+    EXPECT_LT(u, 0.5 * std::abs(truth)) << fig << " " << name;
+  };
+  ASSERT_TRUE(fits["fig3a"]["trigger"]["ok"].get<bool>()) << fits.dump(2);
+  check("fig3a", "q0", q0);
+  check("fig3a", "A", a);
+  check("fig3a", "theta_c", tc);
+  // With data above theta_c only, q~0 and theta_c trade off against each other: the covariance
+  // says so (a jump found higher comes with a higher onset).
+  const auto& cov = fits["fig3a"]["trigger"]["covariance"];
+  EXPECT_GT(cov[0][2].get<double>() / std::sqrt(cov[0][0].get<double>() * cov[2][2].get<double>()),
+            0.9);
+  ASSERT_TRUE(fits["fig3c"]["trigger"]["ok"].get<bool>()) << fits.dump(2);
+  check("fig3c", "t0", t0);
+  check("fig3c", "theta_c", tc);
+  check("fig3c", "p", p);
+  EXPECT_EQ(fits["thresholds"]["trigger"]["highest_theta_with_a_stopped_run"].get<double>(), 0.046);
+  EXPECT_EQ(fits["thresholds"]["trigger"]["lowest_theta_with_a_sustained_run"].get<double>(), 0.05);
+  if (r.output.find("without the renderer") == std::string::npos)
+    for (const char* f : {"fig3a.png", "fig3b.png", "fig3c.png"})
+      EXPECT_TRUE(fs::exists(dir / "figures" / f)) << f;
+  fs::remove_all(dir);
+}
