@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config libeigen3-dev libpng-dev libosmesa6-dev libgtest-dev
           libbenchmark-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfreetype-dev
-          fonts-dejavu-core ffmpeg)
+          fonts-dejavu-core ffmpeg tmux)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -9,8 +9,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/live.h"
 #include "app/study.h"
 #include "app/sweep.h"
+#include "app/trajectory.h"
 #include "core/run.h"
 #include "core/scene.h"
 #ifdef SALTATION_HAVE_RENDER
@@ -52,6 +54,7 @@ struct RunArgs {
   // Render shortcuts (each is the same as a --set render.KEY=VALUE).
   double fps = 0;
   std::string size, color_by, movie;
+  std::string trajectory;  // --trajectory FILE: grain states at render.fps (src/app/trajectory.h)
 };
 
 int run_command(const RunArgs& a) {
@@ -115,6 +118,12 @@ int run_command(const RunArgs& a) {
     std::fprintf(stderr, "saltation: warning: built without the renderer; no frames\n");
 #endif
   }
+  try {
+    if (!a.trajectory.empty()) sinks.push_back(make_trajectory_sink(a.trajectory, scene, run->model()));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation: %s\n", e.what());
+    return 1;
+  }
   std::vector<SnapshotSink*> raw;
   for (auto& s : sinks) raw.push_back(s.get());
   const bool tty = isatty(STDERR_FILENO) && !a.quiet;
@@ -166,6 +175,7 @@ int main(int argc, char** argv) {
   run->add_option("--size", ra.size, "Frame size WIDTHxHEIGHT in pixels (render.width, render.height)");
   run->add_option("--color-by", ra.color_by, "speed, vx, vy or height (render.color_by)");
   run->add_option("--movie", ra.movie, "Movie file name in the output folder, .mp4 or .gif (render.movie)");
+  run->add_option("--trajectory", ra.trajectory, "Record the grain states at render.fps into this file (for saltation render/export)");
 
   StudyOptions sa;
   bool study_no_bed_cache = false;
@@ -184,6 +194,7 @@ int main(int argc, char** argv) {
   accuracy->add_flag("-q,--quiet", sa.quiet, "Print only errors");
 
   saltation::sweep::SweepCommands sweep_commands(app);  // sweep, merge, figures
+  const SessionCommands session_commands = add_session_commands(app);  // live, render, export
 
   try {
     app.parse(argc, argv);
@@ -192,6 +203,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kExitBadInput;
   }
   if (run->parsed()) return run_command(ra);
+  if (session_commands.parsed()) return session_commands.run();
   if (const int status = sweep_commands.execute(); status >= 0) return status;
   if (accuracy->parsed()) {
     if (study_no_bed_cache) sa.bed_cache.clear();

@@ -1,0 +1,1716 @@
+// `saltation live`, `saltation render` (replay) and `saltation export`.
+//
+// Run-time switches: World has no setter for lift, feedback or the periodic perturbation, and
+// the core is not ours to change, so switching one rebuilds the World from a modified Scene
+// around the current grains (positions, velocities, everything in Grains). The session keeps
+// its own clock on top (t = offset + world time), shifts the scene's remaining [[event]]s to the
+// new world's time, and reseeds it (seed + rebuild count). What a rebuild resets: the relaxed
+// grain stress of the feedback (it starts again from the log profile and relaxes back within
+// wind.relaxation, 1 ms by default) and the phase of the periodic perturbation (the next one
+// comes perturbation.interval after the switch).
+#include "app/live.h"
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include "app/export.h"
+#include "app/terminal.h"
+#include "app/trajectory.h"
+#include "core/bed.h"
+#include "core/measure.h"
+#include "core/model.h"
+#include "core/output.h"
+#include "core/run.h"
+#include "core/scene.h"
+#include "core/world.h"
+#ifdef SALTATION_HAVE_RENDER
+#include "render/frame_sink.h"
+#include "render/gl.h"
+#include "render/gl_context.h"
+#include "render/png_io.h"
+#include "render/renderer.h"
+#include "render/shape_pass.h"
+#include "render/text_pass.h"
+#endif
+
+namespace saltation {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitNumerical = 3;
+constexpr double kShieldsStep = 0.005;  // one press of + or -
+constexpr double kLiftOn = 0.425;       // c_l of the paper
+constexpr double kPerturbOn = 0.2;      // periodic perturbation probability when switched on
+constexpr int kStatusLines = 3;         // status, keys, message/caption
+constexpr int kMinCols = 40, kMinRows = 8;
+constexpr int kSupersample = 2;  // half-block frames: rendered 2x, averaged
+
+std::string default_bed_cache() {
+  if (const char* env = std::getenv("SALTATION_BED_CACHE")) return env;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"))
+    return (fs::path(xdg) / "saltation" / "beds").string();
+  if (const char* home = std::getenv("HOME"))
+    return (fs::path(home) / ".cache" / "saltation" / "beds").string();
+  return "";
+}
+
+std::string format(const char* pattern, double v) {
+  char s[64];
+  std::snprintf(s, sizeof s, pattern, v);
+  return s;
+}
+
+bool parse_number(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  return end && *end == '\0' && std::isfinite(out);
+}
+
+std::optional<bool> parse_bool(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  if (text == "true" || text == "on" || text == "1" || text == "yes") return true;
+  if (text == "false" || text == "off" || text == "0" || text == "no") return false;
+  return std::nullopt;
+}
+
+const std::vector<std::string> kColorBy = {"speed", "vx", "vy", "height"};
+const std::vector<std::vector<std::string>> kOverlayCycle = {
+    {},
+    {"wind"},
+    {"wind", "h0"},
+    {"concentration"},
+    {"momentum"},
+    {"wind", "concentration", "momentum", "h0"}};
+
+std::vector<std::string> split_overlays(const std::string& text) {
+  std::vector<std::string> out;
+  if (text == "none" || text.empty()) return out;
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    if (item.empty()) continue;
+    out.push_back(item);
+  }
+  return out;
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+}  // namespace
+
+// ---- Scripts -------------------------------------------------------------------------------
+
+std::vector<ScriptCommand> parse_script(const std::string& text, const std::string& source) {
+  std::vector<ScriptCommand> out;
+  std::istringstream in(text);
+  std::string raw;
+  int line = 0;
+  auto fail = [&](const std::string& what) {
+    throw std::runtime_error(source + ":" + std::to_string(line) + ": " + what);
+  };
+  while (std::getline(in, raw)) {
+    ++line;
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    const std::size_t first = raw.find_first_not_of(" \t");
+    if (first == std::string::npos || raw[first] == '#') continue;
+    std::string body = raw.substr(first);
+    const std::size_t name_end = body.find_first_of(" \t");
+    ScriptCommand c;
+    c.line = line;
+    c.name = body.substr(0, name_end);
+    std::string rest = name_end == std::string::npos ? "" : body.substr(name_end);
+    const std::size_t rest_start = rest.find_first_not_of(" \t");
+    rest = rest_start == std::string::npos ? "" : rest.substr(rest_start);
+    while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t')) rest.pop_back();
+    if (c.name == "caption" || c.name == "snapshot") {
+      if (!rest.empty()) c.args.push_back(rest);
+    } else {
+      // Words, up to a trailing comment.
+      std::istringstream words(rest);
+      std::string w;
+      while (words >> w) {
+        if (w[0] == '#') break;
+        c.args.push_back(w);
+      }
+    }
+    const auto nargs = c.args.size();
+    double v = 0;
+    if (c.name == "set") {
+      if (nargs != 2) fail("set takes a key and a value, e.g. 'set wind.shields 0.05'");
+      const std::string& key = c.args[0];
+      const std::string& value = c.args[1];
+      if (key == "wind.shields" || key == "wind.lift") {
+        if (!parse_number(value, v) || v < 0)
+          fail(key + ": expected a number >= 0 (got '" + value + "')");
+      } else if (key == "perturbation.probability") {
+        if (!parse_number(value, v) || v < 0 || v > 1)
+          fail(key + ": expected a probability in [0, 1] (got '" + value + "')");
+      } else if (key == "perturbation.interval") {
+        if (!parse_number(value, v) || v <= 0)
+          fail(key + ": expected seconds > 0 (got '" + value + "')");
+      } else if (key == "wind.feedback") {
+        if (!parse_bool(value)) fail(key + ": expected true or false (got '" + value + "')");
+      } else if (key == "render.color_by") {
+        if (std::find(kColorBy.begin(), kColorBy.end(), value) == kColorBy.end())
+          fail(key + ": expected speed, vx, vy or height (got '" + value + "')");
+      } else if (key == "render.overlays") {
+        for (const auto& o : split_overlays(value))
+          if (o != "wind" && o != "concentration" && o != "momentum" && o != "h0")
+            fail(key + ": unknown overlay '" + o +
+                 "' (a comma list of wind, concentration, momentum, h0, or none)");
+      } else {
+        fail("set: unknown key '" + key +
+             "' (wind.shields, wind.lift, wind.feedback, perturbation.probability, "
+             "perturbation.interval, render.color_by, render.overlays)");
+      }
+    } else if (c.name == "perturb") {
+      if (nargs > 1 || (nargs == 1 && (!parse_number(c.args[0], v) || v < 0 || v > 1)))
+        fail("perturb takes an optional probability in [0, 1]");
+    } else if (c.name == "run") {
+      if (nargs != 1 || !parse_number(c.args[0], v) || v <= 0)
+        fail("run takes the simulated seconds to run, > 0 (e.g. 'run 0.5')");
+    } else if (c.name == "snapshot") {
+      if (nargs != 1) fail("snapshot takes a file name (e.g. 'snapshot start.png')");
+    } else if (c.name == "record") {
+      if (nargs != 1 || (c.args[0] != "on" && c.args[0] != "off")) fail("record takes on or off");
+    } else if (c.name == "print" || c.name == "quit") {
+      if (nargs != 0) fail(c.name + " takes no arguments");
+    } else if (c.name == "caption") {
+      // any text, or none to clear
+    } else {
+      fail("unknown command '" + c.name +
+           "' (set, perturb, run, snapshot, record, print, caption, quit; # for comments)");
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+namespace {
+
+// ---- Rendering helpers ---------------------------------------------------------------------
+
+#ifdef SALTATION_HAVE_RENDER
+/// A renderer for one render table, remade when the table changes (colour, overlays, view, size).
+class RendererSlot {
+ public:
+  render::Renderer& get(const RenderSection& section) {
+    if (!renderer_ || render_to_json(section) != render_to_json(section_)) {
+      renderer_.reset();
+      renderer_ = std::make_unique<render::Renderer>(section);
+      section_ = section;
+    }
+    return *renderer_;
+  }
+
+ private:
+  RenderSection section_;
+  std::unique_ptr<render::Renderer> renderer_;
+};
+
+/// A caption across the top of a frame: drawn by its own GL context into a transparent layer
+/// (OSMesa fills the buffer at glFinish, so a context cannot draw over another's pixels) and
+/// composited over the frame on the CPU.
+class CaptionPainter {
+ public:
+  void paint(std::uint8_t* rgba, int width, int height, const std::string& caption) {
+    if (caption.empty()) return;
+    if (width != width_ || height != height_) make(width, height);
+    context_->bind(layer_.data());
+    glViewport(0, 0, width, height);
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    const double text_width = text_->measure(caption);
+    // Under the frame's own labels (status line, profile axis, colour bar: ~0.1 of the height),
+    // above the air where the grains hop, clear of the bed.
+    const double baseline = std::round(0.13 * height + 0.4 * size_ + text_->ascent());
+    const double left = std::round(0.5 * (width - text_width));
+    batch_.clear();
+    band_top_ = static_cast<int>(std::max(0.0, baseline - text_->ascent() - 0.4 * size_));
+    band_bottom_ =
+        static_cast<int>(std::min<double>(height - 1, baseline + text_->descent() + 0.4 * size_));
+    batch_.rect({left - 0.5 * size_, static_cast<double>(band_top_)},
+                {left + text_width + 0.5 * size_, static_cast<double>(band_bottom_)},
+                {255, 255, 255, 200});
+    shapes_->draw(batch_, width, height);
+    text_->add(caption, left, baseline, {25, 25, 25, 255});
+    text_->draw(width, height);
+    context_->finish();
+    // Premultiplied "over": out = layer + frame (1 - alpha).
+    const std::size_t end =
+        std::min(layer_.size(), static_cast<std::size_t>(band_bottom_ + 1) * width * 4);
+    for (std::size_t p = static_cast<std::size_t>(band_top_) * width * 4; p < end; p += 4) {
+      const int a = layer_[p + 3];
+      if (a == 0) continue;
+      for (int k = 0; k < 3; ++k)
+        rgba[p + k] = static_cast<std::uint8_t>(
+            std::min(255, layer_[p + k] + (rgba[p + k] * (255 - a) + 127) / 255));
+    }
+  }
+  ~CaptionPainter() { release(); }
+
+ private:
+  void release() {
+    if (!context_) return;
+    context_->bind(layer_.data());
+    text_.reset();
+    shapes_.reset();
+    context_.reset();
+  }
+  void make(int width, int height) {
+    release();
+    width_ = width;
+    height_ = height;
+    layer_.assign(static_cast<std::size_t>(width) * height * 4, 0);
+    size_ = std::max(10, static_cast<int>(std::lround(0.045 * height)));
+    context_ = render::make_gl_context(width, height, layer_.data());
+    text_ = std::make_unique<render::TextPass>(size_);
+    shapes_ = std::make_unique<render::ShapePass>();
+  }
+  int width_ = 0, height_ = 0, size_ = 0, band_top_ = 0, band_bottom_ = 0;
+  std::vector<std::uint8_t> layer_;
+  std::unique_ptr<render::GlContext> context_;
+  std::unique_ptr<render::TextPass> text_;
+  std::unique_ptr<render::ShapePass> shapes_;
+  render::ShapeBatch batch_;
+};
+
+/// Averages factor x factor blocks (RGB; alpha 255).
+std::vector<std::uint8_t> downsample(const std::vector<std::uint8_t>& rgba, int width, int height,
+                                     int factor) {
+  const int w = width / factor, h = height / factor;
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(w) * h * 4, 255);
+  const int n = factor * factor;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int k = 0; k < 3; ++k) {
+        int sum = 0;
+        for (int dy = 0; dy < factor; ++dy)
+          for (int dx = 0; dx < factor; ++dx)
+            sum +=
+                rgba[(static_cast<std::size_t>(y * factor + dy) * width + (x * factor + dx)) * 4 +
+                     k];
+        out[(static_cast<std::size_t>(y) * w + x) * 4 + k] =
+            static_cast<std::uint8_t>((sum + n / 2) / n);
+      }
+  return out;
+}
+
+std::vector<std::uint8_t> png_bytes(const std::vector<std::uint8_t>& rgba, int width, int height) {
+  char name[] = "/tmp/saltation-live-XXXXXX";
+  const int fd = ::mkstemp(name);
+  if (fd < 0) return {};
+  ::close(fd);
+  std::vector<std::uint8_t> bytes;
+  try {
+    render::write_png(name, rgba, width, height);
+    std::ifstream in(name, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::exception&) {
+  }
+  ::unlink(name);
+  return bytes;
+}
+#endif
+
+// ---- The session ---------------------------------------------------------------------------
+
+struct LiveArgs {
+  std::string scene;
+  std::vector<std::string> sets;
+  std::string out;
+  std::string script;
+  std::string trajectory;
+  std::string bed_cache = default_bed_cache();
+  bool no_bed_cache = false;
+  std::string display = "auto";
+  double redraw = 15;  // frames per wall second in the terminal
+  bool view = false;   // draw the live view while a script runs
+  bool check = false;  // only check the scene and the script
+  bool quiet = false;
+};
+
+enum class EndReason { kQuit, kScriptEnd, kSignal, kHangup, kNumerical, kError };
+
+class Session {
+ public:
+  Session(const Scene& scene, const LiveArgs& args, fs::path out)
+      : scene_(scene), current_(scene), args_(args), out_(std::move(out)) {
+    model_ = resolve_model(scene_);
+    if (scene_.wind.enabled && scene_.wind.lift > 0 && scene_.wind.drag == DragLaw::kNone)
+      throw SceneError{scene_.where("wind.lift") +
+                       ": lift is c_l C_d and needs a drag law (wind.drag = cheng or durst)"};
+    if (scene_.grains.floor == Floor::kFlat && scene_.grains.count > 0)
+      warnings_.push_back("grains.floor = flat: the bed can slide under the wind");
+    Grains grains = make_bed(scene_, model_, args.no_bed_cache ? "" : args.bed_cache, &bed_);
+    world_ = std::make_unique<World>(scene_, model_, std::move(grains));
+    world_->release_triggers(scene_.trigger);
+    recorder_ = std::make_unique<Recorder>(scene_, model_);
+    lift_on_ = scene_.wind.lift > 0 ? scene_.wind.lift : kLiftOn;
+    perturb_on_ =
+        scene_.perturbation.probability > 0 ? scene_.perturbation.probability : kPerturbOn;
+    view_ = scene_.render;
+    view_.movie.clear();
+    frame_dt_ = 1.0 / (scene_.render.fps > 0 ? scene_.render.fps : 30.0);
+    start_ = Clock::now();
+  }
+
+  void open_trajectory(const std::string& path) {
+    trajectory_ = std::make_unique<TrajectorySink>(
+        path, trajectory_header(scene_, model_, world_->effects()));
+  }
+
+  const World& world() const { return *world_; }
+  const Model& model() const { return model_; }
+  const BedInfo& bed() const { return bed_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  double now() const { return t_offset_ + world_->time(); }
+  double q_tilde() const { return model_.q_unit > 0 ? world_->flux() / model_.q_unit : 0.0; }
+
+  // ---- Simulation ----
+
+  /// Steps until the session time reaches `target`, the deadline passes or a signal comes;
+  /// true when the target was reached.
+  bool advance(double target, std::optional<Clock::time_point> deadline = std::nullopt) {
+    const double eps = 0.5 * model_.dt;
+    long n = 0;
+    for (;;) {
+      due();
+      if (now() + eps >= target) return true;
+      if (term::pending_signal() != 0) return false;
+      if ((++n & 63) == 0 && deadline && Clock::now() >= *deadline) return false;
+      world_->step();
+    }
+  }
+
+  void set_shields(double theta, const std::string& how) {
+    if (!scene_.wind.enabled) {
+      message("this scene has no [wind] table: no wind to change");
+      return;
+    }
+    world_->set_shields(std::max(0.0, theta));
+    log(how + " theta = " + format("%.4g", world_->theta()));
+    message("wind: theta = " + format("%.4f", world_->theta()) +
+            ", u* = " + format("%.3f", world_->u_star()) + " m/s");
+  }
+
+  void set_lift(double c) {
+    if (!wind_check("lift")) return;
+    if (c > 0 && scene_.wind.drag == DragLaw::kNone) {
+      message("lift needs a drag law (wind.drag = none in this scene)");
+      return;
+    }
+    if (c == current_.wind.lift) return;
+    current_.wind.lift = c;
+    rebuild("lift c_l = " + format("%.4g", c));
+    message(c > 0 ? "lift on (c_l = " + format("%.3f", c) + ")" : "lift off");
+  }
+
+  void set_feedback(bool on) {
+    if (!wind_check("feedback")) return;
+    if (on == current_.wind.feedback) return;
+    current_.wind.feedback = on;
+    rebuild(std::string("feedback ") + (on ? "on" : "off"));
+    message(std::string("grain-stress feedback ") + (on ? "on" : "off"));
+  }
+
+  void set_perturbation(double probability, std::optional<double> interval = std::nullopt) {
+    const bool same_interval = !interval || *interval == current_.perturbation.interval;
+    if (probability == current_.perturbation.probability && same_interval) return;
+    current_.perturbation.probability = probability;
+    if (interval) current_.perturbation.interval = *interval;
+    rebuild("periodic perturbation c = " + format("%.3g", probability) + " every " +
+            format("%.3g", current_.perturbation.interval) + " s");
+    message(probability > 0 ? "periodic perturbation on: c = " + format("%.2f", probability) +
+                                  " every " + format("%.3g", current_.perturbation.interval) + " s"
+                            : "periodic perturbation off");
+  }
+
+  void set_perturbation_interval(double interval) {
+    set_perturbation(current_.perturbation.probability, interval);
+  }
+
+  void perturb(std::optional<double> probability) {
+    const double c =
+        probability ? *probability
+                    : (current_.perturbation.probability > 0 ? current_.perturbation.probability
+                                                             : perturb_on_);
+    const int lifted = world_->perturb(c);
+    log("perturb c = " + format("%.3g", c) + ": " + std::to_string(lifted) + " grains lifted");
+    message("perturbation: " + std::to_string(lifted) +
+            " surface grains lifted (c = " + format("%.2f", c) + ")");
+  }
+
+  void toggle_lift() { set_lift(current_.wind.lift > 0 ? 0.0 : lift_on_); }
+  void toggle_feedback() { set_feedback(!current_.wind.feedback); }
+  void toggle_perturbation() {
+    set_perturbation(current_.perturbation.probability > 0 ? 0.0 : perturb_on_);
+  }
+
+  // ---- View ----
+
+  void set_color_by(const std::string& q) {
+    view_.color_by = q;
+    message("colour by " + q);
+  }
+  void set_overlays(const std::vector<std::string>& o) {
+    view_.overlays = o;
+    message("overlays: " + (o.empty() ? std::string("none") : join(o, ", ")));
+  }
+  void cycle_color() {
+    auto it = std::find(kColorBy.begin(), kColorBy.end(), view_.color_by);
+    const std::size_t k =
+        it == kColorBy.end() ? 0 : static_cast<std::size_t>(it - kColorBy.begin()) + 1;
+    set_color_by(kColorBy[k % kColorBy.size()]);
+  }
+  void cycle_overlays() {
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < kOverlayCycle.size(); ++i)
+      if (kOverlayCycle[i] == view_.overlays) k = i + 1;
+    set_overlays(kOverlayCycle[k % kOverlayCycle.size()]);
+  }
+  double full_width() const { return model_.width / model_.d_mean; }
+  double full_height() const { return model_.height / model_.d_mean; }
+  double view_width() const { return view_.view_width > 0 ? view_.view_width : full_width(); }
+  /// aspect = frame height / frame width of the display.
+  void zoom(double factor, double aspect) {
+    const double w = view_width();
+    const double centre = view_.view_width > 0 ? view_.view_x + 0.5 * w : 0.5 * full_width();
+    const double nw = std::max(5.0, w / factor);
+    if (nw >= full_width() * 0.999) {
+      reset_view();
+      return;
+    }
+    view_.view_width = nw;
+    view_.view_height = 0;
+    view_.view_x = std::clamp(centre - 0.5 * nw, 0.0, full_width() - nw);
+    view_.view_y = std::clamp(view_.view_y, 0.0, std::max(0.0, full_height() - nw * aspect));
+    message("view: " + format("%.0f", nw) + " D wide from x = " + format("%.0f", view_.view_x) +
+            " D");
+  }
+  void reset_view() {
+    view_.view_x = view_.view_y = view_.view_width = view_.view_height = 0;
+    message("view: the whole domain");
+  }
+  void pan(double dx, double dy, double aspect) {
+    if (view_.view_width <= 0) {
+      message("the whole domain is in view: zoom in first (z)");
+      return;
+    }
+    const double w = view_.view_width, h = w * aspect;
+    view_.view_x = std::clamp(view_.view_x + dx * 0.2 * w, 0.0, full_width() - w);
+    view_.view_y = std::clamp(view_.view_y + dy * 0.2 * h, 0.0, std::max(0.0, full_height() - h));
+    message("view: x = " + format("%.0f", view_.view_x) +
+            " D, y = " + format("%.0f", view_.view_y) + " D");
+  }
+
+  // ---- Frames ----
+
+  bool can_render() const {
+#ifdef SALTATION_HAVE_RENDER
+    return true;
+#else
+    return false;
+#endif
+  }
+
+  Snapshot snapshot() const {
+    Snapshot s = take_snapshot(*world_, next_frame_, q_tilde());
+    s.t = now();
+    return s;
+  }
+
+  /// A PNG of the current state at the scene's render size with the current view.
+  std::string write_snapshot(const std::string& file) {
+#ifdef SALTATION_HAVE_RENDER
+    fs::path path = file.empty() ? out_ / next_snapshot_name() : fs::path(file);
+    if (path.is_relative() && !file.empty()) path = out_ / path;
+    std::error_code ec;
+    if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
+    Snapshot s = snapshot();
+    std::vector<std::uint8_t> rgba = draw_full(s);
+    render::write_png(path.string(), rgba, view_.width, view_.height);
+    snapshots_.push_back({{"t", s.t}, {"file", path.string()}});
+    log("snapshot " + path.string());
+    message("snapshot: " + path.string());
+    return path.string();
+#else
+    (void)file;
+    message("built without the renderer: no snapshots");
+    return "";
+#endif
+  }
+
+  void set_recording(bool on) {
+    if (on == recording_) return;
+#ifndef SALTATION_HAVE_RENDER
+    if (on) {
+      message("built without the renderer: no recording");
+      return;
+    }
+#endif
+    recording_ = on;
+    log(std::string("record ") + (on ? "on" : "off"));
+    if (!on) write_manifest();
+    message(on ? "recording frames to " + (out_ / "frames").string() + " at " +
+                     format("%.3g", 1 / frame_dt_) + " frames per simulated s"
+               : "recording off (" + std::to_string(manifest_.size()) + " frames so far)");
+  }
+  bool recording() const {
+    return recording_;
+  }
+  std::size_t frames_recorded() const {
+    return manifest_.size();
+  }
+
+  void set_caption(const std::string& text) {
+    caption_ = text;
+    log("caption " + text);
+  }
+  const std::string& caption() const {
+    return caption_;
+  }
+
+  // ---- Status ----
+
+  std::string effects_text() const {
+    std::vector<std::string> on;
+    for (const auto& e : world_->effects()) {
+      if (e.rfind("drag_", 0) == 0)
+        on.push_back("drag");
+      else if (e == "lift")
+        on.push_back("lift");
+      else if (e == "wind_feedback")
+        on.push_back("feedback");
+      else if (e == "perturbation")
+        on.push_back("perturb c=" + format("%.2g", current_.perturbation.probability));
+      else if (e == "events")
+        on.push_back("events");
+    }
+    return on.empty() ? "none" : join(on, " ");
+  }
+
+  std::string print_line() const {
+    char s[200];
+    const double q = std::abs(q_tilde()) < 5e-7 ? 0.0 : q_tilde();  // no "-0.000000"
+    std::snprintf(s, sizeof s, "t=%.4f theta=%.5f u*=%.4f q~=%.6f airborne=%d", now(),
+                  world_->theta(), world_->u_star(), q, world_->airborne());
+    return s;
+  }
+
+  void message(const std::string& text) {
+    message_ = text;
+    message_until_ = Clock::now() + std::chrono::seconds(4);
+  }
+  std::string current_message() const {
+    if (!message_.empty() && Clock::now() < message_until_) return message_;
+    return "";
+  }
+
+  void log(const std::string& action) {
+    actions_.push_back({{"t", now()}, {"action", action}});
+  }
+
+  // ---- Outputs ----
+
+  /// Writes timeseries.csv, profiles.csv, the frame manifest and summary.json.
+  json write_outputs(EndReason reason, const std::string& detail, const std::string& mode) {
+    if (trajectory_) {
+      try {
+        trajectory_->finish();
+      } catch (const std::exception& e) {
+        warnings_.push_back(e.what());
+      }
+    }
+    if (!manifest_.empty()) write_manifest();
+    write_timeseries((out_ / "timeseries.csv").string(), samples_);
+    write_profiles((out_ / "profiles.csv").string(), recorder_->profiles());
+    json doc = summary(reason, detail, mode);
+    write_json((out_ / "summary.json").string(), doc);
+    return doc;
+  }
+
+  const fs::path& out() const {
+    return out_;
+  }
+  double frame_dt() const {
+    return frame_dt_;
+  }
+  const RenderSection& view() const {
+    return view_;
+  }
+
+#ifdef SALTATION_HAVE_RENDER
+  /// The current view at the scene's render size, with the caption.
+  std::vector<std::uint8_t> draw_full(const Snapshot& s) {
+    render::Renderer& r = full_.get(view_);
+    std::vector<std::uint8_t> rgba = r.draw(s);
+    if (!caption_.empty()) captions_.paint(rgba.data(), view_.width, view_.height, caption_);
+    return rgba;
+  }
+  /// The current view at another size (the terminal's), without the caption.
+  const std::vector<std::uint8_t>& draw_sized(const Snapshot& s, int width, int height) {
+    RenderSection section = view_;
+    section.width = width;
+    section.height = height;
+    return display_.get(section).draw(s);
+  }
+#endif
+
+ private:
+  bool wind_check(const char* what) {
+    if (scene_.wind.enabled) return true;
+    message(std::string("this scene has no [wind] table: no ") + what);
+    return false;
+  }
+
+  std::string next_snapshot_name() {
+    char s[48];
+    std::snprintf(s, sizeof s, "snapshot_%03d.png", ++snapshot_count_);
+    return s;
+  }
+
+  /// Everything due at the current time: a time-series row, a profile sample, a frame.
+  void due() {
+    const double t = now(), eps = 0.5 * model_.dt;
+    const double out_dt = scene_.run.output_interval;
+    if (t + eps >= static_cast<double>(next_sample_) * out_dt) {
+      world_->check();
+      world_->refresh_bed_height();
+      Sample s;
+      s.t = t;
+      s.theta = world_->theta();
+      s.q = world_->flux();
+      s.q_tilde = s.q / model_.q_unit;
+      s.q_tilde_air = world_->flux_above_bed() / model_.q_unit;
+      s.airborne = world_->airborne();
+      s.h0 = world_->h0();
+      s.kinetic_energy = world_->kinetic_energy();
+      samples_.push_back(s);
+      while (t + eps >= static_cast<double>(next_sample_) * out_dt) ++next_sample_;
+    }
+    const double prof_start = scene_.measure.start >= 0 ? scene_.measure.start : 0.0;
+    if (t + eps >=
+        prof_start + static_cast<double>(next_profile_) * scene_.measure.profile_interval) {
+      recorder_->sample_profiles(*world_);
+      while (t + eps >=
+             prof_start + static_cast<double>(next_profile_) * scene_.measure.profile_interval)
+        ++next_profile_;
+    }
+    if (t + eps >= static_cast<double>(next_frame_) * frame_dt_) {
+      while (t + eps >= static_cast<double>(next_frame_ + 1) * frame_dt_) ++next_frame_;
+      const RenderSection& rs = scene_.render;
+      const bool in_window = t + eps >= rs.t_start && (rs.t_end < 0 || t - eps <= rs.t_end);
+      if (in_window && (trajectory_ || recording_)) {
+        Snapshot s = snapshot();
+        if (recording_) record_frame(s);
+        if (trajectory_) trajectory_->consume(std::move(s));
+      }
+      ++next_frame_;
+    }
+  }
+
+  void record_frame(const Snapshot& s) {
+#ifdef SALTATION_HAVE_RENDER
+    std::error_code ec;
+    fs::create_directories(out_ / "frames", ec);
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06ld.png", s.frame);
+    std::vector<std::uint8_t> rgba = draw_full(s);
+    render::write_png((out_ / "frames" / name).string(), rgba, view_.width, view_.height);
+    manifest_.push_back({{"index", s.frame},
+                         {"t", s.t},
+                         {"q_tilde", s.q_tilde},
+                         {"theta", s.theta},
+                         {"file", name},
+                         {"color_by", view_.color_by},
+                         {"caption", caption_}});
+#else
+    (void)s;
+#endif
+  }
+
+  void write_manifest() const {
+    if (manifest_.empty()) return;
+    nlohmann::ordered_json m = {{"width", view_.width},
+                                {"height", view_.height},
+                                {"fps", 1 / frame_dt_},
+                                {"frames", manifest_}};
+    std::error_code ec;
+    fs::create_directories(out_ / "frames", ec);
+    std::ofstream out(out_ / "frames" / "manifest.json");
+    out << m.dump(2) << "\n";
+  }
+
+  /// A new World from the current scene around the current grains (see the top of the file).
+  void rebuild(const std::string& why) {
+    const double t = now();
+    Scene s = current_;
+    s.wind.shields = world_->theta();
+    s.run.seed = scene_.run.seed + 7919ull * static_cast<std::uint64_t>(++rebuilds_);
+    s.events.clear();
+    for (Event e : scene_.events) {
+      if (e.t_end > e.t && e.t_end > t) {  // a ramp not finished yet: the rest of it from now
+        e.t = std::max(0.0, e.t - t);
+        e.t_end -= t;
+        s.events.push_back(e);
+      } else if (e.t > t) {
+        e.t -= t;
+        if (e.t_end > 0) e.t_end -= t;
+        s.events.push_back(e);
+      }
+    }
+    Model m = resolve_model(s);
+    Grains grains = world_->grains();
+    steps_offset_ += world_->steps();
+    perturbations_offset_ += world_->perturbations();
+    t_offset_ = t;
+    world_ = std::make_unique<World>(s, m, std::move(grains));
+    model_ = m;
+    log(why);
+  }
+
+  json summary(EndReason reason, const std::string& detail, const std::string& mode) const {
+    const World& w = *world_;
+    const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
+    const double t_end = now();
+    // Saturated flux over the window [measure.start or 0.4 t_end, t_end], block-averaged.
+    const double window = scene_.measure.start >= 0 ? scene_.measure.start : 0.4 * t_end;
+    std::vector<double> q;
+    double t0 = 0, t1 = 0;
+    for (const Sample& s : samples_) {
+      if (s.t < window) continue;
+      if (q.empty()) t0 = s.t;
+      t1 = s.t;
+      q.push_back(s.q_tilde);
+    }
+    double mean = 0, err = 0;
+    for (double v : q) mean += v;
+    if (!q.empty()) mean /= static_cast<double>(q.size());
+    const int nb = std::min<int>(scene_.measure.blocks, static_cast<int>(q.size()));
+    if (nb >= 2) {
+      const std::size_t per = q.size() / static_cast<std::size_t>(nb);
+      double ss = 0;
+      for (int b = 0; b < nb; ++b) {
+        double bs = 0;
+        for (std::size_t k = 0; k < per; ++k) bs += q[static_cast<std::size_t>(b) * per + k];
+        ss += std::pow(bs / static_cast<double>(per) - mean, 2);
+      }
+      err = std::sqrt(ss / (nb * (nb - 1.0)));
+    }
+    auto stopped = [&](const Sample& s) {
+      return std::abs(s.q_tilde) < scene_.measure.stop_flux && s.airborne == 0;
+    };
+    std::optional<double> settled;
+    if (!samples_.empty() && stopped(samples_.back())) {
+      std::size_t k = samples_.size() - 1;
+      while (k > 0 && stopped(samples_[k - 1])) --k;
+      settled = samples_[k].t;
+    }
+    const long steps = steps_offset_ + w.steps();
+    const double particle_steps =
+        static_cast<double>(w.grains().mobile()) * static_cast<double>(steps);
+    const char* status = reason == EndReason::kQuit || reason == EndReason::kScriptEnd ? "ok"
+                         : reason == EndReason::kNumerical                             ? "failed"
+                         : reason == EndReason::kError                                 ? "error"
+                                                       : "interrupted";
+    const char* ended = reason == EndReason::kQuit        ? "quit"
+                        : reason == EndReason::kScriptEnd ? "end of script"
+                        : reason == EndReason::kSignal    ? "signal"
+                        : reason == EndReason::kHangup    ? "terminal closed"
+                        : reason == EndReason::kNumerical ? "numerical failure"
+                                                          : "error";
+    json j;
+    j["scene"] = scene_.name;
+    j["source"] = scene_.source;
+    j["version"] = SALTATION_VERSION;
+    j["status"] = status;
+    if (!detail.empty()) j["error"] = detail;
+    j["parameters"] = {{"u_star", model_.shear_velocity(scene_.wind.shields)},
+                       {"theta", scene_.wind.shields},
+                       {"theta_final", w.theta()},
+                       {"dt", model_.dt},
+                       {"dt_over_t_c", model_.dt / model_.t_contact},
+                       {"t_c", model_.t_contact},
+                       {"k_hat", scene_.contact.stiffness},
+                       {"k", model_.grain.k},
+                       {"gamma", model_.grain.gamma},
+                       {"restitution", model_.restitution},
+                       {"restitution_wall", model_.restitution_bottom},
+                       {"N", w.grains().mobile()},
+                       {"N_floor", w.grains().n_fixed},
+                       {"seed", scene_.run.seed},
+                       {"d_mean", model_.d_mean},
+                       {"width", model_.width},
+                       {"height", model_.height},
+                       {"q_unit", model_.q_unit}};
+    j["effects"] = w.effects();
+    j["warnings"] = warnings_;
+    j["bed"] = {{"from_cache", bed_.from_cache}, {"cache_file", bed_.cache_file}};
+    j["saturated_flux"] = {{"q_tilde", mean}, {"error", err},        {"t_start", t0},
+                           {"t_end", t1},     {"samples", q.size()}, {"blocks", std::max(nb, 0)}};
+    j["settled"] = settled.has_value();
+    j["settling_time"] = settled ? json(*settled) : json(nullptr);
+    j["perturbations"] = perturbations_offset_ + w.perturbations();
+    j["t_end"] = t_end;
+    j["steps"] = steps;
+    j["wall_seconds"] = wall;
+    j["particle_steps_per_second"] = wall > 0 ? particle_steps / wall : 0.0;
+    j["session"] = {{"mode", mode},
+                    {"ended", ended},
+                    {"actions", actions_},
+                    {"world_rebuilds", rebuilds_},
+                    {"frames_recorded", manifest_.size()},
+                    {"snapshots", snapshots_},
+                    {"trajectory", trajectory_ ? json(args_.trajectory) : json(nullptr)},
+                    {"final",
+                     {{"lift", current_.wind.lift},
+                      {"feedback", current_.wind.feedback},
+                      {"perturbation_probability", current_.perturbation.probability},
+                      {"perturbation_interval", current_.perturbation.interval}}}};
+    return j;
+  }
+
+  Scene scene_;    // as loaded
+  Scene current_;  // with the switches of the session
+  LiveArgs args_;
+  fs::path out_;
+  Model model_;
+  BedInfo bed_;
+  std::unique_ptr<World> world_;
+  std::unique_ptr<Recorder> recorder_;  // profiles only; the time series is samples_
+  std::vector<Sample> samples_;
+  std::vector<std::string> warnings_;
+  double t_offset_ = 0;
+  long steps_offset_ = 0;
+  int perturbations_offset_ = 0;
+  int rebuilds_ = 0;
+  long next_sample_ = 0, next_profile_ = 0, next_frame_ = 0;
+  double frame_dt_ = 1.0 / 30;
+  double lift_on_ = kLiftOn, perturb_on_ = kPerturbOn;
+  bool recording_ = false;
+  json manifest_ = json::array();
+  json snapshots_ = json::array();
+  json actions_ = json::array();
+  int snapshot_count_ = 0;
+  std::string caption_;
+  std::unique_ptr<TrajectorySink> trajectory_;
+  RenderSection view_;
+  std::string message_;
+  Clock::time_point message_until_{};
+  Clock::time_point start_;
+#ifdef SALTATION_HAVE_RENDER
+  RendererSlot full_, display_;
+  CaptionPainter captions_;
+#endif
+};
+
+// ---- Running script commands ---------------------------------------------------------------
+
+/// Executes one non-run command. Returns false for quit.
+bool execute(Session& s, const ScriptCommand& c) {
+  double v = 0;
+  if (c.name == "set") {
+    const std::string& key = c.args[0];
+    const std::string& value = c.args[1];
+    if (key == "wind.shields") {
+      parse_number(value, v);
+      s.set_shields(v, "set");
+    } else if (key == "wind.lift") {
+      parse_number(value, v);
+      s.set_lift(v);
+    } else if (key == "wind.feedback") {
+      s.set_feedback(*parse_bool(value));
+    } else if (key == "perturbation.probability") {
+      parse_number(value, v);
+      s.set_perturbation(v);
+    } else if (key == "perturbation.interval") {
+      parse_number(value, v);
+      s.set_perturbation_interval(v);
+    } else if (key == "render.color_by") {
+      s.set_color_by(value);
+    } else if (key == "render.overlays") {
+      s.set_overlays(split_overlays(value));
+    }
+  } else if (c.name == "perturb") {
+    std::optional<double> p;
+    if (!c.args.empty()) {
+      parse_number(c.args[0], v);
+      p = v;
+    }
+    s.perturb(p);
+  } else if (c.name == "snapshot") {
+    s.write_snapshot(c.args[0]);
+  } else if (c.name == "record") {
+    s.set_recording(c.args[0] == "on");
+  } else if (c.name == "print") {
+    std::printf("%s\n", s.print_line().c_str());
+    std::fflush(stdout);
+  } else if (c.name == "caption") {
+    s.set_caption(c.args.empty() ? "" : c.args[0]);
+  } else if (c.name == "quit") {
+    return false;
+  }
+  return true;
+}
+
+/// Checks what a script asks of this scene and build, before anything runs.
+void check_script(const std::vector<ScriptCommand>& cmds, const Scene& scene,
+                  const std::string& source, bool can_render) {
+  for (const auto& c : cmds) {
+    const std::string where = source + ":" + std::to_string(c.line) + ": ";
+    if (c.name == "set" && c.args[0].rfind("wind.", 0) == 0 && !scene.wind.enabled)
+      throw std::runtime_error(where + c.args[0] + ": the scene has no [wind] table");
+    if (c.name == "set" && c.args[0] == "wind.lift" && scene.wind.drag == DragLaw::kNone &&
+        c.args[1] != "0")
+      throw std::runtime_error(where +
+                               "wind.lift: lift needs a drag law (the scene has wind.drag = none)");
+    if ((c.name == "snapshot" || (c.name == "record" && c.args[0] == "on")) && !can_render)
+      throw std::runtime_error(where + c.name + ": this build has no renderer");
+  }
+}
+
+// ---- The interactive view ------------------------------------------------------------------
+
+struct Layout {
+  int cols = 0, rows = 0, frame_rows = 0;
+  bool too_small = true;
+};
+
+Layout layout_for(const term::Size& size) {
+  Layout l;
+  l.cols = size.cols;
+  l.rows = size.rows;
+  l.frame_rows = size.rows - kStatusLines;
+  l.too_small = size.cols < kMinCols || size.rows < kMinRows;
+  return l;
+}
+
+std::vector<std::string> help_lines(double frame_dt) {
+  return {
+      "saltation live: keys",
+      "",
+      "+ = Up          wind up   (Shields number + " + format("%.3f", kShieldsStep) + ")",
+      "- _ Down        wind down (Shields number - " + format("%.3f", kShieldsStep) + ")",
+      "p               perturb the bed now",
+      "l               lift on/off (c_l 0 <-> " + format("%.3f", kLiftOn) + ")",
+      "f               grain-stress feedback on/off",
+      "b               periodic perturbation on/off (c 0 <-> " + format("%.1f", kPerturbOn) + ")",
+      "space           pause / resume",
+      "n               one frame interval (1/render.fps = " + format("%.3g", frame_dt) +
+          " s) while paused",
+      "c               colour by: speed, vx, vy, height",
+      "o               overlays: none, wind, wind+h0, conc., momentum, all",
+      "z Z 0           zoom in, zoom out, whole domain",
+      "Left Right [ ]  pan sideways (zoomed in)",
+      "PgUp PgDn { }   pan up and down (zoomed in)",
+      "r               record frames on/off (DIR/frames)",
+      "s               snapshot PNG (DIR)",
+      "? Esc           this help",
+      "q Ctrl-C        quit (writes summary.json, timeseries.csv, ...)",
+  };
+}
+
+class LiveView {
+ public:
+  LiveView(Session& s, const LiveArgs& args, term::Display display,
+           std::vector<ScriptCommand> lesson)
+      : s_(s), args_(args), display_(display), lesson_(std::move(lesson)) {}
+
+  /// Runs until q, a signal or a closed terminal.
+  EndReason run(int in_fd, int out_fd) {
+    in_fd_ = in_fd;
+    out_fd_ = out_fd;
+    term::RawMode raw(in_fd, out_fd);
+    resize();
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / args_.redraw));
+    auto next_draw = Clock::now();
+    rate_mark_ = {Clock::now(), s_.now()};
+    EndReason reason = EndReason::kQuit;
+    for (;;) {
+      if (const int sig = term::pending_signal()) {
+        reason = sig == SIGHUP ? EndReason::kHangup : EndReason::kSignal;
+        break;
+      }
+      if (hangup_) {
+        reason = EndReason::kHangup;
+        break;
+      }
+      read_keys();
+      if (quit_) break;
+      if (term::take_resize()) resize();
+      next_draw += period;
+      const auto now = Clock::now();
+      if (next_draw < now) next_draw = now;  // behind: no catching up
+      if (!paused_) {
+        step_lesson();
+        if (quit_) break;
+        const double target = run_until_ ? *run_until_ : std::numeric_limits<double>::infinity();
+        if (s_.advance(target, next_draw) && run_until_) run_until_.reset();
+      } else {
+        wait_input(next_draw);
+      }
+      update_rate();
+      draw();
+    }
+    if (display_ == term::Display::kKitty) term::write_all(out_fd_, term::kitty_clear());
+    raw.restore();
+    return reason;
+  }
+
+ private:
+  void step_lesson() {
+    while (!run_until_ && next_command_ < lesson_.size() && !quit_) {
+      const ScriptCommand& c = lesson_[next_command_++];
+      if (c.name == "run") {
+        double v = 0;
+        parse_number(c.args[0], v);
+        run_until_ = s_.now() + v;
+        lesson_status_ = "lesson line " + std::to_string(c.line) + ": run " + c.args[0] + " s";
+      } else if (!execute(s_, c)) {
+        quit_ = true;
+      }
+    }
+    if (!run_until_ && next_command_ >= lesson_.size()) lesson_status_.clear();
+  }
+
+  void wait_input(Clock::time_point until) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
+    if (left <= 0) return;
+    pollfd p{in_fd_, POLLIN, 0};
+    ::poll(&p, 1, static_cast<int>(left));
+  }
+
+  void read_keys() {
+    char buf[256];
+    for (;;) {
+      pollfd p{in_fd_, POLLIN, 0};
+      if (::poll(&p, 1, 0) <= 0) break;
+      if (p.revents & (POLLHUP | POLLERR | POLLNVAL)) {
+        hangup_ = true;
+        return;
+      }
+      const ssize_t n = ::read(in_fd_, buf, sizeof buf);
+      if (n < 0) {
+        if (errno == EINTR || errno == EAGAIN) break;
+        hangup_ = true;
+        return;
+      }
+      if (n == 0) break;
+      decoder_.feed(buf, static_cast<std::size_t>(n));
+      last_input_ = Clock::now();
+    }
+    if (Clock::now() - last_input_ > std::chrono::milliseconds(30)) decoder_.flush();
+    while (auto key = decoder_.next()) on_key(*key);
+  }
+
+  double aspect() const {
+    return layout_.cols > 0 ? (2.0 * layout_.frame_rows) / layout_.cols : 0.5;
+  }
+
+  void on_key(const term::Key& k) {
+    using term::KeyCode;
+    const char32_t c = k.code == KeyCode::kChar ? k.ch : 0;
+    if (help_ && (k.code == KeyCode::kEscape || c == '?')) {
+      help_ = false;
+      return;
+    }
+    if (c == 'q' || c == 3 /* Ctrl-C */) {
+      quit_ = true;
+    } else if (c == '+' || c == '=' || k.code == KeyCode::kUp) {
+      s_.set_shields(s_.world().theta() + kShieldsStep, "key");
+    } else if (c == '-' || c == '_' || k.code == KeyCode::kDown) {
+      s_.set_shields(s_.world().theta() - kShieldsStep, "key");
+    } else if (c == 'p') {
+      s_.perturb(std::nullopt);
+    } else if (c == 'l') {
+      s_.toggle_lift();
+    } else if (c == 'f') {
+      s_.toggle_feedback();
+    } else if (c == 'b') {
+      s_.toggle_perturbation();
+    } else if (c == ' ') {
+      paused_ = !paused_;
+      s_.log(paused_ ? "pause" : "resume");
+      s_.message(paused_ ? "paused (space resumes, n steps one frame)" : "running");
+      rate_mark_ = {Clock::now(), s_.now()};
+    } else if (c == 'n') {
+      if (!paused_) {
+        paused_ = true;
+        s_.message("paused");
+      } else {
+        s_.advance(s_.now() + s_.frame_dt());
+        s_.log("step one frame");
+        s_.message("one frame: t = " + format("%.3f", s_.now()) + " s");
+      }
+    } else if (c == 'c') {
+      s_.cycle_color();
+    } else if (c == 'o') {
+      s_.cycle_overlays();
+    } else if (c == 'z') {
+      s_.zoom(1.5, aspect());
+    } else if (c == 'Z') {
+      s_.zoom(1 / 1.5, aspect());
+    } else if (c == '0') {
+      s_.reset_view();
+    } else if (c == '[' || k.code == KeyCode::kLeft) {
+      s_.pan(-1, 0, aspect());
+    } else if (c == ']' || k.code == KeyCode::kRight) {
+      s_.pan(1, 0, aspect());
+    } else if (c == '{' || k.code == KeyCode::kPageUp) {
+      s_.pan(0, 1, aspect());
+    } else if (c == '}' || k.code == KeyCode::kPageDown) {
+      s_.pan(0, -1, aspect());
+    } else if (c == 'r') {
+      s_.set_recording(!s_.recording());
+    } else if (c == 's') {
+      try {
+        s_.write_snapshot("");
+      } catch (const std::exception& e) {
+        s_.message(std::string("snapshot failed: ") + e.what());
+      }
+    } else if (c == '?') {
+      help_ = true;
+    } else if (k.code == KeyCode::kEscape) {
+      // nothing open
+    } else if (c >= 32 && c < 127) {
+      s_.message(std::string("key '") + static_cast<char>(c) + "' does nothing; ? shows the keys");
+    }
+  }
+
+  void resize() {
+    const auto size = term::terminal_size(out_fd_).value_or(
+        term::terminal_size(in_fd_).value_or(term::Size{80, 24, 0, 0}));
+    size_ = size;
+    layout_ = layout_for(size);
+    term::write_all(out_fd_, std::string(term::kReset) + std::string(term::kClearScreen));
+    if (display_ == term::Display::kKitty) term::write_all(out_fd_, term::kitty_clear());
+  }
+
+  void update_rate() {
+    const auto now = Clock::now();
+    const double wall = std::chrono::duration<double>(now - rate_mark_.first).count();
+    if (paused_) return;
+    if (wall >= 1.0 || (rate_ < 0 && wall > 0.25)) {
+      rate_ = (s_.now() - rate_mark_.second) / wall;
+      rate_mark_ = {now, s_.now()};
+    }
+  }
+
+  std::string status_line() const {
+    std::string line =
+        "t " + format("%.3f", s_.now()) + " s  theta " + format("%.4f", s_.world().theta()) +
+        "  u* " + format("%.3f", s_.world().u_star()) + " m/s  q~ " + format("%.4f", s_.q_tilde()) +
+        "  air " + std::to_string(s_.world().airborne()) + "  [" + s_.effects_text() + "]  ";
+    if (paused_)
+      line += "PAUSED";
+    else
+      line += rate_ >= 0 ? format("%.3g", rate_) + " sim-s/s" : std::string("- sim-s/s");
+    if (s_.recording()) line += "  REC " + std::to_string(s_.frames_recorded());
+    return line;
+  }
+
+  void draw() {
+    if (hangup_) return;
+    std::string out(term::kSyncBegin);
+    if (layout_.too_small) {
+      out +=
+          term::move_to(1) + std::string(term::kReset) + std::string(term::kClearLine) +
+          term::fit("terminal too small (" + std::to_string(layout_.cols) + "x" +
+                        std::to_string(layout_.rows) + "): enlarge to " + std::to_string(kMinCols) +
+                        "x" + std::to_string(kMinRows) + " or press q",
+                    layout_.cols);
+      out += term::kSyncEnd;
+      if (!term::write_all(out_fd_, out)) hangup_ = true;
+      return;
+    }
+    const int cols = layout_.cols, frame_rows = layout_.frame_rows;
+#ifdef SALTATION_HAVE_RENDER
+    if (help_) {
+      const auto lines = help_lines(s_.frame_dt());
+      int width = 0;
+      for (const auto& l : lines) width = std::max(width, term::display_width(l));
+      width = std::min(width + 4, cols);
+      const int left = std::max(1, (cols - width) / 2 + 1);
+      if (display_ == term::Display::kKitty) out += term::kitty_clear();
+      out += std::string(term::kReset);
+      for (int r = 0; r < frame_rows; ++r) {
+        out += term::move_to(r + 1) + std::string(term::kClearLine);
+        const int k = r - 1;
+        if (k >= 0 && k < static_cast<int>(lines.size())) {
+          out += term::move_to(r + 1, left) + "  " +
+                 term::fit(lines[static_cast<std::size_t>(k)], width - 2);
+        }
+      }
+    } else {
+      const Snapshot snap = s_.snapshot();
+      if (display_ == term::Display::kKitty) {
+        int cw = size_.pixel_width > 0 ? size_.pixel_width / std::max(1, size_.cols) : 8;
+        int ch = size_.pixel_height > 0 ? size_.pixel_height / std::max(1, size_.rows) : 16;
+        cw = std::max(cw, 1);
+        ch = std::max(ch, 1);
+        int w = cols * cw, h = frame_rows * ch;
+        if (w > 1600) {
+          h = h * 1600 / w;
+          w = 1600;
+        }
+        const auto& rgba = s_.draw_sized(snap, w, h);
+        out += term::kitty_image(png_bytes(rgba, w, h), cols, frame_rows);
+      } else {
+        const int w = cols * kSupersample, h = 2 * frame_rows * kSupersample;
+        const auto small = downsample(s_.draw_sized(snap, w, h), w, h, kSupersample);
+        out += term::half_blocks(small.data(), cols, 2 * frame_rows, 1);
+      }
+    }
+#else
+    out += term::move_to(1) + "built without the renderer: no frames";
+#endif
+    std::string third = s_.current_message();
+    if (third.empty()) third = s_.caption().empty() ? lesson_status_ : "\u00bb " + s_.caption();
+    if (third.empty() && !lesson_status_.empty()) third = lesson_status_;
+    const std::string keys =
+        "q quit  ? help  +/- wind  p perturb  l lift  f feedback  b periodic  space pause  n step  "
+        "c colour  o overlays  z/Z zoom  [ ] pan  r record  s snapshot";
+    out += std::string(term::kReset);
+    out += term::move_to(frame_rows + 1) + "\x1b[1m" + term::fit(status_line(), cols) +
+           std::string(term::kReset) + std::string(term::kClearLine);
+    out += term::move_to(frame_rows + 2) + "\x1b[2m" + term::fit(keys, cols) +
+           std::string(term::kReset) + std::string(term::kClearLine);
+    out += term::move_to(frame_rows + 3) + term::fit(third, cols) + std::string(term::kClearLine);
+    out += term::kSyncEnd;
+    if (!term::write_all(out_fd_, out)) hangup_ = true;
+  }
+
+  Session& s_;
+  LiveArgs args_;
+  term::Display display_;
+  std::vector<ScriptCommand> lesson_;
+  std::size_t next_command_ = 0;
+  std::optional<double> run_until_;
+  std::string lesson_status_;
+  int in_fd_ = 0, out_fd_ = 1;
+  term::Size size_;
+  Layout layout_;
+  term::KeyDecoder decoder_;
+  Clock::time_point last_input_{};
+  bool quit_ = false, paused_ = false, help_ = false, hangup_ = false;
+  std::pair<Clock::time_point, double> rate_mark_;
+  double rate_ = -1;
+};
+
+// ---- live ----------------------------------------------------------------------------------
+
+std::string read_all(std::istream& in) {
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int live_command(const LiveArgs& a) {
+  const bool stdin_tty = ::isatty(STDIN_FILENO);
+  const bool scripted = !a.script.empty() || !stdin_tty;
+  // 1. Input: the scene and the script, all checked before anything is made.
+  Scene scene;
+  std::vector<ScriptCommand> commands;
+  std::string script_source;
+  try {
+    scene = load_scene(a.scene, a.sets);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
+    return kExitBadInput;
+  }
+  try {
+    if (!a.script.empty()) {
+      std::ifstream in(a.script);
+      if (!in) throw std::runtime_error(a.script + ": cannot read the script");
+      script_source = a.script;
+      commands = parse_script(read_all(in), script_source);
+    } else if (!stdin_tty) {
+      script_source = "<stdin>";
+      commands = parse_script(read_all(std::cin), script_source);
+    }
+#ifdef SALTATION_HAVE_RENDER
+    const bool can_render = true;
+#else
+    const bool can_render = false;
+#endif
+    check_script(commands, scene, script_source, can_render);
+    if (a.check) {
+      std::fprintf(stderr, "saltation live: %s and %s are valid (%zu commands)\n", a.scene.c_str(),
+                   script_source.empty() ? "no script" : script_source.c_str(), commands.size());
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation live: %s\n", e.what());
+    return kExitBadInput;
+  }
+  const bool show = !scripted || (a.view && stdin_tty && ::isatty(STDOUT_FILENO));
+  term::Display display = term::detect_display();
+  if (a.display == "blocks") display = term::Display::kBlocks;
+  if (a.display == "kitty") display = term::Display::kKitty;
+  if (show) {
+#ifndef SALTATION_HAVE_RENDER
+    std::fprintf(stderr,
+                 "saltation live: built without the renderer: no live view (use --script)\n");
+    return 1;
+#endif
+    const auto size = term::terminal_size(STDOUT_FILENO)
+                          .value_or(term::terminal_size(STDIN_FILENO).value_or(term::Size{}));
+    if (size.cols < kMinCols || size.rows < kMinRows) {
+      std::fprintf(stderr,
+                   "saltation live: the terminal is too small: %dx%d (columns x rows); the live "
+                   "view needs at "
+                   "least %dx%d. Enlarge it, or run a lesson without a view (--script FILE)\n",
+                   size.cols, size.rows, kMinCols, kMinRows);
+      return kExitBadInput;
+    }
+  }
+  // 2. The world (the bed may take a while to settle the first time).
+  std::unique_ptr<Session> session;
+  const fs::path out = a.out.empty() ? fs::path("out") / (scene.name + "-live") : fs::path(a.out);
+  try {
+    if (!a.quiet)
+      std::fprintf(stderr, "saltation live: preparing %s (bed of %d grains)\n", scene.name.c_str(),
+                   scene.grains.count);
+    std::error_code ec;
+    session = std::make_unique<Session>(scene, a, out);
+    fs::create_directories(out, ec);
+    if (ec) {
+      std::fprintf(stderr, "saltation live: cannot create output folder %s: %s\n", out.c_str(),
+                   ec.message().c_str());
+      return kExitBadInput;
+    }
+    if (!a.trajectory.empty()) session->open_trajectory(a.trajectory);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation live: %s\n", e.what());
+    return 1;
+  }
+  for (const auto& w : session->warnings())
+    std::fprintf(stderr, "saltation: warning: %s\n", w.c_str());
+  if (!a.quiet)
+    std::fprintf(stderr,
+                 "saltation live: N = %zu mobile + %zu floor grains, dt = %.3g s, theta = %.4g\n",
+                 session->world().grains().mobile(), session->world().grains().n_fixed,
+                 session->model().dt, session->world().theta());
+  // 3. The session.
+  term::install_signal_handlers();
+  EndReason reason = EndReason::kScriptEnd;
+  std::string detail;
+  const std::string mode = show ? (scripted ? "lesson" : "interactive") : "script";
+  try {
+    if (show) {
+      LiveView view(*session, a, display, commands);
+      reason = view.run(STDIN_FILENO, STDOUT_FILENO);
+    } else {
+      for (const ScriptCommand& c : commands) {
+        if (term::pending_signal()) break;
+        if (c.name == "run") {
+          double v = 0;
+          parse_number(c.args[0], v);
+          session->log("run " + c.args[0]);
+          if (!session->advance(session->now() + v)) break;
+        } else if (!execute(*session, c)) {
+          reason = EndReason::kQuit;
+          break;
+        }
+      }
+      if (const int sig = term::pending_signal())
+        reason = sig == SIGHUP ? EndReason::kHangup : EndReason::kSignal;
+    }
+  } catch (const NumericalError& e) {
+    reason = EndReason::kNumerical;
+    detail = e.what();
+  } catch (const std::exception& e) {
+    reason = EndReason::kError;
+    detail = e.what();
+  }
+  json summary;
+  try {
+    summary = session->write_outputs(reason, detail, mode);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation live: cannot write the outputs: %s\n", e.what());
+    return 1;
+  }
+  if (reason == EndReason::kSignal || reason == EndReason::kHangup)
+    std::fprintf(stderr, "saltation live: ended by %s at t = %.3f s; outputs so far in %s/\n",
+                 term::signal_name(term::pending_signal()).c_str(), session->now(), out.c_str());
+  else if (reason == EndReason::kNumerical)
+    std::fprintf(stderr,
+                 "saltation live: %s\nsaltation live: outputs up to the failure are in %s/\n",
+                 detail.c_str(), out.c_str());
+  else if (reason == EndReason::kError)
+    std::fprintf(stderr, "saltation live: %s\nsaltation live: outputs so far are in %s/\n",
+                 detail.c_str(), out.c_str());
+  else if (!a.quiet)
+    std::fprintf(stderr, "saltation live: t = %.3f s simulated in %.1f s; outputs in %s/\n",
+                 session->now(), summary["wall_seconds"].get<double>(), out.c_str());
+  switch (reason) {
+    case EndReason::kNumerical:
+      return kExitNumerical;
+    case EndReason::kError:
+      return 1;
+    case EndReason::kSignal:
+    case EndReason::kHangup:
+      return 128 + term::pending_signal();
+    default:
+      return 0;
+  }
+}
+
+// ---- render (replay) -----------------------------------------------------------------------
+
+struct ReplayArgs {
+  std::string trajectory;
+  std::string out;
+  std::vector<std::string> sets;
+  bool quiet = false;
+};
+
+std::string toml_value(const json& v) {
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  if (v.is_number_integer()) return std::to_string(v.get<long long>());
+  if (v.is_number()) {
+    std::string s = v.dump();  // shortest round trip
+    if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+    return s;
+  }
+  if (v.is_string()) return v.dump();  // JSON string escapes are TOML basic-string escapes
+  if (v.is_array()) {
+    std::string s = "[";
+    for (const auto& e : v) s += (s.size() > 1 ? ", " : "") + toml_value(e);
+    return s + "]";
+  }
+  return "\"\"";
+}
+
+int render_command(const ReplayArgs& a) {
+#ifndef SALTATION_HAVE_RENDER
+  (void)a;
+  std::fprintf(stderr, "saltation render: built without the renderer\n");
+  return 1;
+#else
+  std::unique_ptr<TrajectoryReader> reader;
+  RenderSection render;
+  try {
+    reader = std::make_unique<TrajectoryReader>(a.trajectory);
+    const json rj = reader->header().value("render", json::object());
+    for (const auto& set : a.sets)
+      if (set.rfind("render.", 0) != 0)
+        throw std::runtime_error(
+            "--set " + set + ": only render.* keys change a replay (the simulation is recorded)");
+    // The recorded render table as TOML, with the overrides checked by the scene reader.
+    std::string toml = "[render]\n";
+    for (const auto& [key, value] : rj.items())
+      if (key != "enabled") toml += key + " = " + toml_value(value) + "\n";
+    Scene scene = parse_scene(toml, a.trajectory + " (render table)", a.sets);
+    render = scene.render;
+    render.enabled = true;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "saltation render: %s\n", e.message.c_str());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation render: %s\n", e.what());
+    return kExitBadInput;
+  }
+  const std::string scene_name = reader->header().value("scene", std::string("trajectory"));
+  const fs::path out = a.out.empty() ? fs::path("out") / (scene_name + "-replay") : fs::path(a.out);
+  long frames = 0;
+  try {
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    auto sink = make_frame_sink(render, out.string());
+    Snapshot s;
+    while (reader->next(s)) {
+      sink->consume(std::move(s));
+      ++frames;
+    }
+    sink->finish();
+    if (auto* fsink = dynamic_cast<render::FrameSink*>(sink.get());
+        fsink && !render.movie.empty() && !a.quiet)
+      std::fprintf(stderr, "saltation render: movie: %s\n", fsink->movie_status().c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation render: %s\n", e.what());
+    return 1;
+  }
+  if (reader->truncated())
+    std::fprintf(
+        stderr,
+        "saltation render: warning: %s ends inside a frame (cut short); %ld whole frames read\n",
+        a.trajectory.c_str(), frames);
+  if (!a.quiet)
+    std::fprintf(stderr, "saltation render: %ld snapshots of %s rendered into %s/frames/\n", frames,
+                 a.trajectory.c_str(), out.c_str());
+  return 0;
+#endif
+}
+
+// ---- export --------------------------------------------------------------------------------
+
+struct ExportArgs {
+  std::string trajectory;
+  std::string format;
+  std::string out;
+  bool quiet = false;
+};
+
+int export_command(const ExportArgs& a) {
+  std::unique_ptr<TrajectoryReader> reader;
+  try {
+    reader = std::make_unique<TrajectoryReader>(a.trajectory);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation export: %s\n", e.what());
+    return kExitBadInput;
+  }
+  const fs::path traj(a.trajectory);
+  const fs::path out = a.out.empty() ? traj.parent_path() / (traj.stem().string() + "_" + a.format)
+                                     : fs::path(a.out);
+  long frames = 0;
+  std::string where;
+  try {
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (a.format == "xyz") {
+      where = (out / (traj.stem().string() + ".xyz")).string();
+      frames = export_xyz(*reader, where);
+    } else {
+      where = out.string() + "/frame_*.vtk";
+      frames = export_vtk(*reader, out.string());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation export: %s\n", e.what());
+    return 1;
+  }
+  if (reader->truncated())
+    std::fprintf(stderr, "saltation export: warning: %s ends inside a frame (cut short)\n",
+                 a.trajectory.c_str());
+  if (!a.quiet) std::fprintf(stderr, "saltation export: %ld frames to %s\n", frames, where.c_str());
+  return 0;
+}
+
+}  // namespace
+
+// ---- Registration --------------------------------------------------------------------------
+
+struct SessionCommands::State {
+  LiveArgs live;
+  ReplayArgs replay;
+  ExportArgs exp;
+  CLI::App* live_app = nullptr;
+  CLI::App* render_app = nullptr;
+  CLI::App* export_app = nullptr;
+};
+
+bool SessionCommands::parsed() const {
+  return state &&
+         (state->live_app->parsed() || state->render_app->parsed() || state->export_app->parsed());
+}
+
+int SessionCommands::run() const {
+  if (state->live_app->parsed()) return live_command(state->live);
+  if (state->render_app->parsed()) return render_command(state->replay);
+  if (state->export_app->parsed()) return export_command(state->exp);
+  return 0;
+}
+
+SessionCommands add_session_commands(CLI::App& app) {
+  SessionCommands c;
+  c.state = std::make_shared<SessionCommands::State>();
+  auto& st = *c.state;
+
+  CLI::App* live = app.add_subcommand(
+      "live",
+      "Interactive session in the terminal: live view, keys (? for help), scripted lessons "
+      "(--script FILE, or commands on stdin when it is not a terminal)");
+  live->add_option("scene", st.live.scene, "Scene file (TOML), e.g. assets/scenes/onset.toml")
+      ->required();
+  live->add_option("--set", st.live.sets,
+                   "Override a scene key, e.g. --set wind.shields=0.05 (repeatable)");
+  live->add_option("--out", st.live.out, "Output folder (default: out/<scene name>-live/)");
+  live->add_option(
+      "--script", st.live.script,
+      "Lesson file: one command per line (set KEY VALUE, perturb, run SECONDS, snapshot FILE, "
+      "record on|off, print, caption TEXT, quit); see assets/lessons/");
+  live->add_flag("--view", st.live.view,
+                 "With --script in a terminal: play the lesson in the live view");
+  live->add_flag("--check", st.live.check, "Only check the scene and the script, then exit");
+  live->add_option(
+      "--trajectory", st.live.trajectory,
+      "Record the grain states at render.fps into this file (for saltation render/export)");
+  live->add_option("--display", st.live.display,
+                   "auto, blocks (half blocks, any terminal) or kitty (inline PNG)")
+      ->check(CLI::IsMember({"auto", "blocks", "kitty"}));
+  live->add_option("--redraw", st.live.redraw, "Terminal frames per wall second (default 15)")
+      ->check(CLI::Range(1.0, 60.0));
+  live->add_option("--bed-cache", st.live.bed_cache, "Folder of settled beds to reuse");
+  live->add_flag("--no-bed-cache", st.live.no_bed_cache, "Settle the bed anew and keep no copy");
+  live->add_flag("-q,--quiet", st.live.quiet, "Print only errors (and the script's print lines)");
+  {
+    std::string keys = "\nKeys in the live view:\n";
+    for (const auto& line : help_lines(1.0 / 30)) {
+      if (line.empty() || line.rfind("saltation live", 0) == 0) continue;
+      keys += "  " + line + "\n";
+    }
+    live->footer(keys);
+  }
+  st.live_app = live;
+
+  CLI::App* rend = app.add_subcommand("render",
+                                      "Re-render a recorded trajectory (run --trajectory) through "
+                                      "the frame sink, without simulating");
+  rend->add_option("trajectory", st.replay.trajectory, "Trajectory file")->required();
+  rend->add_option("--out", st.replay.out, "Output folder (default: out/<scene name>-replay/)");
+  rend->add_option(
+      "--set", st.replay.sets,
+      "Override a render key, e.g. --set render.color_by=vx (default: the recorded run's table)");
+  rend->add_flag("-q,--quiet", st.replay.quiet, "Print only errors");
+  st.render_app = rend;
+
+  CLI::App* exp = app.add_subcommand(
+      "export",
+      "Convert a recorded trajectory to extended XYZ (OVITO) or legacy VTK polydata (ParaView)");
+  exp->add_option("trajectory", st.exp.trajectory, "Trajectory file")->required();
+  exp->add_option("--format", st.exp.format, "xyz or vtk")
+      ->required()
+      ->check(CLI::IsMember({"xyz", "vtk"}));
+  exp->add_option("--out", st.exp.out,
+                  "Output folder (default: next to the trajectory, <name>_<format>/)");
+  exp->add_flag("-q,--quiet", st.exp.quiet, "Print only errors");
+  st.export_app = exp;
+  return c;
+}
+
+}  // namespace saltation
