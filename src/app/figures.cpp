@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "app/profile_figures.h"
 #include "app/sweep_plot.h"
 
 namespace fs = std::filesystem;
@@ -535,6 +536,8 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
                            {"lowest_theta_with_a_sustained_run", lo_sustained},
                            {"lowest_theta_above_which_every_run_is_sustained", lo_all}};
   }
+  // Figs. 4 and 5 (height profiles of the sustained trigger runs) and the Bagnold focus.
+  make_profile_figures(dir, rows, o, out.string(), fj, fcsv);
   fj["runs"] = rows.size();
   fj["uncertainties"] = "1 sigma from the covariance (J^T W J)^-1 scaled by chi2/dof";
   std::ofstream(out / "fits.json") << fj.dump(2) << '\n';
