@@ -382,6 +382,9 @@ class Session {
     view_.movie.clear();
     frame_dt_ = 1.0 / (scene_.render.fps > 0 ? scene_.render.fps : 30.0);
     start_ = Clock::now();
+    has_scene_captions_ = std::any_of(scene_.events.begin(), scene_.events.end(),
+                                      [](const Event& e) { return e.kind == EventKind::kCaption; });
+    follow_scene_caption();  // a caption at t = 0 is there for a snapshot before any step
   }
 
   void open_trajectory(const std::string& path) {
@@ -543,6 +546,8 @@ class Session {
 #endif
   }
 
+  // s.caption stays empty: the session paints caption_ (scene or script) over the frame itself,
+  // so the renderer must not draw a second one.
   Snapshot snapshot() const {
     Snapshot s = take_snapshot(*world_, next_frame_, q_tilde());
     s.t = now();
@@ -592,9 +597,20 @@ class Session {
     return manifest_.size();
   }
 
+  // The rule between the two sources of captions: a change of the scene's caption in force
+  // (caption_at) replaces whatever shows; a script `caption` command replaces it in turn and
+  // holds until the scene's caption next changes. No priorities to remember: the latest wins.
   void set_caption(const std::string& text) {
     caption_ = text;
     log("caption " + text);
+  }
+  void follow_scene_caption() {
+    if (!has_scene_captions_) return;
+    // Half a step early, as every time the session reaches: round-off must not lose a frame.
+    std::string in_force = caption_at(scene_, now() + 0.5 * model_.dt);
+    if (in_force == scene_caption_) return;
+    scene_caption_ = in_force;
+    caption_ = std::move(in_force);
   }
   const std::string& caption() const {
     return caption_;
@@ -701,6 +717,7 @@ class Session {
 
   /// Everything due at the current time: a time-series row, a profile sample, a frame.
   void due() {
+    follow_scene_caption();
     const double t = now(), eps = 0.5 * model_.dt;
     const double out_dt = scene_.run.output_interval;
     if (t + eps >= static_cast<double>(next_sample_) * out_dt) {
@@ -922,7 +939,9 @@ class Session {
   json snapshots_ = json::array();
   json actions_ = json::array();
   int snapshot_count_ = 0;
-  std::string caption_;
+  std::string caption_;        // shown on recorded frames and snapshots ("" = none)
+  std::string scene_caption_;  // the scene's caption in force when last looked at
+  bool has_scene_captions_ = false;
   std::unique_ptr<TrajectorySink> trajectory_;
   RenderSection view_;
   std::string message_;

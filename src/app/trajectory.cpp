@@ -111,6 +111,8 @@ TrajectorySink::TrajectorySink(const std::string& path, const nlohmann::json& he
   if (!out_) throw std::runtime_error("trajectory: cannot write " + path);
 }
 
+// s.caption is not recorded: the frame layout predates captions and stays as it is, so a replay
+// (saltation render) draws its frames without the scene's captions.
 void TrajectorySink::consume(Snapshot s) {
   const std::size_t n = s.x.size();
   const std::size_t m = s.profile_y.size();

@@ -111,8 +111,13 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
       }
       if (next_frame < frames && w.time() + eps >= rs.t_start + static_cast<double>(next_frame) * frame_dt) {
         const double qt = w.flux() / model_.q_unit;
+        // At the frame's nominal time, reached within half a step like every time here: both
+        // w.time() and k / fps can fall a round-off short of a caption's t.
+        const std::string caption =
+            caption_at(scene_, rs.t_start + static_cast<double>(next_frame) * frame_dt + eps);
         for (std::size_t k = 0; k < sinks.size(); ++k) {
           Snapshot snap = take_snapshot(w, next_frame, qt);
+          snap.caption = caption;
           sinks[k]->consume(std::move(snap));
         }
         ++next_frame;

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -410,7 +411,8 @@ std::string leaf_of(const std::string& key) {
 }
 
 const std::vector<std::string> kGrainKeys = {"x", "y", "vx", "vy", "d", "fixed"};
-const std::vector<std::string> kEventKeys = {"t", "perturb", "probability", "shields", "t_end"};
+const std::vector<std::string> kEventKeys = {"t", "perturb", "probability", "shields", "t_end",
+                                             "caption"};
 
 // The tables of the fields, in order, then the arrays of tables.
 std::vector<std::string> table_names() {
@@ -584,15 +586,16 @@ GrainSpec read_grain(Scene& s, const toml::table& entry, const std::string& pref
 // The checks of an [[event]] that involve several of its keys.
 void check_event(const Scene& s, const toml::table& entry, const Event& e,
                  const std::string& prefix) {
-  const bool perturb = entry.contains("perturb"), shields = entry.contains("shields");
+  const bool perturb = entry.contains("perturb"), shields = entry.contains("shields"),
+             caption = entry.contains("caption");
   if (!entry.contains("t")) fail(s.where(prefix), "needs a time t (s)");
-  if (perturb && shields)
-    fail(s.where(prefix), "give either perturb = true or shields = X, not both");
-  if (!perturb && !shields) fail(s.where(prefix), "needs perturb = true or shields = X");
+  if (int{perturb} + int{shields} + int{caption} != 1)
+    fail(s.where(prefix), "give exactly one of perturb = true, shields = X or caption = \"...\"");
   if (entry.contains("probability") && !perturb)
     fail(s.where(prefix + ".probability"), "only applies to a perturb event");
-  if (entry.contains("t_end") && !shields)
-    fail(s.where(prefix + ".t_end"), "only applies to a shields event (the end of a ramp)");
+  if (entry.contains("t_end") && perturb)
+    fail(s.where(prefix + ".t_end"),
+         "only applies to a shields event (the end of a ramp) or a caption event (when it goes)");
   if (entry.contains("t_end"))
     Limits("s").gt(e.t, prefix + ".t").check(e.t_end, s.where(prefix + ".t_end"));
 }
@@ -605,13 +608,16 @@ Event read_event(Scene& s, const toml::table& entry, const std::string& prefix) 
                    e.t = read_real(v, at, Limits("s").ge(0));
                  } else if (name == "perturb") {
                    if (!read_bool(v, at))
-                     fail(at, "must be true (leave it out for a shields event)");
+                     fail(at, "must be true (leave it out for a shields or caption event)");
                    e.kind = EventKind::kPerturb;
                  } else if (name == "probability") {
                    e.probability = read_real(v, at, Limits().ge(0).le(1));
                  } else if (name == "shields") {
                    e.shields = read_real(v, at, Limits().ge(0));
                    e.kind = EventKind::kShields;
+                 } else if (name == "caption") {
+                   e.caption = read_string(v, at);  // "" is allowed: it clears the caption
+                   e.kind = EventKind::kCaption;
                  } else if (name == "t_end") {
                    e.t_end = read_real(v, at, Limits("s"));
                  } else {
@@ -791,6 +797,27 @@ Scene parse_scene(const std::string& toml_text, const std::string& path,
   for (const auto& arg : overrides) apply_override(s, arg);
   resolve(s);
   return s;
+}
+
+std::string caption_at(const Scene& scene, double t) {
+  std::vector<const Event*> captions;
+  for (const Event& e : scene.events)
+    if (e.kind == EventKind::kCaption) captions.push_back(&e);
+  // By start time; captions at the same time keep file order, so the later one wins.
+  std::stable_sort(captions.begin(), captions.end(),
+                   [](const Event* a, const Event* b) { return a->t < b->t; });
+  std::string shown;
+  for (std::size_t i = 0; i < captions.size(); ++i) {
+    const Event& e = *captions[i];
+    if (e.t > t) break;
+    double end = std::numeric_limits<double>::infinity();
+    if (e.t_end > e.t)
+      end = e.t_end;
+    else if (i + 1 < captions.size())
+      end = captions[i + 1]->t;
+    if (t < end) shown = e.caption;  // a later start overrides an earlier one still showing
+  }
+  return shown;
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {

@@ -17,15 +17,18 @@ enum class Damping { kNormal, kFull };       // dashpot on v_n (paper Eq. 9) or 
 enum class ContactMass { kOwn, kReduced };    // per-mass law of the paper, or momentum-conserving
 enum class Floor { kRough, kFlat };           // frozen grain layer on the wall, or the bare wall
 enum class TriggerStart { kRest, kWind };     // trigger grains dropped at rest, or at the local wind
-enum class EventKind { kPerturb, kShields };
+enum class EventKind { kPerturb, kShields, kCaption };
 
-/// One entry of the scene's timeline.
+/// One entry of the scene's timeline. A caption event has no physical effect: it only names
+/// the text drawn on the frames from t on (see caption_at).
 struct Event {
   EventKind kind = EventKind::kPerturb;
-  double t = 0;            // s, when it happens (start of a ramp)
-  double t_end = -1;       // s, end of a Shields ramp; < t means a step change at t
+  double t = 0;            // s, when it happens (start of a ramp, first frame of a caption)
+  double t_end = -1;       // s, end of a Shields ramp or of a caption; < t: a step change at t
+                           // (shields), or until the next caption or the end of the run (caption)
   double shields = 0;      // new Shields number (kShields)
   double probability = -1; // perturbation probability for this event; < 0: perturbation.probability
+  std::string caption;     // text to show (kCaption); "" clears the caption
 };
 
 /// A grain given explicitly in the scene ([[grain]]).
@@ -169,5 +172,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 /// Parses a scene from TOML text (for tests); `path` only names it in messages.
 Scene parse_scene(const std::string& toml_text, const std::string& path,
                   const std::vector<std::string>& overrides = {});
+
+/// The caption of the scene's timeline in force at time t (s); "" when none. A caption event
+/// shows from its t (inclusive) until its t_end, or without t_end until the next caption event
+/// starts (or the run ends); where shown windows overlap, the one that started last wins.
+std::string caption_at(const Scene& scene, double t);
 
 }  // namespace saltation

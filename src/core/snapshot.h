@@ -2,6 +2,7 @@
 // It owns its data, so the simulation can go on while a sink works on it in another thread.
 #pragma once
 
+#include <string>
 #include <vector>
 
 namespace saltation {
@@ -16,6 +17,7 @@ struct Snapshot {
   double width = 0;      // m, domain width (periodic in x)
   double height = 0;     // m, domain height
   double d_mean = 0;     // m
+  std::string caption;   // the scene's caption in force (caption_at); "" draws none
 
   // Grains (floor grains included; `fixed` marks them). Positions in m, velocities in m/s.
   std::vector<float> x, y, vx, vy, d;

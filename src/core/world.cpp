@@ -63,7 +63,10 @@ World::World(const Scene& scene, const Model& model, Grains grains)
     }
     effects_.push_back("wind_profile");
   }
-  timeline_.events = scene.events;
+  // Captions only label the frames (caption_at): leaving them out of the timeline keeps them
+  // from reaching apply_due_events, where any non-perturb event would set the Shields number.
+  for (const Event& e : scene.events)
+    if (e.kind != EventKind::kCaption) timeline_.events.push_back(e);
   std::stable_sort(timeline_.events.begin(), timeline_.events.end(),
                    [](const Event& a, const Event& b) { return a.t < b.t; });
   if (scene.perturbation.probability > 0) {

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -141,6 +142,7 @@ class FrameSink::Pipeline {
   struct ManifestEntry {
     long index;
     double t, q_tilde, theta;
+    std::string caption;
   };
 
   void prepare_movie() {
@@ -180,7 +182,8 @@ class FrameSink::Pipeline {
         if (!frame) break;
         frame->index = snapshot->frame;
         renderer->draw_into(*snapshot, frame->rgba.data());
-        manifest_.push_back({snapshot->frame, snapshot->t, snapshot->q_tilde, snapshot->theta});
+        manifest_.push_back(
+            {snapshot->frame, snapshot->t, snapshot->q_tilde, snapshot->theta, snapshot->caption});
         if (contact_sheet_ && sheet_.wants(n)) sheet_.add(n, frame->rgba.data());
         ++n;
         if (movie_wanted_) to_movie_.push(frame);
@@ -242,12 +245,15 @@ class FrameSink::Pipeline {
 
   void write_manifest() const {
     nlohmann::ordered_json frames = nlohmann::ordered_json::array();
-    for (const ManifestEntry& e : manifest_)
+    for (const ManifestEntry& e : manifest_) {
       frames.push_back({{"index", e.index},
                         {"t", e.t},
                         {"q_tilde", e.q_tilde},
                         {"theta", e.theta},
                         {"file", frame_file(e.index)}});
+      // Only where there is one, so the manifests of runs without captions stay as they were.
+      if (!e.caption.empty()) frames.back()["caption"] = e.caption;
+    }
     const nlohmann::ordered_json manifest = {
         {"width", render_.width},
         {"height", render_.height},

@@ -172,7 +172,31 @@ FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const 
   status_line(snapshot);
   shapes_.draw(batch_, width_, height_);
   text_.draw(width_, height_);
+  if (!snapshot.caption.empty()) {
+    // Its own batch, drawn last: the backing must cover the labels' text as well as their shapes.
+    caption(snapshot.caption);
+    shapes_.draw(caption_batch_, width_, height_);
+    caption_text_->draw(width_, height_);
+  }
   return layout;
+}
+
+void OverlayPass::caption(const std::string& text) {
+  // 26 px in a 576 px frame: reads as a title over the 17 px labels, never below 10 px.
+  const int size = std::max(10, static_cast<int>(std::lround(0.045 * height_)));
+  if (!caption_text_) caption_text_ = std::make_unique<TextPass>(size);
+  const TextPass& t = *caption_text_;
+  // Under the frame's own labels (status line, wind axis, colour bar: ~0.1 of the height),
+  // above the air where the grains hop, clear of the bed; as the live session's captions.
+  const double pad = 0.4 * size;
+  const double baseline = std::round(0.13 * height_ + pad + t.ascent());
+  const double width = t.measure(text);
+  const double left = std::round(0.5 * (width_ - width));
+  caption_batch_.clear();
+  caption_batch_.rect({left - 0.5 * size, std::round(baseline - t.ascent() - pad)},
+                      {left + width + 0.5 * size, std::round(baseline + t.descent() + pad)},
+                      {255, 255, 255, 200});
+  caption_text_->add(text, left, baseline, kInk);
 }
 
 void OverlayPass::label(std::string_view text, double x, double baseline, Rgba8 color,

@@ -1,10 +1,12 @@
 // Everything drawn over the grains: the switchable profile overlays (wind, concentration,
-// momentum transfer, h0) on the grains' own height axis, the colour bar and the status line.
+// momentum transfer, h0) on the grains' own height axis, the colour bar, the status line and the
+// scene's caption.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -66,6 +68,8 @@ class OverlayPass {
   void label(std::string_view text, double x, double baseline, Rgba8 color,
              Align align = Align::kLeft);
   void status_line(const Snapshot& snapshot);
+  /// Queues the caption centred near the top, larger than the labels, over its own backing.
+  void caption(const std::string& text);
   void color_bar(const ColorScale& scale);
   void axis(const ProfileAxis& axis, double y, Rgba8 color, const std::string& name);
   /// Draws values(profile_y) as a curve; nodes below the last one at or under from_height are
@@ -79,6 +83,10 @@ class OverlayPass {
   TextPass text_;
   ShapePass shapes_;
   ShapeBatch batch_;
+  // The caption's text and backing go on top of everything else. Made at the first caption, so
+  // frames without one draw exactly as they did before captions existed.
+  std::unique_ptr<TextPass> caption_text_;
+  ShapeBatch caption_batch_;
   double margin_, bar_height_, line_width_;  // px
 };
 

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -133,6 +135,50 @@ TEST(Cli, NumericalBlowUpStopsWithExitThreeAndKeepsTheOutputs) {
   EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
   fs::remove_all(out);
   fs::remove(bad);
+}
+
+TEST(Cli, RenderedRunDrawsTheScenesCaptionsAtTheirTimesAndNothingElseChanges) {
+  std::ifstream base(scene("test_small_bed.toml"));
+  std::stringstream text;
+  text << base.rdbuf()
+       << "\n[[event]]\nt = 0.01\ncaption = \"a gust\"\nt_end = 0.02\n"
+          "[[event]]\nt = 0.03\ncaption = \"calm again\"\n";
+  const fs::path captioned = write_scene("captions", text.str());
+  const fs::path a = temp("captions-a"), b = temp("captions-b");
+  const std::string args = " --frames --set run.duration=0.04 --set render.fps=100"
+                           " --set render.width=320 --set render.height=160 -q --out ";
+  const Result ra = saltation("run " + captioned.string() + args + a.string());
+  ASSERT_EQ(ra.status, 0) << ra.output;
+  ASSERT_EQ(saltation("run " + scene("test_small_bed.toml") + args + b.string()).status, 0);
+  nlohmann::json manifest;
+  std::ifstream(a / "frames" / "manifest.json") >> manifest;
+  ASSERT_EQ(manifest["frames"].size(), 4u);
+  const std::vector<std::string> expected = {"", "a gust", "", "calm again"};
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& f = manifest["frames"][k];
+    EXPECT_EQ(f.value("caption", std::string()), expected[k]) << "frame " << k;
+    const std::string file = f["file"].get<std::string>();
+    // A caption draws over the frame; frames without one are those of the scene without events.
+    if (expected[k].empty())
+      EXPECT_EQ(slurp(a / "frames" / file), slurp(b / "frames" / file)) << "frame " << k;
+    else
+      EXPECT_NE(slurp(a / "frames" / file), slurp(b / "frames" / file)) << "frame " << k;
+  }
+  // Captions have no physical effect: the same time series and effects as without them.
+  EXPECT_EQ(slurp(a / "timeseries.csv"), slurp(b / "timeseries.csv"));
+  nlohmann::json sa, sb;
+  std::ifstream(a / "summary.json") >> sa;
+  std::ifstream(b / "summary.json") >> sb;
+  EXPECT_EQ(sa["effects"], sb["effects"]);
+  fs::remove_all(a);
+  fs::remove_all(b);
+  fs::remove(captioned);
 }
 
 TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrames) {

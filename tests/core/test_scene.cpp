@@ -113,12 +113,20 @@ TEST(Scene, Fig2aValues) {
   EXPECT_DOUBLE_EQ(s.run.duration, 14.0);
   EXPECT_DOUBLE_EQ(s.wind.shields, 0.03);
   EXPECT_FALSE(s.render.enabled);
-  ASSERT_EQ(s.events.size(), 3u);
+  // Three perturbations at 9, 10 and 11 s, each with a caption that names it.
+  std::vector<Event> perturbs;
+  for (const Event& e : s.events)
+    if (e.kind == EventKind::kPerturb) perturbs.push_back(e);
+  ASSERT_EQ(perturbs.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ(s.events[i].kind, EventKind::kPerturb);
-    EXPECT_DOUBLE_EQ(s.events[i].t, 9.0 + static_cast<double>(i));
-    EXPECT_DOUBLE_EQ(s.events[i].probability, 0.2);
+    EXPECT_DOUBLE_EQ(perturbs[i].t, 9.0 + static_cast<double>(i));
+    EXPECT_DOUBLE_EQ(perturbs[i].probability, 0.2);
   }
+  EXPECT_EQ(s.events.size(), 6u);
+  EXPECT_EQ(caption_at(s, 8.9), "");
+  EXPECT_EQ(caption_at(s, 9.5), "perturbation at t = 9 s");
+  EXPECT_EQ(caption_at(s, 11.0), "perturbation at t = 11 s");
+  EXPECT_EQ(caption_at(s, 13.0), "");
 }
 
 TEST(Scene, ExplicitGrainsAndEvents) {
@@ -152,6 +160,97 @@ perturb = true
   EXPECT_DOUBLE_EQ(s.events[0].t_end, 3);
   EXPECT_EQ(s.events[1].kind, EventKind::kPerturb);
   EXPECT_LT(s.events[1].probability, 0);  // perturbation.probability applies
+}
+
+TEST(Scene, CaptionEvents) {
+  const Scene s = parse_scene(R"([[event]]
+t = 2.0
+caption = "the wind rises"
+t_end = 4
+[[event]]
+t = 1
+shields = 0.2
+[[event]]
+t = 6
+caption = ""
+)",
+                              "x.toml");
+  ASSERT_EQ(s.events.size(), 3u);
+  EXPECT_EQ(s.events[0].kind, EventKind::kCaption);
+  EXPECT_DOUBLE_EQ(s.events[0].t, 2.0);
+  EXPECT_DOUBLE_EQ(s.events[0].t_end, 4.0);
+  EXPECT_EQ(s.events[0].caption, "the wind rises");
+  EXPECT_EQ(s.events[1].kind, EventKind::kShields);
+  EXPECT_TRUE(s.events[1].caption.empty());
+  EXPECT_EQ(s.events[2].kind, EventKind::kCaption);  // empty text is allowed: it clears
+  EXPECT_TRUE(s.events[2].caption.empty());
+  EXPECT_LT(s.events[2].t_end, s.events[2].t);  // no t_end: until the next caption
+  EXPECT_EQ(s.key_lines.at("event[0].caption"), 3);
+}
+
+TEST(Scene, CaptionAtFollowsTheTimeline) {
+  // Out of file order on purpose; "b" has no t_end and lasts until "c" starts, "c" has a t_end,
+  // "d" lasts to the end of the run; a perturb event in between is no caption.
+  const Scene s = parse_scene(R"([[event]]
+t = 5
+caption = "c"
+t_end = 6
+[[event]]
+t = 1
+caption = "a"
+t_end = 2
+[[event]]
+t = 3
+caption = "b"
+[[event]]
+t = 4
+perturb = true
+[[event]]
+t = 8
+caption = "d"
+)",
+                              "x.toml");
+  EXPECT_EQ(caption_at(s, 0.0), "");    // before the first caption
+  EXPECT_EQ(caption_at(s, 0.999), "");
+  EXPECT_EQ(caption_at(s, 1.0), "a");   // from its t on
+  EXPECT_EQ(caption_at(s, 1.5), "a");
+  EXPECT_EQ(caption_at(s, 2.0), "");    // gone at its t_end
+  EXPECT_EQ(caption_at(s, 2.5), "");    // between captions
+  EXPECT_EQ(caption_at(s, 3.0), "b");
+  EXPECT_EQ(caption_at(s, 4.5), "b");   // the perturb event does not end it
+  EXPECT_EQ(caption_at(s, 5.0), "c");   // the next caption replaces it
+  EXPECT_EQ(caption_at(s, 6.0), "");    // after t_end, and "b" does not come back
+  EXPECT_EQ(caption_at(s, 7.9), "");
+  EXPECT_EQ(caption_at(s, 8.0), "d");
+  EXPECT_EQ(caption_at(s, 1e6), "d");   // until the end of the run
+  EXPECT_EQ(caption_at(parse_scene("", "x.toml"), 1.0), "");
+}
+
+TEST(Scene, CaptionAtOverlapsAndClears) {
+  // A long caption interrupted by a short one comes back after it; an empty caption clears.
+  const Scene s = parse_scene(R"([[event]]
+t = 1
+caption = "long"
+t_end = 10
+[[event]]
+t = 2
+caption = "short"
+t_end = 3
+[[event]]
+t = 12
+caption = "x"
+[[event]]
+t = 13
+caption = ""
+)",
+                              "x.toml");
+  EXPECT_EQ(caption_at(s, 1.5), "long");
+  EXPECT_EQ(caption_at(s, 2.5), "short");  // the later start wins while both show
+  EXPECT_EQ(caption_at(s, 3.5), "long");
+  EXPECT_EQ(caption_at(s, 10.0), "");
+  EXPECT_EQ(caption_at(s, 12.5), "x");
+  EXPECT_EQ(caption_at(s, 13.0), "");
+  EXPECT_EQ(caption_at(s, 100.0), "");
 }
 
 TEST(Scene, NameFromTableAndOptionalValues) {
@@ -282,10 +381,12 @@ TEST(SceneError, BadGrain) {
 
 TEST(SceneError, BadEvent) {
   EXPECT_EQ(error_of("[[event]]\nt = 1\n"),
-            "x.toml:1: event[0]: needs perturb = true or shields = X");
+            "x.toml:1: event[0]: give exactly one of perturb = true, shields = X or caption = "
+            "\"...\"");
   EXPECT_EQ(error_of("[[event]]\nperturb = true\n"), "x.toml:1: event[0]: needs a time t (s)");
   EXPECT_EQ(error_of("[[event]]\nt = 1\nperturb = true\nshields = 0.1\n"),
-            "x.toml:1: event[0]: give either perturb = true or shields = X, not both");
+            "x.toml:1: event[0]: give exactly one of perturb = true, shields = X or caption = "
+            "\"...\"");
   EXPECT_EQ(error_of("[[event]]\nt = 2\nshields = 0.1\nt_end = 1\n"),
             "x.toml:4: event[0].t_end: must be > event[0].t = 2 s (got 1)");
   EXPECT_EQ(error_of("[[event]]\nt = -1\nperturb = true\n"),
@@ -293,7 +394,29 @@ TEST(SceneError, BadEvent) {
   EXPECT_EQ(error_of("[[event]]\nt = 1\nshields = 0.1\nprobability = 0.5\n"),
             "x.toml:4: event[0].probability: only applies to a perturb event");
   EXPECT_EQ(error_of("[[event]]\nt = 1\nperturb = false\n"),
-            "x.toml:3: event[0].perturb: must be true (leave it out for a shields event)");
+            "x.toml:3: event[0].perturb: must be true (leave it out for a shields or caption "
+            "event)");
+}
+
+TEST(SceneError, BadCaptionEvent) {
+  const std::string one_of =
+      "give exactly one of perturb = true, shields = X or caption = \"...\"";
+  EXPECT_EQ(error_of("[[event]]\nt = 1\ncaption = \"a\"\nshields = 0.1\n"),
+            "x.toml:1: event[0]: " + one_of);
+  EXPECT_EQ(error_of("[[event]]\nt = 1\ncaption = \"a\"\nperturb = true\n"),
+            "x.toml:1: event[0]: " + one_of);
+  EXPECT_EQ(error_of("[[event]]\nt = 1\nperturb = true\n[[event]]\nt = 2\ncaption = 3\n"),
+            "x.toml:6: event[1].caption: expected a string (got integer)");
+  EXPECT_EQ(error_of("[[event]]\ncaption = \"a\"\n"), "x.toml:1: event[0]: needs a time t (s)");
+  EXPECT_EQ(error_of("[[event]]\nt = 2\ncaption = \"a\"\nt_end = 2\n"),
+            "x.toml:4: event[0].t_end: must be > event[0].t = 2 s (got 2)");
+  EXPECT_EQ(error_of("[[event]]\nt = 1\ncaption = \"a\"\nprobability = 0.5\n"),
+            "x.toml:4: event[0].probability: only applies to a perturb event");
+  EXPECT_EQ(error_of("[[event]]\nt = 1\nperturb = true\nt_end = 2\n"),
+            "x.toml:4: event[0].t_end: only applies to a shields event (the end of a ramp) or a "
+            "caption event (when it goes)");
+  EXPECT_EQ(error_of("[[event]]\nt = 1\ncaptoin = \"a\"\n"),
+            "x.toml:3: event[0].captoin: unknown key (did you mean event[0].caption?)");
 }
 
 TEST(SceneError, BadOverride) {

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "render/colormap.h"
 #include "render/png_io.h"
@@ -182,6 +185,67 @@ TEST(Renderer, AutomaticSpeedRangeEndsAtTheFastestGrain) {
   const ColorScale vx(render, s);
   EXPECT_DOUBLE_EQ(vx.min(), -vx.max());  // symmetric, so zero sits at the map's middle
   EXPECT_EQ(&vx.map(), &Colormap::coolwarm());
+}
+
+// Where two frames of the same size differ: the bounding box and count of the pixels.
+struct Changed {
+  int count = 0, top = 1 << 30, bottom = -1, left = 1 << 30, right = -1;
+  void add(int x, int y) {
+    ++count;
+    top = std::min(top, y), bottom = std::max(bottom, y);
+    left = std::min(left, x), right = std::max(right, x);
+  }
+};
+
+// All changed pixels, and those turned to ink (the caption's glyphs: its backing over the white
+// background changes nothing, so the glyphs are what says where and how large it is).
+std::pair<Changed, Changed> changed(const std::vector<std::uint8_t>& before,
+                                    const std::vector<std::uint8_t>& after, int width, int height) {
+  Changed all, ink;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const Rgba8 a = pixel(before, width, x, y), b = pixel(after, width, x, y);
+      if (difference(a, b) == 0) continue;
+      all.add(x, y);
+      if (difference(b, kInk) < 60) ink.add(x, y);
+    }
+  return {all, ink};
+}
+
+TEST(Renderer, CaptionChangesOnlyACentredBandNearTheTopSizedWithTheFrame) {
+  int ink_height_384 = 0;
+  for (const auto& [width, height] :
+       {std::pair{320, 96}, std::pair{640, 384}, std::pair{1280, 768}}) {
+    SCOPED_TRACE(std::to_string(width) + " x " + std::to_string(height));
+    RenderSection render = small_section({"wind", "concentration", "momentum", "h0"});
+    render.width = width;
+    render.height = height;
+    Renderer renderer(render);
+    const Snapshot plain = small_scene();
+    Snapshot captioned = plain;
+    captioned.caption = "perturbation at t = 9 s";
+    const std::vector<std::uint8_t> without = renderer.draw(plain);
+    const std::vector<std::uint8_t> with = renderer.draw(captioned);
+    const auto [all, ink] = changed(without, with, width, height);
+    ASSERT_GT(ink.count, 0) << "no caption drawn";
+    // Under the status line and the colour bar's title, above the bed.
+    EXPECT_GE(all.top, 0.1 * height);
+    EXPECT_LT(all.bottom, 0.4 * height);
+    EXPECT_NEAR(0.5 * (ink.left + ink.right), 0.5 * width, 0.01 * width);  // centred
+    const int ink_height = ink.bottom - ink.top + 1;
+    if (height == 384) ink_height_384 = ink_height;
+    if (height == 768) EXPECT_NEAR(ink_height, 2.0 * ink_height_384, 3);  // scales with the frame
+    // Drawing a caption leaves nothing behind: the next frame without one is as before.
+    EXPECT_EQ(renderer.draw(plain), without);
+  }
+}
+
+TEST(Renderer, EmptyCaptionDrawsNothing) {
+  Renderer renderer(small_section({"wind", "h0"}));
+  const std::vector<std::uint8_t> before = renderer.draw(small_scene());
+  Snapshot s = small_scene();
+  s.caption = "";
+  EXPECT_EQ(renderer.draw(s), before);
 }
 
 TEST(Renderer, UnknownColourQuantityOrOverlayIsRefused) {
