@@ -177,16 +177,6 @@ std::string branch_title(const std::string& b) {
   return b;
 }
 
-/// The runs of one branch at one theta.
-struct Cell {
-  std::string branch;
-  double theta = 0;
-  int runs = 0, sustained = 0, settled = 0, failed = 0;
-  double q_mean = kNaN, q_err = kNaN;    // over the sustained runs
-  double ts_mean = kNaN, ts_err = kNaN;  // over the runs that settled (after t_target)
-  int ts_runs = 0;
-};
-
 double mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -199,51 +189,6 @@ double sem(const std::vector<double>& v) {
   double ss = 0;
   for (double x : v) ss += (x - m) * (x - m);
   return std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
-}
-
-std::vector<Cell> aggregate(const std::vector<ResultRow>& rows) {
-  std::map<std::pair<int, std::string>, std::map<double, std::vector<const ResultRow*>>> groups;
-  for (const ResultRow& r : rows) groups[{branch_rank(r.branch), r.branch}][r.theta].push_back(&r);
-  std::vector<Cell> cells;
-  for (const auto& [key, by_theta] : groups) {
-    for (const auto& [theta, list] : by_theta) {
-      Cell c;
-      c.branch = key.second;
-      c.theta = theta;
-      std::vector<double> q, qe, ts;
-      for (const ResultRow* r : list) {
-        ++c.runs;
-        if (r->status != "ok") {
-          ++c.failed;
-          continue;
-        }
-        if (r->sustained) {
-          ++c.sustained;
-          q.push_back(r->q_tilde);
-          qe.push_back(r->error);
-        }
-        if (r->settled) {
-          ++c.settled;
-          if (std::isfinite(r->settling_time) && r->settling_time >= 0)
-            ts.push_back(r->settling_time);
-        }
-      }
-      if (!q.empty()) {
-        c.q_mean = mean(q);
-        double e2 = 0;
-        for (double e : qe) e2 += std::isfinite(e) ? e * e : 0;
-        const double blocks = std::sqrt(e2) / static_cast<double>(q.size());
-        c.q_err = q.size() >= 2 ? std::max(sem(q), blocks) : blocks;
-      }
-      c.ts_runs = static_cast<int>(ts.size());
-      if (!ts.empty()) {
-        c.ts_mean = mean(ts);
-        c.ts_err = sem(ts);
-      }
-      cells.push_back(c);
-    }
-  }
-  return cells;
 }
 
 // Error bars a fit can weigh by: the points' own, or where one is missing, the median relative
@@ -260,18 +205,6 @@ std::vector<double> weights(const std::vector<double>& y, const std::vector<doub
     if (!(sigma[i] > 0)) sigma[i] = 1e-12;
   }
   return sigma;
-}
-
-// "1.52 ± 0.05": the uncertainty to two significant digits, the value to the same place.
-std::string plus_minus(double v, double e) {
-  char buf[96];
-  if (!std::isfinite(e) || e <= 0) {
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return buf;
-  }
-  const int decimals = std::clamp(1 - static_cast<int>(std::floor(std::log10(e))), 0, 12);
-  std::snprintf(buf, sizeof buf, "%.*f ± %.*f", decimals, v, decimals, e);
-  return buf;
 }
 
 struct Fits {
@@ -398,8 +331,8 @@ Panel flux_panel(const std::vector<Cell>& cells, const Fits& fits, double lo, do
       }
       p.series.push_back(curve);
       const auto& s = f->second.sigma;
-      p.notes.push_back(b + " fit: q̃₀ = " + plus_minus(q(0), s(0)) +
-                        ", A = " + plus_minus(q(1), s(1)) + ", θc = " + plus_minus(q(2), s(2)));
+      p.notes.push_back(b + " fit: q̃₀ = " + format_plus_minus(q(0), s(0)) + ", A = " +
+                        format_plus_minus(q(1), s(1)) + ", θc = " + format_plus_minus(q(2), s(2)));
     }
   }
   bool any_stopped = false;
@@ -415,6 +348,93 @@ Panel flux_panel(const std::vector<Cell>& cells, const Fits& fits, double lo, do
 }
 
 }  // namespace
+
+std::vector<Cell> aggregate(const std::vector<ResultRow>& rows) {
+  std::map<std::pair<int, std::string>, std::map<double, std::vector<const ResultRow*>>> groups;
+  for (const ResultRow& r : rows) groups[{branch_rank(r.branch), r.branch}][r.theta].push_back(&r);
+  std::vector<Cell> cells;
+  for (const auto& [key, by_theta] : groups) {
+    for (const auto& [theta, list] : by_theta) {
+      Cell c;
+      c.branch = key.second;
+      c.theta = theta;
+      std::vector<double> q, qe, ts;
+      for (const ResultRow* r : list) {
+        ++c.runs;
+        if (r->status != "ok") {
+          ++c.failed;
+          continue;
+        }
+        if (r->sustained) {
+          ++c.sustained;
+          q.push_back(r->q_tilde);
+          qe.push_back(r->error);
+        }
+        if (r->settled) {
+          ++c.settled;
+          if (std::isfinite(r->settling_time) && r->settling_time >= 0)
+            ts.push_back(r->settling_time);
+        }
+      }
+      if (!q.empty()) {
+        c.q_mean = mean(q);
+        double e2 = 0;
+        for (double e : qe) e2 += std::isfinite(e) ? e * e : 0;
+        const double blocks = std::sqrt(e2) / static_cast<double>(q.size());
+        c.q_err = q.size() >= 2 ? std::max(sem(q), blocks) : blocks;
+      }
+      c.ts_runs = static_cast<int>(ts.size());
+      if (!ts.empty()) {
+        c.ts_mean = mean(ts);
+        c.ts_err = sem(ts);
+      }
+      cells.push_back(c);
+    }
+  }
+  return cells;
+}
+
+FitResult fit_branch_flux(const std::vector<Cell>& cells, const std::string& branch, int* points) {
+  std::vector<double> x, y, e;
+  for (const Cell& c : cells)
+    if (c.branch == branch && c.sustained > 0)
+      x.push_back(c.theta), y.push_back(c.q_mean), e.push_back(c.q_err);
+  if (points) *points = static_cast<int>(x.size());
+  FitResult f;
+  f.names = {"q0", "A", "theta_c"};
+  if (x.size() >= 4)
+    f = fit_flux(x, y, weights(y, e));
+  else
+    f.message =
+        "needs sustained runs at 4 or more theta values (has " + std::to_string(x.size()) + ")";
+  return f;
+}
+
+Thresholds thresholds(const std::vector<Cell>& cells, const std::string& branch) {
+  Thresholds t;
+  bool all_above = true;
+  for (auto it = cells.rbegin(); it != cells.rend(); ++it) {
+    if (it->branch != branch) continue;
+    const int valid = it->runs - it->failed;
+    if (valid == 0) continue;
+    if (it->sustained > 0) t.lowest_sustained = it->theta;
+    if (it->sustained < valid && std::isnan(t.highest_stopped)) t.highest_stopped = it->theta;
+    if (it->sustained == valid && all_above) t.lowest_all_sustained = it->theta;
+    if (it->sustained < valid) all_above = false;
+  }
+  return t;
+}
+
+std::string format_plus_minus(double v, double e) {
+  char buf[96];
+  if (!std::isfinite(e) || e <= 0) {
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+  }
+  const int decimals = std::clamp(1 - static_cast<int>(std::floor(std::log10(e))), 0, 12);
+  std::snprintf(buf, sizeof buf, "%.*f ± %.*f", decimals, v, decimals, e);
+  return buf;
+}
 
 FigureOptions figure_options(const std::string& dir) {
   FigureOptions o;
@@ -487,20 +507,11 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     }
   };
   for (const std::string& b : branches) {
-    std::vector<double> x, y, e;
-    for (const Cell& c : cells)
-      if (c.branch == b && c.sustained > 0)
-        x.push_back(c.theta), y.push_back(c.q_mean), e.push_back(c.q_err);
-    FitResult f;
-    f.names = {"q0", "A", "theta_c"};
-    if (x.size() >= 4)
-      f = fit_flux(x, y, weights(y, e));
-    else
-      f.message =
-          "needs sustained runs at 4 or more theta values (has " + std::to_string(x.size()) + ")";
+    int points = 0;
+    const FitResult f = fit_branch_flux(cells, b, &points);
     fits.flux[b] = f;
-    fj["fig3a"][b] = fit_json(f, static_cast<int>(x.size()));
-    fit_rows("fig3a", b, f, static_cast<int>(x.size()));
+    fj["fig3a"][b] = fit_json(f, points);
+    fit_rows("fig3a", b, f, points);
   }
   for (const std::string& b : branches) {
     if (b != "trigger" && b != "down") continue;  // only these settle for good
@@ -521,20 +532,11 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
   }
   // Thresholds straight from the runs.
   for (const std::string& b : branches) {
-    double hi_settled = kNaN, lo_sustained = kNaN, lo_all = kNaN;
-    bool all_above = true;
-    for (auto it = cells.rbegin(); it != cells.rend(); ++it) {
-      if (it->branch != b) continue;
-      const int valid = it->runs - it->failed;
-      if (valid == 0) continue;
-      if (it->sustained > 0) lo_sustained = it->theta;
-      if (it->sustained < valid && std::isnan(hi_settled)) hi_settled = it->theta;
-      if (it->sustained == valid && all_above) lo_all = it->theta;
-      if (it->sustained < valid) all_above = false;
-    }
-    fj["thresholds"][b] = {{"highest_theta_with_a_stopped_run", hi_settled},
-                           {"lowest_theta_with_a_sustained_run", lo_sustained},
-                           {"lowest_theta_above_which_every_run_is_sustained", lo_all}};
+    const Thresholds t = thresholds(cells, b);
+    fj["thresholds"][b] = {
+        {"highest_theta_with_a_stopped_run", t.highest_stopped},
+        {"lowest_theta_with_a_sustained_run", t.lowest_sustained},
+        {"lowest_theta_above_which_every_run_is_sustained", t.lowest_all_sustained}};
   }
   // Figs. 4 and 5 (height profiles of the sustained trigger runs) and the Bagnold focus.
   make_profile_figures(dir, rows, o, out.string(), fj, fcsv);
@@ -623,8 +625,9 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
         }
         p.series.push_back(curve);
         const auto& sg = f->second.sigma;
-        p.notes.push_back(b + " fit: t0 = " + plus_minus(q(0), sg(0)) + " s, θc = " +
-                          plus_minus(q(1), sg(1)) + ", p = " + plus_minus(q(2), sg(2)));
+        p.notes.push_back(b + " fit: t0 = " + format_plus_minus(q(0), sg(0)) +
+                          " s, θc = " + format_plus_minus(q(1), sg(1)) +
+                          ", p = " + format_plus_minus(q(2), sg(2)));
       }
     }
     if (!p.notes.empty())

@@ -281,6 +281,42 @@ inline FitResult fit_settling(const std::vector<double>& theta, const std::vecto
 }
 
 // ---------------------------------------------------------------------------------------------
+// The points and fits of Fig. 3, per (branch, theta); `saltation compare` (app/compare.h) reads
+// several sweeps through the same functions, so both commands fit alike.
+
+/// The runs of one branch at one theta.
+struct Cell {
+  std::string branch;
+  double theta = 0;
+  int runs = 0, sustained = 0, settled = 0, failed = 0;
+  double q_mean = kNaN, q_err = kNaN;    // over the sustained runs
+  double ts_mean = kNaN, ts_err = kNaN;  // over the runs that settled (after t_target)
+  int ts_runs = 0;
+};
+
+/// One cell per (branch, theta): branches in the order trigger, perturbation, lift, down (then
+/// any other, by name), theta ascending within a branch.
+std::vector<Cell> aggregate(const std::vector<ResultRow>& rows);
+
+/// The flux law fitted to the sustained points of one branch (q0, A, theta_c); not ok, with a
+/// message, when fewer than 4 theta values have a sustained run. `points` (if given) gets the
+/// number of points.
+FitResult fit_branch_flux(const std::vector<Cell>& cells, const std::string& branch,
+                          int* points = nullptr);
+
+/// Thresholds read straight off the runs of one branch (NaN when there is none); failed runs do
+/// not count.
+struct Thresholds {
+  double highest_stopped = kNaN;       // highest theta with a run that was not sustained
+  double lowest_sustained = kNaN;      // lowest theta with a sustained run
+  double lowest_all_sustained = kNaN;  // lowest theta from which up every run is sustained
+};
+Thresholds thresholds(const std::vector<Cell>& cells, const std::string& branch);
+
+/// "1.52 ± 0.05": the uncertainty to two significant digits, the value to the same place.
+std::string format_plus_minus(double v, double e);
+
+// ---------------------------------------------------------------------------------------------
 // Figures.
 
 /// A run the plan asks Fig. 2 to show.

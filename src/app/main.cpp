@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/compare.h"
 #include "app/live.h"
 #include "app/study.h"
 #include "app/sweep.h"
@@ -194,6 +195,7 @@ int main(int argc, char** argv) {
   accuracy->add_flag("-q,--quiet", sa.quiet, "Print only errors");
 
   saltation::sweep::SweepCommands sweep_commands(app);  // sweep, merge, figures
+  const saltation::sweep::CompareCommand compare_command(app);
   const SessionCommands session_commands = add_session_commands(app);  // live, render, export
 
   try {
@@ -205,6 +207,7 @@ int main(int argc, char** argv) {
   if (run->parsed()) return run_command(ra);
   if (session_commands.parsed()) return session_commands.run();
   if (const int status = sweep_commands.execute(); status >= 0) return status;
+  if (const int status = compare_command.execute(); status >= 0) return status;
   if (accuracy->parsed()) {
     if (study_no_bed_cache) sa.bed_cache.clear();
     sa.command = "saltation";
