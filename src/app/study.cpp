@@ -40,6 +40,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr double kFluxTolerance = 0.03;  // the standard preset: flux within 3% of the reference
+
+// Whether a point's saturated flux is shown to be within kFluxTolerance of the reference.
+bool within_tolerance_of(double diff, double err) { return std::abs(diff) + err <= kFluxTolerance; }
 constexpr double kLayer = 30;            // D_mean above h0: the layer of the wind-profile error
 
 std::string num(double v) {
@@ -701,6 +704,8 @@ std::string points_label(const Point& p, const std::vector<Result>& results) {
 }
 
 // Notes written by hand below this line of an existing accuracy.md are kept when it is rewritten.
+bool within_tolerance(const Result& r) { return within_tolerance_of(r.flux_diff, r.flux_diff_err); }
+
 constexpr const char* kNotesMarker = "<!-- notes: kept when the study rewrites this file -->";
 
 void write_markdown(const fs::path& path, const std::vector<Result>& results, const Plan& plan,
@@ -851,15 +856,18 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
       md << "\nThe " << r.point->label << " preset has the numerics of the "
          << points_label(*r.point, results) << " point, so its numbers are those runs'.\n";
 
-  // The decision: the cheapest tested setting within the tolerance.
+  // The decision: the cheapest tested setting shown to be within the tolerance. "Shown" means
+  // with its error bar: |flux difference| + its standard error <= the tolerance. A central value
+  // alone would pass points whose difference the statistics cannot tell from 3%.
   md << "\n### Which setting is the default\n\n"
      << "Rule: the default is the cheapest setting whose saturated flux is within "
-     << pct(kFluxTolerance, "%.0f%%") << " of the reference. Numerical settings of the grid within "
-     << pct(kFluxTolerance, "%.0f%%") << " (central value), cheapest first:";
+     << pct(kFluxTolerance, "%.0f%%") << " of the reference, counted with its error bar "
+     << "(|flux vs ref| + its standard error <= " << pct(kFluxTolerance, "%.0f%%")
+     << "). Numerical settings of the grid that pass, cheapest first:";
   std::vector<const Result*> ok;
   for (const Result& r : results)
     if (&r != &ref && !r.failed && r.point->knob != "stiffness" && r.point->knob != "relaxation" &&
-        r.point->knob != "preset" && std::abs(r.flux_diff) <= kFluxTolerance)
+        r.point->knob != "preset" && within_tolerance(r))
       ok.push_back(&r);
   std::sort(ok.begin(), ok.end(), [](const Result* x, const Result* y) { return x->cost < y->cost; });
   for (std::size_t i = 0; i < ok.size(); ++i)
@@ -870,7 +878,7 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
   md << ". The stiffness and T_w axes are left out (they change the model, not its numerics).\n\n"
      << "The default: " << pct(def.flux_diff) << " ± " << pct(def.flux_diff_err, "%.1f%%") << " at "
      << fmt("%.2f", def.cost) << " s per simulated second ("
-     << (std::abs(def.flux_diff) <= kFluxTolerance ? "within" : "**outside**") << " the bound).\n";
+     << (within_tolerance(def) ? "within" : "**outside**") << " the bound).\n";
   if (!notes.empty()) md << "\n" << notes;
 }
 

@@ -357,14 +357,16 @@ TEST(Live, TmuxClosingTheTerminalEndsCleanlyWithTheOutputsSoFar) {
       << screen;
   tmux.cmd("kill-session -t live");  // SIGHUP to the session's processes
   ASSERT_TRUE(wait_for([&] { return fs::exists(out / "summary.json"); }, 60)) << slurp(err);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // The message about the hang-up comes last, after the outputs; on a loaded machine it can
+  // take a while: wait for it rather than for a fixed time.
+  EXPECT_TRUE(wait_for([&] { return slurp(err).find("SIGHUP") != std::string::npos; }, 60))
+      << slurp(err);
   const auto s = read_json(out / "summary.json");
   EXPECT_EQ(s["status"], "interrupted");
   EXPECT_EQ(s["session"]["ended"], "terminal closed");
   EXPECT_GT(s["t_end"].get<double>(), 0.02);
   EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
   EXPECT_TRUE(fs::exists(out / "profiles.csv"));
-  EXPECT_NE(slurp(err).find("SIGHUP"), std::string::npos) << slurp(err);
   fs::remove_all(out);
   fs::remove(err);
 }

@@ -1,7 +1,9 @@
 // `saltation study accuracy --reduced` as CI runs it: a row per knob value with finite errors and
 // costs, the figure and the report, and a skin that changes nothing; and the numerical presets
 // (run.preset) as a run resolves them.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -75,16 +77,34 @@ std::string text_of(const fs::path& p) {
   return s.str();
 }
 
-// The reduced study, run once for all the tests of this file.
+// The reduced study, run once for all the tests of this file. ctest runs every test in a process
+// of its own, so the first test to get here runs the study (about a minute) into a folder named
+// after this build of the program, and the others wait on its lock and read the same outputs.
 class ReducedStudy : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    out_ = new fs::path(temp("out"));
-    result_ = new Result(saltation("study accuracy --reduced --jobs 2 --scene " +
-                                   scene("onset.toml") + " --out " + out_->string()));
+    const auto stamp = fs::last_write_time(SALTATION_EXE).time_since_epoch().count();
+    const std::size_t key = std::hash<std::string>{}(std::string(SALTATION_EXE) + "@" + std::to_string(stamp));
+    out_ = new fs::path(fs::temp_directory_path() / ("saltation-reduced-study-" + std::to_string(key)));
+    result_ = new Result{-1, ""};
+    const int lock = ::open((out_->string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+    ASSERT_GE(lock, 0);
+    ::flock(lock, LOCK_EX);
+    const fs::path status = out_->string() + ".status", output = out_->string() + ".output";
+    if (fs::exists(status)) {
+      std::ifstream(status) >> result_->status;
+      result_->output = text_of(output);
+    } else {
+      fs::remove_all(*out_);
+      *result_ = saltation("study accuracy --reduced --jobs 2 --scene " + scene("onset.toml") +
+                           " --out " + out_->string());
+      std::ofstream(output) << result_->output;
+      std::ofstream(status) << result_->status;  // last: its presence means the outputs are whole
+    }
+    ::flock(lock, LOCK_UN);
+    ::close(lock);
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*out_);
+  static void TearDownTestSuite() {  // the folder stays for the other tests' processes
     delete out_;
     delete result_;
   }
