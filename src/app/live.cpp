@@ -1484,7 +1484,14 @@ int live_command(const LiveArgs& a) {
     std::fprintf(stderr, "saltation live: cannot write the outputs: %s\n", e.what());
     return 1;
   }
-  if (reason == EndReason::kSignal || reason == EndReason::kHangup)
+  // A closed terminal shows up either as SIGHUP or, when the session notices first, as a failed
+  // read or write on it: both are a hang-up (reported and exited as SIGHUP).
+  if (reason == EndReason::kHangup)
+    std::fprintf(stderr,
+                 "saltation live: ended: the terminal was closed (hang-up, SIGHUP) at t = %.3f s; "
+                 "outputs so far in %s/\n",
+                 session->now(), out.c_str());
+  else if (reason == EndReason::kSignal)
     std::fprintf(stderr, "saltation live: ended by %s at t = %.3f s; outputs so far in %s/\n",
                  term::signal_name(term::pending_signal()).c_str(), session->now(), out.c_str());
   else if (reason == EndReason::kNumerical)
@@ -1503,8 +1510,9 @@ int live_command(const LiveArgs& a) {
     case EndReason::kError:
       return 1;
     case EndReason::kSignal:
-    case EndReason::kHangup:
       return 128 + term::pending_signal();
+    case EndReason::kHangup:
+      return 128 + SIGHUP;
     default:
       return 0;
   }

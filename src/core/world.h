@@ -79,6 +79,8 @@ class World {
   double u_star() const { return model_.shear_velocity(theta_); }
   /// Bed height h0 (m): the wind's (after the 0.1 u* rule) when there is wind.
   double h0() const { return wind_ ? wind_->h0() : h0_; }
+  /// Steps between rebuilds of h0 and the wind profile (wind.update_interval).
+  int wind_interval() const { return wind_interval_; }
   /// Names of the effects built into the step, in the order the step applies them.
   const std::vector<std::string>& effects() const { return effects_; }
   /// Number of perturbations applied so far (periodic and scheduled), and grains they lifted.

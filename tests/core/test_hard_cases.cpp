@@ -743,7 +743,7 @@ struct WindTrace {
 
 WindTrace trace_wind(World& w, double y, double t_end) {
   WindTrace tr;
-  const int every = 10;  // the scene's wind.update_interval
+  const int every = w.wind_interval();
   const double full = w.model().rho_a * w.u_star() * w.u_star();
   while (w.time() < t_end) {
     w.step();
