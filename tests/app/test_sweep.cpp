@@ -326,6 +326,24 @@ TEST(Sweep, BadPlansAndShardsAreRefused) {
   fs::remove(plan);
 }
 
+// Every committed plan (the ones docs/reproduction.md quotes) parses, and so do the scene and the
+// overrides of each of its runs: --list loads them all without running anything.
+TEST(Sweep, EveryCommittedPlanLists) {
+  int plans = 0;
+  for (const auto& entry : fs::directory_iterator(source("assets/plans"))) {
+    if (entry.path().extension() != ".toml") continue;
+    ++plans;
+    const fs::path out = temp("list-" + entry.path().stem().string());
+    const Result r = run_saltation("sweep " + entry.path().string() + " --list --out " +
+                                   out.string());
+    EXPECT_EQ(r.status, 0) << entry.path() << "\n" << r.output;
+    EXPECT_NE(r.output.find("runs (0 finished)"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out / "results.csv")) << "--list must not run anything";
+    fs::remove_all(out);
+  }
+  EXPECT_GE(plans, 10);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Fits.
 

@@ -111,7 +111,7 @@ TEST(Scene, Fig2aValues) {
   const Scene s = load_scene(kScenes + "/fig2a.toml");
   EXPECT_EQ(s.name, "fig2a");
   EXPECT_DOUBLE_EQ(s.run.duration, 14.0);
-  EXPECT_DOUBLE_EQ(s.wind.shields, 0.03);
+  EXPECT_DOUBLE_EQ(s.wind.shields, 0.006);  // below this code's onset
   EXPECT_FALSE(s.render.enabled);
   // Three perturbations at 9, 10 and 11 s, each with a caption that names it.
   std::vector<Event> perturbs;
