@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -131,6 +132,9 @@ struct Folder {
   FitResult fit;
   int points = 0;
   Thresholds thr;
+  // The flux where the runs start to keep going: the mean q~ of the sustained seeds at the
+  // lowest theta with a sustained run, the size of a jump as the runs show it (no fit).
+  double onset_q = kNaN, onset_q_err = kNaN;
   double sigmas = kNaN;  // q~0 / sigma(q~0)
   std::string verdict;
 };
@@ -210,7 +214,10 @@ Panel compare_panel(const std::vector<Folder>& folders, const std::string& branc
     std::string jump;
     if (std::isfinite(f.sigmas))
       jump = " (" + fmt("%.1f", f.sigmas) +
-             " standard errors: " + (f.sigmas >= kJumpSigmas ? "a jump" : "consistent with 0") +
+             " standard errors: " +
+             (f.sigmas >= kJumpSigmas    ? "a jump"
+              : f.sigmas > -kJumpSigmas ? "consistent with 0"
+                                        : "below 0, the law misfits") +
              ")";
     fit_notes.push_back(f.label + ": θc = " + format_plus_minus(q(2), s(2)) +
                         ", q̃₀ = " + format_plus_minus(q(0), s(0)) + jump);
@@ -224,6 +231,45 @@ Panel compare_panel(const std::vector<Folder>& folders, const std::string& branc
         "Lines: fits of q̃ = q̃₀ + A (θ − θc) θ½ to the sustained points of each "
         "folder:");
   p.notes.insert(p.notes.end(), fit_notes.begin(), fit_notes.end());
+  return p;
+}
+
+// Panel (b): the onset region of panel (a), where the folders' onsets and the flux at which
+// their runs start to keep going can be told apart. Up to twice the highest theta from which a
+// folder's runs all kept going; nullopt when no folder has a sustained run.
+std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::string& branch) {
+  double zoom = 0;
+  for (const Folder& f : folders)
+    if (std::isfinite(f.thr.lowest_all_sustained)) zoom = std::max(zoom, f.thr.lowest_all_sustained);
+  if (!(zoom > 0)) return std::nullopt;
+  zoom *= 2;
+  Panel p = compare_panel(folders, branch);
+  p.title = "The onset region";
+  p.x.max = zoom;
+  for (Series& s : p.series) {
+    Series kept = s;
+    kept.x.clear(), kept.y.clear(), kept.yerr.clear();
+    for (std::size_t k = 0; k < s.x.size(); ++k) {
+      if (s.x[k] > zoom) continue;
+      kept.x.push_back(s.x[k]);
+      kept.y.push_back(s.y[k]);
+      if (k < s.yerr.size()) kept.yerr.push_back(s.yerr[k]);
+    }
+    // A fitted curve within the panel sets the flux range too, so that it is not cut off.
+    if (!kept.x.empty() && !kept.sets_range) kept.sets_range = true;
+    s = std::move(kept);
+  }
+  p.notes.clear();
+  p.notes.push_back("Per folder: the highest θ with a stopped run, the θ from which every run kept "
+                    "going, and q̃ at the lowest θ with a sustained run:");
+  for (const Folder& f : folders) {
+    std::string line = f.label + ": stopped up to θ = " + fmt("%.4g", f.thr.highest_stopped) +
+                       ", all kept going from θ = " + fmt("%.4g", f.thr.lowest_all_sustained);
+    if (std::isfinite(f.onset_q))
+      line += ", q̃ = " + format_plus_minus(f.onset_q, f.onset_q_err) + " at θ = " +
+              fmt("%.4g", f.thr.lowest_sustained);
+    p.notes.push_back(line);
+  }
   return p;
 }
 
@@ -420,6 +466,8 @@ int compare_sweeps(const CompareOptions& o) {
   for (Folder& f : folders) {
     f.fit = fit_branch_flux(f.cells, o.branch, &f.points);
     f.thr = thresholds(f.cells, o.branch);
+    for (const Cell& c : f.cells)
+      if (c.theta == f.thr.lowest_sustained) f.onset_q = c.q_mean, f.onset_q_err = c.q_err;
     if (f.fit.ok) {
       const double s = f.fit.sigma.size() > 0 ? f.fit.sigma(0) : kNaN;
       f.sigmas = s > 0 ? f.fit.p(0) / s : kNaN;
@@ -450,7 +498,7 @@ int compare_sweeps(const CompareOptions& o) {
     std::ofstream csv(out / "compare_fits.csv");
     csv << "label,folder,branch,runs,points,ok,theta_c,theta_c_error,q0,q0_error,A,A_error,"
            "chi2_per_dof,dof,highest_theta_stopped,lowest_theta_sustained,q0_sigmas,verdict,"
-           "message\n";
+           "message,lowest_theta_all_sustained,q_tilde_at_onset,q_tilde_at_onset_error\n";
     for (const Folder& f : folders)
       csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << o.branch << ',' << f.runs << ','
           << f.points << ',' << (f.fit.ok ? "true" : "false") << ',' << value_cells(f.fit, 2) << ','
@@ -458,7 +506,9 @@ int compare_sweeps(const CompareOptions& o) {
           << format_double(chi2_per_dof(f.fit)) << ',' << (f.fit.p.size() > 0 ? f.fit.dof : 0)
           << ',' << format_double(f.thr.highest_stopped) << ','
           << format_double(f.thr.lowest_sustained) << ',' << format_double(f.sigmas) << ','
-          << csv_cell(f.verdict) << ',' << csv_cell(f.fit.message) << '\n';
+          << csv_cell(f.verdict) << ',' << csv_cell(f.fit.message) << ','
+          << format_double(f.thr.lowest_all_sustained) << ',' << format_double(f.onset_q) << ','
+          << format_double(f.onset_q_err) << '\n';
   }
   {
     nlohmann::json j;
@@ -485,7 +535,14 @@ int compare_sweeps(const CompareOptions& o) {
       fit["chi2_per_dof"] = chi2_per_dof(f.fit);
       e["fit"] = fit;
       e["thresholds"] = {{"highest_theta_with_a_stopped_run", f.thr.highest_stopped},
-                         {"lowest_theta_with_a_sustained_run", f.thr.lowest_sustained}};
+                         {"lowest_theta_with_a_sustained_run", f.thr.lowest_sustained},
+                         {"lowest_theta_from_which_all_runs_were_sustained",
+                          f.thr.lowest_all_sustained}};
+      e["onset"] = {{"theta", f.thr.lowest_sustained},
+                    {"q_tilde", f.onset_q},
+                    {"error", f.onset_q_err},
+                    {"meaning",
+                     "mean q~ of the sustained seeds at the lowest theta with a sustained run"}};
       e["q0_sigmas"] = f.sigmas;
       e["jump"] = std::isfinite(f.sigmas) ? nlohmann::json(f.sigmas >= kJumpSigmas)
                                           : nlohmann::json(nullptr);
@@ -500,8 +557,11 @@ int compare_sweeps(const CompareOptions& o) {
     Figure fig;
     fig.width = 1400;  // room for the labels in the legend and the caption
     fig.panels.push_back(compare_panel(folders, o.branch));
-    // Room for the caption lines under the panel.
-    fig.panel_height += 25 * static_cast<int>(fig.panels[0].notes.size());
+    if (auto onset = onset_panel(folders, o.branch)) fig.panels.push_back(std::move(*onset));
+    // Room for the caption lines under the panels (all panels are one height).
+    std::size_t notes = 0;
+    for (const Panel& p : fig.panels) notes = std::max(notes, p.notes.size());
+    fig.panel_height += 25 * static_cast<int>(notes);
     const std::string err = write_plot_png(fig, (out / "compare.png").string());
     if (!err.empty() && !o.quiet)
       std::fprintf(stderr, "saltation compare: compare.png: %s\n", err.c_str());

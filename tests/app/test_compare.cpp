@@ -194,6 +194,15 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
               3 * b["fit"]["theta_c"]["uncertainty"].get<double>());
   EXPECT_EQ(a["thresholds"]["highest_theta_with_a_stopped_run"].get<double>(), 0.005);
   EXPECT_EQ(a["thresholds"]["lowest_theta_with_a_sustained_run"].get<double>(), 0.0075);
+  EXPECT_EQ(a["thresholds"]["lowest_theta_from_which_all_runs_were_sustained"].get<double>(),
+            0.0075);
+  // The flux where the runs start to keep going, read off the runs: the jump of the narrow box
+  // (0.01 + 1.5 * 0.0015 * 0.0075^1/2 = 0.0102) against the law alone in the wide one (0.0002),
+  // each the mean of 4 seeds with noise 3e-4: within 4 standard errors of the mean (1.5e-4).
+  EXPECT_EQ(a["onset"]["theta"].get<double>(), 0.0075);
+  EXPECT_NEAR(a["onset"]["q_tilde"].get<double>(), flux_law(0.0075, 0.01, 1.5, 0.006), 6e-4);
+  EXPECT_NEAR(b["onset"]["q_tilde"].get<double>(), flux_law(0.0075, 0.0, 1.5, 0.006), 6e-4);
+  EXPECT_GT(a["onset"]["error"].get<double>(), 0.0);
 
   // compare.csv: a row per folder and theta.
   std::vector<std::string> header;
@@ -217,7 +226,8 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   const auto fits = read_csv(out / "compare_fits.csv", &header);
   for (const char* col :
        {"label", "theta_c", "theta_c_error", "q0", "q0_error", "A", "A_error", "chi2_per_dof",
-        "highest_theta_stopped", "lowest_theta_sustained", "verdict"})
+        "highest_theta_stopped", "lowest_theta_sustained", "verdict", "lowest_theta_all_sustained",
+        "q_tilde_at_onset", "q_tilde_at_onset_error"})
     EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << col;
   ASSERT_EQ(fits.size(), 2u);
   EXPECT_EQ(fits[0].at("verdict"), a["verdict"].get<std::string>());
