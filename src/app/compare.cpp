@@ -234,6 +234,27 @@ Panel compare_panel(const std::vector<Folder>& folders, const std::string& branc
   return p;
 }
 
+// A folder's saturated flux against the first folder's at each theta where both have sustained
+// runs: the difference, its error (the two errors in quadrature) and the difference in units of
+// it. The invariance check of the paper (same theta and Re, another grain size) and the
+// one-at-a-time sensitivity sweeps read this.
+struct Versus {
+  double theta, ratio, difference, error, sigmas;
+};
+
+std::vector<Versus> against(const Folder& f, const Folder& first) {
+  std::vector<Versus> out;
+  for (const Cell& c : f.cells) {
+    if (c.sustained == 0) continue;
+    for (const Cell& b : first.cells) {
+      if (b.theta != c.theta || b.sustained == 0) continue;
+      const double e = std::hypot(c.q_err, b.q_err), d = c.q_mean - b.q_mean;
+      out.push_back({c.theta, c.q_mean / b.q_mean, d, e, e > 0 ? d / e : kNaN});
+    }
+  }
+  return out;
+}
+
 // Panel (b): the onset region of panel (a), where the folders' onsets and the flux at which
 // their runs start to keep going can be told apart. Up to twice the highest theta from which a
 // folder's runs all kept going; nullopt when no folder has a sustained run.
@@ -487,12 +508,21 @@ int compare_sweeps(const CompareOptions& o) {
 
   {
     std::ofstream csv(out / "compare.csv");
-    csv << "label,folder,branch,theta,runs,sustained,q_tilde_mean,q_tilde_error\n";
-    for (const Folder& f : folders)
-      for (const Cell& c : f.cells)
+    csv << "label,folder,branch,theta,runs,sustained,q_tilde_mean,q_tilde_error,"
+           "ratio_to_first,difference_to_first,difference_error,difference_sigmas\n";
+    for (const Folder& f : folders) {
+      const std::vector<Versus> vs = against(f, folders.front());
+      for (const Cell& c : f.cells) {
+        Versus v{c.theta, kNaN, kNaN, kNaN, kNaN};
+        for (const Versus& x : vs)
+          if (x.theta == c.theta) v = x;
         csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << o.branch << ','
             << format_double(c.theta) << ',' << c.runs << ',' << c.sustained << ','
-            << format_double(c.q_mean) << ',' << format_double(c.q_err) << '\n';
+            << format_double(c.q_mean) << ',' << format_double(c.q_err) << ','
+            << format_double(v.ratio) << ',' << format_double(v.difference) << ','
+            << format_double(v.error) << ',' << format_double(v.sigmas) << '\n';
+      }
+    }
   }
   {
     std::ofstream csv(out / "compare_fits.csv");
@@ -543,6 +573,23 @@ int compare_sweeps(const CompareOptions& o) {
                     {"error", f.onset_q_err},
                     {"meaning",
                      "mean q~ of the sustained seeds at the lowest theta with a sustained run"}};
+      if (&f != &folders.front()) {
+        // The flux against the first folder's, theta by theta, and in one number: chi2 of the
+        // differences over the common theta (about 1 per theta when the two agree).
+        nlohmann::json list = nlohmann::json::array();
+        double chi2 = 0;
+        int n = 0;
+        for (const Versus& v : against(f, folders.front())) {
+          list.push_back({{"theta", v.theta}, {"ratio", v.ratio}, {"difference", v.difference},
+                          {"error", v.error}, {"sigmas", v.sigmas}});
+          if (std::isfinite(v.sigmas)) chi2 += v.sigmas * v.sigmas, ++n;
+        }
+        e["against_first"] = {{"folder", folders.front().dir},
+                              {"thetas", list},
+                              {"chi2", chi2},
+                              {"n", n},
+                              {"chi2_per_theta", n > 0 ? chi2 / n : kNaN}};
+      }
       e["q0_sigmas"] = f.sigmas;
       e["jump"] = std::isfinite(f.sigmas) ? nlohmann::json(f.sigmas >= kJumpSigmas)
                                           : nlohmann::json(nullptr);

@@ -207,8 +207,10 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   // compare.csv: a row per folder and theta.
   std::vector<std::string> header;
   const auto rows = read_csv(out / "compare.csv", &header);
-  EXPECT_EQ(header, (std::vector<std::string>{"label", "folder", "branch", "theta", "runs",
-                                              "sustained", "q_tilde_mean", "q_tilde_error"}));
+  EXPECT_EQ(header, (std::vector<std::string>{
+                        "label", "folder", "branch", "theta", "runs", "sustained", "q_tilde_mean",
+                        "q_tilde_error", "ratio_to_first", "difference_to_first",
+                        "difference_error", "difference_sigmas"}));
   ASSERT_EQ(rows.size(), 2 * kThetas.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& row = rows[i];
@@ -221,6 +223,16 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   }
   EXPECT_EQ(rows[0].at("q_tilde_mean"), "nan");  // no sustained run at 0.005
   EXPECT_NEAR(std::stod(rows[7].at("q_tilde_mean")), flux_law(0.1, 0.01, 1.5, 0.006), 1e-3);
+  // Against the first folder: the wide box lacks the jump, 0.01 less flux at every sustained
+  // theta; each mean has a standard error of 1.5e-4, so the difference is some 47 of its errors.
+  EXPECT_EQ(rows[0].at("ratio_to_first"), "nan");
+  for (std::size_t i = kThetas.size() + 1; i < rows.size(); ++i) {
+    EXPECT_NEAR(std::stod(rows[i].at("difference_to_first")), -0.01, 6e-4) << i;
+    EXPECT_LT(std::stod(rows[i].at("difference_sigmas")), -20) << i;
+  }
+  EXPECT_EQ(b["against_first"]["n"].get<int>(), 7);
+  EXPECT_GT(b["against_first"]["chi2_per_theta"].get<double>(), 400);
+  EXPECT_FALSE(a.contains("against_first"));
 
   // compare_fits.csv: a row per folder with the verdict.
   const auto fits = read_csv(out / "compare_fits.csv", &header);
@@ -235,6 +247,30 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   if (r.output.find("without the renderer") == std::string::npos)
     EXPECT_TRUE(fs::exists(out / "compare.png"));
   for (const auto& d : {narrow, wide, out}) fs::remove_all(d);
+}
+
+TEST(Compare, TwoSweepsOfOneLawAgreeThetaByTheta) {
+  // The invariance check (another grain size at the same theta and Re) in miniature: the same
+  // flux law with other noise. Each difference is then a normal variate of unit variance in its
+  // own units: none beyond 4, and chi2 per theta near 1 (7 thetas: below 3 but for 0.4%).
+  const fs::path one = make_sweep("same1", 0.01, parameters(), kThetas, 7);
+  const fs::path two = make_sweep("same2", 0.01,
+                                  parameters({{"d_mean", 0.0004}, {"width", 0.1}, {"height", 0.03}}),
+                                  kThetas, 8);
+  const fs::path out = temp("out-same");
+  const Result r = run_saltation("compare " + one.string() + " " + two.string() + " --no-png --out " +
+                                 out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = read_json(out / "compare.json");
+  const auto& v = j["folders"][1]["against_first"];
+  ASSERT_EQ(v["n"].get<int>(), 7) << v.dump(2);
+  for (const auto& t : v["thetas"]) {
+    EXPECT_LT(std::abs(t["sigmas"].get<double>()), 4.0) << t.dump();
+    EXPECT_NEAR(t["ratio"].get<double>(), 1.0, 0.1) << t.dump();
+  }
+  EXPECT_LT(v["chi2_per_theta"].get<double>(), 3.0) << v.dump(2);
+  EXPECT_EQ(j["folders"][1]["label"], "D 400 µm");
+  for (const auto& d : {one, two, out}) fs::remove_all(d);
 }
 
 TEST(Compare, LabelsComeFromDifferingParametersOrTheOption) {
