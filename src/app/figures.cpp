@@ -478,13 +478,12 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
   {
     std::ofstream csv(out / "fig3.csv");
     csv << "branch,theta,runs,sustained,settled,failed,q_tilde_mean,q_tilde_error,settling_runs,"
-           "settling_time_mean,"
-           "settling_time_error\n";
+           "settling_time_mean,settling_time_error,settling_complete\n";
     for (const Cell& c : cells)
       csv << c.branch << ',' << format_double(c.theta) << ',' << c.runs << ',' << c.sustained << ','
           << c.settled << ',' << c.failed << ',' << format_double(c.q_mean) << ','
           << format_double(c.q_err) << ',' << c.ts_runs << ',' << format_double(c.ts_mean) << ','
-          << format_double(c.ts_err) << '\n';
+          << format_double(c.ts_err) << ',' << (c.ts_complete() ? "true" : "false") << '\n';
   }
 
   // Fits.
@@ -517,7 +516,9 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     if (b != "trigger" && b != "down") continue;  // only these settle for good
     std::vector<double> x, y, e;
     for (const Cell& c : cells)
-      if (c.branch == b && c.ts_runs > 0 && c.ts_mean > 0)
+      // Only where every run settled: a mean that leaves out the runs still going at the end
+      // is biased low, most of all near theta_c where the law diverges.
+      if (c.branch == b && c.ts_complete() && c.ts_mean > 0)
         x.push_back(c.theta), y.push_back(c.ts_mean), e.push_back(c.ts_err);
     FitResult f;
     f.names = {"t0", "theta_c", "p"};
@@ -525,7 +526,8 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
       f = fit_settling(x, y, weights(y, e));
     else
       f.message =
-          "needs settled runs at 4 or more theta values (has " + std::to_string(x.size()) + ")";
+          "needs 4 or more theta values at which every run settled (has " +
+          std::to_string(x.size()) + ")";
     fits.settling[b] = f;
     fj["fig3c"][b] = fit_json(f, static_cast<int>(x.size()));
     fit_rows("fig3c", b, f, static_cast<int>(x.size()));
@@ -594,20 +596,30 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     p.title = "Fig. 3c: mean time for the flux to stop";
     p.x.label = "Shields number θ";
     p.y.label = "mean settling time (s)";
+    bool censored = false;  // some theta with runs still going at the end
     p.y.min = 0;
     p.legend_right = false;
     for (const std::string& b : branches) {
       if (b != "trigger" && b != "down") continue;
       const BranchStyle st = style(b);
-      Series s;
+      Series s, partial;
       s.label = branch_title(b);
-      s.color = st.color;
-      s.marker = st.marker;
-      for (const Cell& c : cells)
-        if (c.branch == b && c.ts_runs > 0)
-          s.x.push_back(c.theta), s.y.push_back(c.ts_mean), s.yerr.push_back(c.ts_err);
+      s.color = partial.color = st.color;
+      s.marker = partial.marker = st.marker;
+      partial.hollow = true;
+      for (const Cell& c : cells) {
+        if (c.branch != b || c.ts_runs == 0) continue;
+        Series& into = c.ts_complete() ? s : partial;
+        into.x.push_back(c.theta), into.y.push_back(c.ts_mean), into.yerr.push_back(c.ts_err);
+      }
+      if (s.x.empty() && partial.x.empty()) continue;
+      if (s.x.empty()) std::swap(s.label, partial.label);
+      if (!s.x.empty()) p.series.push_back(s);
+      if (!partial.x.empty()) {
+        p.series.push_back(partial);
+        censored = true;
+      }
       if (s.x.empty()) continue;
-      p.series.push_back(s);
       const auto f = fits.settling.find(b);
       if (f != fits.settling.end() && f->second.ok) {
         const Eigen::VectorXd& q = f->second.p;
@@ -633,6 +645,9 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     if (!p.notes.empty())
       p.notes.insert(p.notes.begin(),
                      "Dashed: fits of t_s = t0 [θ / (θc − θ)]^p to the mean settling times:");
+    if (censored)
+      p.notes.push_back("Open markers: some runs were still going at the end; the mean of those "
+                        "that settled is a lower bound, left out of the fit.");
     if (p.notes.empty() && p.series.empty()) p.notes.push_back("no run settled");
     Figure fig;
     fig.panels.push_back(p);

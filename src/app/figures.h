@@ -292,6 +292,9 @@ struct Cell {
   double q_mean = kNaN, q_err = kNaN;    // over the sustained runs
   double ts_mean = kNaN, ts_err = kNaN;  // over the runs that settled (after t_target)
   int ts_runs = 0;
+  /// Every valid run settled, so ts_mean is the mean settling time. Otherwise runs still going
+  /// at the end are left out of ts_mean, which is then only a lower bound (censored).
+  bool ts_complete() const { return ts_runs > 0 && ts_runs == runs - failed; }
 };
 
 /// One cell per (branch, theta): branches in the order trigger, perturbation, lift, down (then

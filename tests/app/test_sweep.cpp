@@ -444,6 +444,11 @@ TEST(Fit, FiguresCommandFitsSyntheticResults) {
             << settling_law(t, t0, tc, p) * (1 + 0.1 * gauss(rng)) << '\n';
     }
   }
+  // Just below theta_c two of four runs were still going at the end: the two that settled, early
+  // (0.3 s where the law gives ~170 s), say nothing of the mean, so they stay out of the fit.
+  csv << "trigger,0.047,1,ok,false,0,0,true,0.3\ntrigger,0.047,2,ok,false,0,0,true,0.31\n"
+         "trigger,0.047,3,ok,false,0.002,3e-4,false,nan\ntrigger,0.047,4,ok,false,0.002,3e-4,"
+         "false,nan\n";
   csv.close();
   const Result r = run_saltation("figures " + dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
@@ -469,7 +474,21 @@ TEST(Fit, FiguresCommandFitsSyntheticResults) {
   check("fig3c", "t0", t0);
   check("fig3c", "theta_c", tc);
   check("fig3c", "p", p);
-  EXPECT_EQ(fits["thresholds"]["trigger"]["highest_theta_with_a_stopped_run"].get<double>(), 0.046);
+  EXPECT_EQ(fits["fig3c"]["trigger"]["points"].get<int>(), 7);  // 0.030 ... 0.046, not 0.047
+  {
+    std::ifstream in(dir / "figures" / "fig3.csv");
+    std::string line;
+    bool seen = false;
+    while (std::getline(in, line))
+      if (line.rfind("trigger,0.047,", 0) == 0) {
+        EXPECT_EQ(line.substr(line.rfind(',') + 1), "false") << line;
+        seen = true;
+      } else if (line.rfind("trigger,0.03,", 0) == 0) {
+        EXPECT_EQ(line.substr(line.rfind(',') + 1), "true") << line;
+      }
+    EXPECT_TRUE(seen);
+  }
+  EXPECT_EQ(fits["thresholds"]["trigger"]["highest_theta_with_a_stopped_run"].get<double>(), 0.047);
   EXPECT_EQ(fits["thresholds"]["trigger"]["lowest_theta_with_a_sustained_run"].get<double>(), 0.05);
   if (r.output.find("without the renderer") == std::string::npos)
     for (const char* f : {"fig3a.png", "fig3b.png", "fig3c.png"})
