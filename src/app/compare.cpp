@@ -137,6 +137,7 @@ struct Folder {
   double onset_q = kNaN, onset_q_err = kNaN;
   double sigmas = kNaN;  // q~0 / sigma(q~0)
   std::string verdict;
+  JumpAtOnset jump;      // with theta_c from the runs
 };
 
 std::string join(const std::vector<std::string>& v, const std::string& sep) {
@@ -290,6 +291,11 @@ std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::
       line += ", q̃ = " + format_plus_minus(f.onset_q, f.onset_q_err) + " at θ = " +
               fmt("%.4g", f.thr.lowest_sustained);
     p.notes.push_back(line);
+    if (f.jump.ok && std::isfinite(f.jump.sigmas))
+      p.notes.push_back("    with θc fixed at " + fmt("%.4g", f.jump.theta_lo) +
+                        " (every run stopped): q̃₀ = " +
+                        format_plus_minus(f.jump.lo.p(0), f.jump.lo.sigma(0)) + " (" +
+                        fmt("%.1f", f.jump.sigmas) + " standard errors)");
   }
   return p;
 }
@@ -487,6 +493,7 @@ int compare_sweeps(const CompareOptions& o) {
   for (Folder& f : folders) {
     f.fit = fit_branch_flux(f.cells, o.branch, &f.points);
     f.thr = thresholds(f.cells, o.branch);
+    f.jump = jump_at_onset(f.cells, o.branch);
     for (const Cell& c : f.cells)
       if (c.theta == f.thr.lowest_sustained) f.onset_q = c.q_mean, f.onset_q_err = c.q_err;
     if (f.fit.ok) {
@@ -528,7 +535,8 @@ int compare_sweeps(const CompareOptions& o) {
     std::ofstream csv(out / "compare_fits.csv");
     csv << "label,folder,branch,runs,points,ok,theta_c,theta_c_error,q0,q0_error,A,A_error,"
            "chi2_per_dof,dof,highest_theta_stopped,lowest_theta_sustained,q0_sigmas,verdict,"
-           "message,lowest_theta_all_sustained,q_tilde_at_onset,q_tilde_at_onset_error\n";
+           "message,lowest_theta_all_sustained,q_tilde_at_onset,q_tilde_at_onset_error,"
+           "highest_theta_all_stopped,jump_q0,jump_q0_error,jump_verdict\n";
     for (const Folder& f : folders)
       csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << o.branch << ',' << f.runs << ','
           << f.points << ',' << (f.fit.ok ? "true" : "false") << ',' << value_cells(f.fit, 2) << ','
@@ -538,7 +546,10 @@ int compare_sweeps(const CompareOptions& o) {
           << format_double(f.thr.lowest_sustained) << ',' << format_double(f.sigmas) << ','
           << csv_cell(f.verdict) << ',' << csv_cell(f.fit.message) << ','
           << format_double(f.thr.lowest_all_sustained) << ',' << format_double(f.onset_q) << ','
-          << format_double(f.onset_q_err) << '\n';
+          << format_double(f.onset_q_err) << ',' << format_double(f.thr.highest_all_stopped)
+          << ',' << format_double(f.jump.ok ? f.jump.lo.p(0) : kNaN) << ','
+          << format_double(f.jump.ok ? f.jump.lo.sigma(0) : kNaN) << ','
+          << csv_cell(jump_at_onset_verdict(f.jump)) << '\n';
   }
   {
     nlohmann::json j;
@@ -590,6 +601,7 @@ int compare_sweeps(const CompareOptions& o) {
                               {"n", n},
                               {"chi2_per_theta", n > 0 ? chi2 / n : kNaN}};
       }
+      e["jump_at_onset"] = jump_json(f.jump);
       e["q0_sigmas"] = f.sigmas;
       e["jump"] = std::isfinite(f.sigmas) ? nlohmann::json(f.sigmas >= kJumpSigmas)
                                           : nlohmann::json(nullptr);
@@ -620,6 +632,10 @@ int compare_sweeps(const CompareOptions& o) {
                    format_plus_minus(f.fit.p(2), f.fit.sigma(2)).c_str(),
                    format_plus_minus(f.fit.p(0), f.fit.sigma(0)).c_str(), f.verdict.c_str());
     }
+    for (const Folder& f : folders)
+      std::fprintf(stderr, "saltation compare: %s: theta_c from the runs in [%s, %s]: %s\n",
+                   f.label.c_str(), fmt("%.4g", f.jump.theta_lo).c_str(),
+                   fmt("%.4g", f.jump.theta_hi).c_str(), jump_at_onset_verdict(f.jump).c_str());
     std::fprintf(stderr, "saltation compare: %zu folders -> %s/\n", folders.size(), out.c_str());
   }
   return 0;

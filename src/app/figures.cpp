@@ -422,7 +422,93 @@ Thresholds thresholds(const std::vector<Cell>& cells, const std::string& branch)
     if (it->sustained == valid && all_above) t.lowest_all_sustained = it->theta;
     if (it->sustained < valid) all_above = false;
   }
+  for (auto it = cells.rbegin(); it != cells.rend(); ++it) {
+    if (it->branch != branch || it->runs - it->failed == 0 || it->sustained > 0) continue;
+    if (it->theta < t.lowest_sustained) {
+      t.highest_all_stopped = it->theta;
+      break;
+    }
+  }
   return t;
+}
+
+JumpAtOnset jump_at_onset(const std::vector<Cell>& cells, const std::string& branch) {
+  JumpAtOnset j;
+  const Thresholds t = thresholds(cells, branch);
+  j.theta_lo = t.highest_all_stopped;
+  j.theta_hi = t.lowest_sustained;
+  if (!std::isfinite(j.theta_hi)) {
+    j.message = "no sustained run";
+    return j;
+  }
+  if (!std::isfinite(j.theta_lo)) {
+    j.message = "no theta below the lowest sustained one at which every run stopped";
+    return j;
+  }
+  // The law near the onset only (up to kOnsetRegion times its upper end, and at least the 3
+  // lowest sustained theta): far above it, where the flux is large, the fit would set q~0 by
+  // how well (theta - theta_c) theta^1/2 follows the points there.
+  std::vector<double> x, y, e;
+  for (const Cell& c : cells)
+    if (c.branch == branch && c.sustained > 0 &&
+        (c.theta <= kOnsetRegion * j.theta_hi || x.size() < 3))
+      x.push_back(c.theta), y.push_back(c.q_mean), e.push_back(c.q_err);
+  j.points = static_cast<int>(x.size());
+  if (x.size() < 3) {
+    j.message = "needs sustained runs at 3 or more theta values (has " + std::to_string(x.size()) +
+                ")";
+    return j;
+  }
+  const std::vector<double> w = weights(y, e);
+  j.lo = fit_flux_at(x, y, w, j.theta_lo);
+  j.hi = fit_flux_at(x, y, w, j.theta_hi);
+  j.ok = j.lo.ok && j.hi.ok;
+  if (!j.ok) j.message = j.lo.ok ? j.hi.message : j.lo.message;
+  if (j.ok && j.lo.sigma(0) > 0) j.sigmas = j.lo.p(0) / j.lo.sigma(0);
+  return j;
+}
+
+std::string jump_at_onset_verdict(const JumpAtOnset& j) {
+  if (!j.ok) return "no estimate: " + j.message;
+  if (!std::isfinite(j.sigmas)) return "no estimate: too few points for an uncertainty";
+  const std::string q = format_plus_minus(j.lo.p(0), j.lo.sigma(0));
+  char n[32];
+  std::snprintf(n, sizeof n, "%.1f", std::abs(j.sigmas));
+  if (j.sigmas >= 2) return std::string("a jump: q~0 >= ") + q + " (" + n + " σ)";
+  if (j.sigmas > -2) return "no jump resolved: q~0 = " + q + " at the lower end of the onset";
+  return "q~0 < 0 at the onset (" + std::string(n) + " σ): the law does not describe the points";
+}
+
+nlohmann::json jump_json(const JumpAtOnset& j) {
+  auto fit = [](const FitResult& f, double theta_c) {
+    nlohmann::json o;
+    o["theta_c"] = theta_c;
+    o["ok"] = f.ok;
+    if (f.ok) {
+      o["q0"] = {{"value", f.p(0)}, {"uncertainty", f.sigma(0)}};
+      o["A"] = {{"value", f.p(1)}, {"uncertainty", f.sigma(1)}};
+      o["chi2"] = f.chi2;
+      o["dof"] = f.dof;
+    }
+    return o;
+  };
+  nlohmann::json o;
+  o["ok"] = j.ok;
+  if (!j.message.empty()) o["message"] = j.message;
+  o["theta_c_bracket"] = {j.theta_lo, j.theta_hi};
+  o["points"] = j.points;
+  if (j.ok) {
+    o["at_lower_end"] = fit(j.lo, j.theta_lo);
+    o["at_upper_end"] = fit(j.hi, j.theta_hi);
+  }
+  o["q0_sigmas"] = j.sigmas;
+  o["verdict"] = jump_at_onset_verdict(j);
+  o["method"] =
+      "theta_c fixed at each end of the onset read off the runs (highest theta at which every run "
+      "stopped, lowest theta with a sustained run); q~0 and A by weighted linear least squares "
+      "to the sustained points up to 3 times the upper end (at least 3 points), 1 sigma from the "
+      "covariance scaled by chi2/dof; the verdict reads the lower end";
+  return o;
 }
 
 std::string format_plus_minus(double v, double e) {
@@ -510,6 +596,7 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     const FitResult f = fit_branch_flux(cells, b, &points);
     fits.flux[b] = f;
     fj["fig3a"][b] = fit_json(f, points);
+    fj["fig3a"][b]["jump_at_onset"] = jump_json(jump_at_onset(cells, b));
     fit_rows("fig3a", b, f, points);
   }
   for (const std::string& b : branches) {
@@ -538,7 +625,9 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     fj["thresholds"][b] = {
         {"highest_theta_with_a_stopped_run", t.highest_stopped},
         {"lowest_theta_with_a_sustained_run", t.lowest_sustained},
-        {"lowest_theta_above_which_every_run_is_sustained", t.lowest_all_sustained}};
+        {"lowest_theta_above_which_every_run_is_sustained", t.lowest_all_sustained},
+        {"highest_theta_below_the_lowest_sustained_at_which_every_run_stopped",
+         t.highest_all_stopped}};
   }
   // Figs. 4 and 5 (height profiles of the sustained trigger runs) and the Bagnold focus.
   make_profile_figures(dir, rows, o, out.string(), fj, fcsv);

@@ -20,6 +20,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 namespace saltation::sweep {
@@ -225,6 +226,38 @@ inline FitResult fit_flux(const std::vector<double>& theta, const std::vector<do
   return r;
 }
 
+/// The flux law with theta_c fixed (at an onset read off the runs): q0 and A (in that order) by
+/// weighted linear least squares, with uncertainties from the covariance scaled by chi2/dof as
+/// in the free fit. Needs 3 points or more (NaN uncertainties with 2).
+inline FitResult fit_flux_at(const std::vector<double>& theta, const std::vector<double>& q,
+                             const std::vector<double>& sigma, double theta_c) {
+  FitResult r;
+  r.names = {"q0", "A"};
+  const int n = static_cast<int>(theta.size());
+  if (n < 2) {
+    r.message = "needs 2 or more points (has " + std::to_string(n) + ")";
+    return r;
+  }
+  Eigen::MatrixXd a(n, 2);
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) {
+    const double w = 1 / sigma[i];
+    a(i, 0) = w;
+    a(i, 1) = w * (theta[i] - theta_c) * std::sqrt(theta[i]);
+    b(i) = w * q[i];
+  }
+  const Eigen::MatrixXd ata = a.transpose() * a;
+  r.p = ata.ldlt().solve(a.transpose() * b);
+  r.chi2 = (a * r.p - b).squaredNorm();
+  r.dof = n - 2;
+  const double scale = r.dof > 0 ? r.chi2 / r.dof : std::numeric_limits<double>::quiet_NaN();
+  r.cov = ata.inverse() * scale;
+  r.sigma = r.cov.diagonal().cwiseSqrt();
+  r.ok = r.p.allFinite();
+  if (!r.ok) r.message = "singular: the points do not fix q0 and A";
+  return r;
+}
+
 /// The paper's settling time: t0 [theta / (theta_c - theta)]^p, for theta < theta_c.
 inline double settling_law(double theta, double t0, double theta_c, double p) {
   return t0 * std::pow(theta / (theta_c - theta), p);
@@ -313,8 +346,29 @@ struct Thresholds {
   double highest_stopped = kNaN;       // highest theta with a run that was not sustained
   double lowest_sustained = kNaN;      // lowest theta with a sustained run
   double lowest_all_sustained = kNaN;  // lowest theta from which up every run is sustained
+  double highest_all_stopped = kNaN;   // highest theta below lowest_sustained where none was
 };
 Thresholds thresholds(const std::vector<Cell>& cells, const std::string& branch);
+
+/// The jump at the onset with theta_c taken from the runs instead of fitted (with data above the
+/// onset only, the free fit trades q~0 against theta_c): theta_c lies between the highest theta
+/// at which every run stopped (theta_lo) and the lowest with a sustained run (theta_hi), and the
+/// flux law is fitted to the sustained points up to kOnsetRegion theta_hi with theta_c fixed at
+/// each end. q~0 at the lower end is the smaller, the conservative jump.
+constexpr double kOnsetRegion = 3;  // the fits read the sustained theta up to 3 theta_hi
+struct JumpAtOnset {
+  bool ok = false;
+  std::string message;              // why not, when !ok
+  double theta_lo = kNaN, theta_hi = kNaN;
+  FitResult lo, hi;                 // the fits with theta_c = theta_lo and theta_hi
+  int points = 0;
+  double sigmas = kNaN;             // q~0 / sigma(q~0) of the fit at theta_lo
+};
+JumpAtOnset jump_at_onset(const std::vector<Cell>& cells, const std::string& branch);
+/// As JSON: the bracket, both fits (q0, A with uncertainties) and the verdict.
+nlohmann::json jump_json(const JumpAtOnset& j);
+/// "a jump: q~0 >= 0.0012 ± 0.0001 (12 σ)", "no jump: q~0 at the onset consistent with 0", ...
+std::string jump_at_onset_verdict(const JumpAtOnset& j);
 
 /// "1.52 ± 0.05": the uncertainty to two significant digits, the value to the same place.
 std::string format_plus_minus(double v, double e);

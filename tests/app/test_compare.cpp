@@ -203,6 +203,19 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   EXPECT_NEAR(a["onset"]["q_tilde"].get<double>(), flux_law(0.0075, 0.01, 1.5, 0.006), 6e-4);
   EXPECT_NEAR(b["onset"]["q_tilde"].get<double>(), flux_law(0.0075, 0.0, 1.5, 0.006), 6e-4);
   EXPECT_GT(a["onset"]["error"].get<double>(), 0.0);
+  // The jump with theta_c from the runs, in [0.005, 0.0075]: at the lower end the law near the
+  // onset (theta <= 3 x 0.0075) reads q~0 = 0.01 - 1.5 (0.006 - 0.005) theta^1/2 ~ 0.0098 in the
+  // narrow box, ~ -0.0002 in the wide one.
+  const auto& ja = a["jump_at_onset"];
+  const auto& jb = b["jump_at_onset"];
+  ASSERT_TRUE(ja["ok"].get<bool>()) << ja.dump(2);
+  EXPECT_EQ(ja["theta_c_bracket"], nlohmann::json({0.005, 0.0075}));
+  EXPECT_EQ(ja["points"].get<int>(), 4);
+  EXPECT_NEAR(ja["at_lower_end"]["q0"]["value"].get<double>(), 0.0098, 4e-4) << ja.dump(2);
+  EXPECT_EQ(ja["verdict"].get<std::string>().rfind("a jump: q~0 >= ", 0), 0u) << ja["verdict"];
+  ASSERT_TRUE(jb["ok"].get<bool>()) << jb.dump(2);
+  EXPECT_NEAR(jb["at_lower_end"]["q0"]["value"].get<double>(), -0.0002, 4e-4) << jb.dump(2);
+  EXPECT_NE(jb["verdict"].get<std::string>().rfind("a jump", 0), 0u) << jb["verdict"];
 
   // compare.csv: a row per folder and theta.
   std::vector<std::string> header;

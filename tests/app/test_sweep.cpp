@@ -385,6 +385,22 @@ TEST(Fit, FluxLawReturnsKnownParametersWithHonestUncertainties) {
   }
 }
 
+TEST(Fit, FluxLawAtAFixedOnsetIsExactOnExactDataAndRefusesTooFewPoints) {
+  using saltation::sweep::fit_flux_at;
+  std::vector<double> x = {0.006, 0.008, 0.01, 0.015}, y, s(4, 1e-4);
+  for (double t : x) y.push_back(flux_law(t, 0.003, 2.0, 0.004));
+  const auto f = fit_flux_at(x, y, s, 0.004);
+  ASSERT_TRUE(f.ok) << f.message;
+  EXPECT_NEAR(f.p(0), 0.003, 1e-12);
+  EXPECT_NEAR(f.p(1), 2.0, 1e-9);
+  EXPECT_EQ(f.dof, 2);
+  EXPECT_LT(f.sigma(0), 1e-9);  // exact data: no scatter, no uncertainty
+  // theta_c fixed elsewhere: the law cannot follow, the scatter says so.
+  const auto g = fit_flux_at(x, y, s, 0.005);
+  EXPECT_GT(g.sigma(0), 1e-7);
+  EXPECT_FALSE(fit_flux_at({0.01}, {0.002}, {1e-4}, 0.004).ok);
+}
+
 TEST(Fit, SettlingLawReturnsKnownParametersWithHonestUncertainties) {
   const double t0 = 0.524, tc = 0.048, p = 1.5, rel = 0.05;
   const std::vector<double> theta = {0.030, 0.033, 0.036, 0.039, 0.041, 0.043, 0.044, 0.045, 0.046};
