@@ -798,9 +798,15 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
             << format_double(t[i]) << ',' << format_double(q[i]) << '\n';
       Panel p;
       char title[256];
+      // A scene's own perturbation events (fig2a.toml's at 9, 10, 11 s) run in any branch.
+      std::string what = branch_title(r->branch);
+      if (r->perturbations > 0 && r->branch != "perturbation")
+        what = (r->branch == "trigger" ? std::string("trigger") : what) + " + " +
+               std::to_string(r->perturbations) +
+                (r->perturbations == 1 ? " perturbation" : " perturbations");
       std::snprintf(
-          title, sizeof title, "Fig. 2%c: %s, θ = %s, seed %llu: %s", letter,
-          branch_title(r->branch).c_str(), theta_text(r->theta).c_str(),
+          title, sizeof title, "Fig. 2%c: %s, θ = %s, seed %llu: %s", letter, what.c_str(),
+          theta_text(r->theta).c_str(),
           static_cast<unsigned long long>(r->seed),
           r->settled
               ? ("the flux stopped at t = " + theta_text(r->settling_time + r->t_target) + " s")
