@@ -344,6 +344,25 @@ TEST(Sweep, EveryCommittedPlanLists) {
   EXPECT_GE(plans, 10);
 }
 
+// scripts/reproduce-quick.sh (the command behind docs/reproduction.md) is valid bash and runs
+// committed plans only: each name in its plans=(...) list is a file of assets/plans/.
+TEST(Sweep, ReproduceScriptRunsCommittedPlans) {
+  const std::string script = source("scripts/reproduce-quick.sh");
+  EXPECT_EQ(std::system(("bash -n " + script).c_str()), 0);
+  std::ifstream in(script);
+  std::stringstream all;
+  all << in.rdbuf();
+  const std::string text = all.str();
+  const auto open = text.find("plans=(");
+  ASSERT_NE(open, std::string::npos);
+  const auto close = text.find(')', open);
+  std::istringstream names(text.substr(open + 7, close - open - 7));
+  int n = 0;
+  for (std::string name; names >> name; ++n)
+    EXPECT_TRUE(fs::exists(source("assets/plans/" + name + ".toml"))) << name;
+  EXPECT_GE(n, 10);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Fits.
 
