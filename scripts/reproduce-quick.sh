@@ -39,5 +39,9 @@ done
 "$exe" compare "$sweeps/quick" "$sweeps/quick_re" --out "$report/re"
 
 # The runs themselves stay in SWEEPS; the report keeps results.csv (a row per run, the run's
-# folder in SWEEPS named) and the figures drawn from it.
+# folder in SWEEPS named) and the figures each folder is there for (docs/reproduction.md).
+rm -f "$report"/onset_250/figures/fig2.* \
+  "$report"/onset_500/figures/fig{2,4,5}.* \
+  "$report"/settling/figures/fig{2,3a,3b}.* \
+  "$report"/fig2/figures/fig3{a,b,c}.png
 echo "reproduce-quick: figures and fits in $report/ (sweeps in $sweeps/)"
