@@ -16,7 +16,7 @@ exe="${SALTATION:-build/saltation}"
 [ -x "$exe" ] || scripts/build.sh
 
 plans=(quick quick_branches quick_w500 quick_w1000 quick_settling fig2 quick_e05 quick_k1e4
-       quick_full_damping quick_re quick_w500_down)
+       quick_full_damping quick_re quick_w500_down quick_full_damping_w500)
 for p in "${plans[@]}"; do
   "$exe" sweep "assets/plans/$p.toml" --out "$sweeps/$p"
 done
@@ -35,6 +35,9 @@ done
 # Beyond the paper: restitution, stiffness, damping law against the default.
 "$exe" compare "$sweeps/quick" "$sweeps/quick_e05" "$sweeps/quick_k1e4" \
   "$sweeps/quick_full_damping" --out "$report/sensitivity"
+# The full damping law's onset in 250 and 500 D boxes.
+"$exe" compare "$sweeps/quick_full_damping" "$sweeps/quick_full_damping_w500" \
+  --out "$report/full_damping_width"
 # Invariance at fixed theta and Re: 200 um against 400 um grains.
 "$exe" compare "$sweeps/quick" "$sweeps/quick_re" --out "$report/re"
 
