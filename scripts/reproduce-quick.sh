@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The first look at the paper's experiments that fits one session of a 2-core machine (about
-# 3 hours there): runs the quick plans, then merges, fits and compares them into the figures and
+# 3.3 hours there): runs the quick plans, then merges, fits and compares them into the figures and
 # tables that docs/reproduction.md quotes.
 #
 #   scripts/reproduce-quick.sh [SWEEPS] [REPORT]
