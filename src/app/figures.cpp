@@ -33,7 +33,8 @@ const std::string& results_header() {
       "settled,settling_time,"
       "t_target,q_tilde_at_target,airborne_at_target,t_end,steps,wall_seconds,particle_steps_per_"
       "second,"
-      "N,width,perturbations,run";
+      "N,width,perturbations,run,lifetime,lifetime_censored,live_q_tilde,live_error,live_seconds,"
+      "airborne_mean";
   return kHeader;
 }
 
@@ -53,7 +54,10 @@ void write_results(const std::string& path, const std::vector<ResultRow>& rows) 
           << r.airborne_at_target << ',' << format_double(r.t_end) << ',' << r.steps << ','
           << format_double(r.wall_seconds) << ',' << format_double(r.particle_steps_per_second)
           << ',' << r.n_grains << ',' << format_double(r.width) << ',' << r.perturbations << ','
-          << r.run << '\n';
+          << r.run << ',' << format_double(r.lifetime) << ','
+          << (r.lifetime_censored ? "true" : "false") << ',' << format_double(r.live_q_tilde)
+          << ',' << format_double(r.live_error) << ',' << format_double(r.live_seconds) << ','
+          << format_double(r.airborne_mean) << '\n';
     }
     if (!out) throw std::runtime_error("cannot write " + tmp);
   }
@@ -137,6 +141,13 @@ std::vector<ResultRow> read_results(const std::string& path) {
     r.width = num("width", 0);
     r.perturbations = static_cast<int>(num("perturbations", 0));
     r.run = get("run");
+    r.lifetime = num("lifetime", kNaN);
+    r.lifetime_censored =
+        !get("lifetime_censored").empty() && to_bool(get("lifetime_censored"), at + ": lifetime_censored");
+    r.live_q_tilde = num("live_q_tilde", kNaN);
+    r.live_error = num("live_error", kNaN);
+    r.live_seconds = num("live_seconds", 0);
+    r.airborne_mean = num("airborne_mean", kNaN);
     if (r.branch.empty() || !std::isfinite(r.theta))
       throw std::runtime_error(at + ": needs a branch and a theta");
     rows.push_back(std::move(r));
@@ -359,11 +370,22 @@ std::vector<Cell> aggregate(const std::vector<ResultRow>& rows) {
       c.branch = key.second;
       c.theta = theta;
       std::vector<double> q, qe, ts;
+      std::vector<Observation> lifetimes;
+      std::vector<RunLifetime> live;
       for (const ResultRow* r : list) {
         ++c.runs;
         if (r->status != "ok") {
           ++c.failed;
           continue;
+        }
+        if (std::isfinite(r->lifetime)) {
+          lifetimes.push_back({r->lifetime, r->lifetime_censored});
+          RunLifetime l;
+          l.live_q = r->live_q_tilde;
+          l.live_error = r->live_error;
+          l.live_seconds = r->live_seconds;
+          l.airborne = r->airborne_mean;
+          live.push_back(l);
         }
         if (r->sustained) {
           ++c.sustained;
@@ -383,6 +405,8 @@ std::vector<Cell> aggregate(const std::vector<ResultRow>& rows) {
         const double blocks = std::sqrt(e2) / static_cast<double>(q.size());
         c.q_err = q.size() >= 2 ? std::max(sem(q), blocks) : blocks;
       }
+      c.lifetimes = survival(lifetimes);
+      c.live = pool_live(live);
       c.ts_runs = static_cast<int>(ts.size());
       if (!ts.empty()) {
         c.ts_mean = mean(ts);

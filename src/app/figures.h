@@ -23,6 +23,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "app/lifetime.h"
+
 namespace saltation::sweep {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -55,6 +57,13 @@ struct ResultRow {
   double width = 0;  // D_mean
   int perturbations = 0;
   std::string run;  // folder of the run, relative to the results folder
+  // Lifetime at the target theta and the flux while alive (app/lifetime.h), from the run's
+  // time series.
+  double lifetime = kNaN;  // s after t_target until the flux stopped, or observed so far
+  bool lifetime_censored = false;  // the run ended first
+  double live_q_tilde = kNaN, live_error = kNaN;
+  double live_seconds = 0;
+  double airborne_mean = kNaN;  // grains above h0 in the live window
 };
 
 /// The header of results.csv.
@@ -325,6 +334,8 @@ struct Cell {
   double q_mean = kNaN, q_err = kNaN;    // over the sustained runs
   double ts_mean = kNaN, ts_err = kNaN;  // over the runs that settled (after t_target)
   int ts_runs = 0;
+  Survival lifetimes;  // of the valid runs with a lifetime
+  PooledFlux live;     // the flux while alive, over the valid runs
   /// Every valid run settled, so ts_mean is the mean settling time. Otherwise runs still going
   /// at the end are left out of ts_mean, which is then only a lower bound (censored).
   bool ts_complete() const { return ts_runs > 0 && ts_runs == runs - failed; }

@@ -24,6 +24,7 @@
 
 #include "core/bed.h"
 #include "core/model.h"
+#include "core/output.h"
 #include "core/run.h"
 
 namespace fs = std::filesystem;
@@ -393,6 +394,17 @@ ResultRow row_of(const fs::path& run_dir, const nlohmann::json& info, const nloh
               .lexically_normal()
               .lexically_relative(fs::absolute(out).lexically_normal())
               .string();
+  // The lifetime at the target and the live flux, from the time series (runs of older versions
+  // did not record stop_flux: theirs was the default).
+  const double stop_flux = num(par, "stop_flux", MeasureSection{}.stop_flux);
+  const RunLifetime life =
+      run_lifetime(read_timeseries((run_dir / "timeseries.csv").string()), r.t_target, stop_flux);
+  r.lifetime = life.lifetime;
+  r.lifetime_censored = life.censored;
+  r.live_q_tilde = life.live_q;
+  r.live_error = life.live_error;
+  r.live_seconds = life.live_seconds;
+  r.airborne_mean = life.airborne;
   return r;
 }
 

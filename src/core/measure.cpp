@@ -87,13 +87,20 @@ SaturatedFlux Recorder::saturated_flux() const {
     q.push_back(s.q_tilde);
   }
   r.samples = static_cast<int>(q.size());
+  const BlockAverage b = block_average(q, blocks_);
+  r.mean = b.mean;
+  r.error = b.error;
+  r.blocks = b.blocks;
+  return r;
+}
+
+BlockAverage block_average(const std::vector<double>& q, int blocks) {
+  BlockAverage r;
   if (q.empty()) return r;
   double sum = 0;
   for (double v : q) sum += v;
   r.mean = sum / static_cast<double>(q.size());
-  // Block averaging: correlated samples make the naive error too small; blocks much longer than
-  // the correlation time are nearly independent.
-  const int nb = std::min<int>(blocks_, r.samples);
+  const int nb = std::min<int>(blocks, static_cast<int>(q.size()));
   r.blocks = nb;
   if (nb < 2) return r;
   const std::size_t per = q.size() / static_cast<std::size_t>(nb);
@@ -108,15 +115,15 @@ SaturatedFlux Recorder::saturated_flux() const {
   return r;
 }
 
-bool Recorder::stopped(const Sample& s) const {
-  return std::abs(s.q_tilde) < stop_flux_ && s.airborne == 0;
+std::optional<double> settling_time(const std::vector<Sample>& samples, double stop_flux) {
+  if (samples.empty() || !flux_stopped(samples.back(), stop_flux)) return std::nullopt;
+  std::size_t k = samples.size() - 1;
+  while (k > 0 && flux_stopped(samples[k - 1], stop_flux)) --k;
+  return samples[k].t;
 }
 
 std::optional<double> Recorder::settling_time() const {
-  if (samples_.empty() || !stopped(samples_.back())) return std::nullopt;
-  std::size_t k = samples_.size() - 1;
-  while (k > 0 && stopped(samples_[k - 1])) --k;
-  return samples_[k].t;
+  return saltation::settling_time(samples_, stop_flux_);
 }
 
 bool Recorder::settled_for(double window) const {

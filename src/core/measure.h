@@ -2,6 +2,7 @@
 // block-averaged error bar, the settling time, and time-averaged profiles against height.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -22,6 +23,16 @@ struct Sample {
   double kinetic_energy = 0;  // J
 };
 
+/// Mean of a correlated series with its standard error from block averaging: the series is cut
+/// into `blocks` equal blocks (the remainder at the end is left out of the error, not the mean);
+/// blocks much longer than the correlation time are nearly independent. error = 0 with fewer
+/// than 2 blocks.
+struct BlockAverage {
+  double mean = 0, error = 0;
+  int blocks = 0;
+};
+BlockAverage block_average(const std::vector<double>& values, int blocks);
+
 /// Saturated flux: mean of q~ over the stationary window, error from block averaging.
 struct SaturatedFlux {
   double mean = 0, error = 0;  // q~ and its standard error
@@ -38,6 +49,14 @@ struct Profiles {
   double h0_mean = 0;                 // m, mean bed height over the samples
   int samples = 0;
 };
+
+/// The flux has stopped: |q~| below stop_flux and no grain above h0 (without perturbation or
+/// lift it cannot restart).
+inline bool flux_stopped(const Sample& s, double stop_flux) {
+  return std::abs(s.q_tilde) < stop_flux && s.airborne == 0;
+}
+/// The time after which the flux stayed stopped to the end of the series, if it stopped.
+std::optional<double> settling_time(const std::vector<Sample>& samples, double stop_flux);
 
 /// Adds the volume of a sphere (centre height y, diameter d) to height bins [k*bin, (k+1)*bin),
 /// each by the slice of the sphere it holds, so a solid fraction never exceeds what is there.
@@ -63,8 +82,6 @@ class Recorder {
   Profiles profiles() const;
 
  private:
-  bool stopped(const Sample& s) const;
-
   Model model_;
   double window_start_;
   int blocks_;

@@ -1,6 +1,9 @@
 #include "core/output.h"
 
 #include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <sstream>
 #include <stdexcept>
 
 namespace saltation {
@@ -27,6 +30,56 @@ void write_timeseries(const std::string& path, const std::vector<Sample>& sample
         << s.airborne << ',' << num(s.h0) << ',' << num(s.kinetic_energy) << ',' << num(s.theta)
         << '\n';
   }
+}
+
+std::vector<Sample> read_timeseries(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    return cells;
+  };
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty");
+  std::map<std::string, std::size_t> col;
+  const auto header = split(line);
+  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  if (!col.count("t") || !col.count("q_tilde"))
+    throw std::runtime_error(path + ": not a time series (no t or q_tilde column)");
+  std::vector<Sample> out;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    const auto cells = split(line);
+    auto get = [&](const char* name) {
+      const auto it = col.find(name);
+      if (it == col.end()) return 0.0;
+      if (it->second >= cells.size())
+        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": too few columns");
+      const char* s = cells[it->second].c_str();
+      char* end = nullptr;
+      const double v = std::strtod(s, &end);
+      if (end == s || *end != '\0')
+        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": " + name +
+                                 ": not a number: " + cells[it->second]);
+      return v;
+    };
+    Sample s;
+    s.t = get("t");
+    s.q = get("q");
+    s.q_tilde = get("q_tilde");
+    s.q_tilde_air = get("q_tilde_air");
+    s.airborne = static_cast<int>(get("airborne"));
+    s.h0 = get("h0");
+    s.kinetic_energy = get("kinetic_energy");
+    s.theta = get("theta");
+    out.push_back(s);
+  }
+  return out;
 }
 
 void write_profiles(const std::string& path, const Profiles& p) {

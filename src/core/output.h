@@ -13,6 +13,9 @@ namespace saltation {
 
 /// Writes timeseries.csv (t,q,q_tilde,q_tilde_air,airborne,h0,kinetic_energy,theta).
 void write_timeseries(const std::string& path, const std::vector<Sample>& samples);
+/// Reads a timeseries.csv back (columns found by name; a missing column reads as 0). Throws
+/// std::runtime_error naming the file and line when it cannot be read or a cell is not a number.
+std::vector<Sample> read_timeseries(const std::string& path);
 /// Writes profiles.csv (y,y_above_h0,u,u_log,u_tau,concentration,momentum_transfer).
 void write_profiles(const std::string& path, const Profiles& profiles);
 /// Writes a JSON document (pretty, with a trailing newline).

@@ -173,6 +173,8 @@ nlohmann::json Run::summary(double wall_seconds, const std::string& error) const
       {"width", model_.width},            {"height", model_.height},
       {"area", model_.area},              {"q_unit", model_.q_unit},
       {"floor", scene_.grains.floor == Floor::kRough ? "rough" : "flat"},
+      {"stop_flux", scene_.measure.stop_flux},
+      {"output_interval", scene_.run.output_interval},
   };
   j["effects"] = w.effects();
   j["warnings"] = warnings_;
