@@ -137,7 +137,9 @@ struct Folder {
   double onset_q = kNaN, onset_q_err = kNaN;
   double sigmas = kNaN;  // q~0 / sigma(q~0)
   std::string verdict;
-  JumpAtOnset jump;      // with theta_c from the runs
+  JumpAtOnset jump;      // with theta_c from the runs (retired)
+  LiveOnset live;        // the onset from the live flux (app/onset_estimator.h)
+  double width = kNaN;   // D_mean, of the compared branch's runs
 };
 
 std::string join(const std::vector<std::string>& v, const std::string& sep) {
@@ -291,12 +293,117 @@ std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::
       line += ", q̃ = " + format_plus_minus(f.onset_q, f.onset_q_err) + " at θ = " +
               fmt("%.4g", f.thr.lowest_sustained);
     p.notes.push_back(line);
-    if (f.jump.ok && std::isfinite(f.jump.sigmas))
-      p.notes.push_back("    with θc fixed at " + fmt("%.4g", f.jump.theta_lo) +
-                        " (every run stopped): q̃₀ = " +
-                        format_plus_minus(f.jump.lo.p(0), f.jump.lo.sigma(0)) + " (" +
-                        fmt("%.1f", f.jump.sigmas) + " standard errors)");
   }
+  return p;
+}
+
+// The live flux (q~ while saltation lived) against theta, a series per folder with the line of
+// the jump estimator through its lowest living theta; open markers at 0 where no run lived.
+std::optional<Panel> live_panel(const std::vector<Folder>& folders) {
+  Panel p;
+  p.title = "Flux while saltation lives, from established saltation";
+  p.x.label = "Shields number θ";
+  p.y.label = "live flux q̃ (mean while alive)";
+  p.x.min = 0;
+  bool any = false;
+  for (std::size_t i = 0; i < folders.size(); ++i) {
+    const Folder& f = folders[i];
+    Series alive, dead;
+    alive.label = f.label;
+    alive.color = dead.color = palette(i);
+    alive.marker = dead.marker = marker(i);
+    dead.hollow = true;
+    double top = 0;
+    for (const Cell& c : f.cells) {
+      if (c.lifetimes.runs == 0) continue;
+      if (c.live.runs > 0) {
+        alive.x.push_back(c.theta);
+        alive.y.push_back(c.live.mean);
+        alive.yerr.push_back(c.live.error);
+        top = std::max(top, c.theta);
+      } else {
+        dead.x.push_back(c.theta);
+        dead.y.push_back(0);
+      }
+    }
+    if (alive.x.empty()) continue;
+    any = true;
+    p.series.push_back(alive);
+    if (!dead.x.empty()) p.series.push_back(dead);
+    if (f.live.verdict == OnsetVerdict::kCannotTell || !std::isfinite(f.live.theta_zero)) continue;
+    Series line;
+    line.color = palette(i);
+    line.marker = Marker::kNone;
+    line.line_width = 1.8;
+    line.dash = 8;
+    line.sets_range = false;
+    const double from = f.live.theta_zero, to = std::min(top, 2 * f.live.theta_alive);
+    line.x = {from, to};
+    line.y = {0, f.live.slope * (to - from)};
+    p.series.push_back(line);
+  }
+  if (!any) return std::nullopt;
+  p.notes.push_back("Open markers at 0: no run lived 1.5 s at that θ.  Dashed: the line through "
+                    "the lowest living θ, to its zero θ₀.  Error bars: 1 standard error.");
+  return p;
+}
+
+// The exponential lifetime against the box width, a series per theta with its 95% interval;
+// where no run died the interval's lower end is drawn open (the lifetime is above it).
+std::optional<Panel> lifetime_panel(const std::vector<Folder>& folders) {
+  std::set<double> widths;
+  for (const Folder& f : folders)
+    if (std::isfinite(f.width)) widths.insert(f.width);
+  if (widths.size() < 2) return std::nullopt;
+  std::map<double, std::vector<std::pair<const Folder*, const Cell*>>> by_theta;
+  for (const Folder& f : folders)
+    for (const Cell& c : f.cells)
+      if (c.lifetimes.runs > 0 && std::isfinite(f.width)) by_theta[c.theta].push_back({&f, &c});
+  Panel p;
+  p.title = "Lifetime of established saltation against the box width";
+  p.x.label = "box width [D]";
+  p.x.log = true;
+  p.y.label = "lifetime [s] (exponential fit, 95% interval)";
+  p.y.log = true;
+  // The transition only: theta at which some box's runs died and some box's runs lived.
+  std::size_t k = 0;
+  for (const auto& [theta, list] : by_theta) {
+    bool died = false, lived = false;
+    for (const auto& [f, c] : list) died |= c->lifetimes.deaths > 0, lived |= c->live.runs > 0;
+    if (list.size() < 2 || !died || !lived || k >= 6) continue;
+    Series mid, open;
+    mid.label = "θ = " + fmt("%.4g", theta);
+    mid.color = open.color = palette(k);
+    mid.marker = open.marker = marker(k);
+    mid.line_width = 1.5;
+    open.hollow = true;
+    for (const auto& [f, c] : list) {
+      const Survival& s = c->lifetimes;
+      if (std::isfinite(s.tau)) {
+        mid.x.push_back(f->width);
+        mid.y.push_back(std::max(s.tau, 1e-3));
+        Series bar;
+        bar.color = palette(k);
+        bar.marker = Marker::kNone;
+        bar.line_width = 1.5;
+        bar.x = {f->width, f->width};
+        bar.y = {std::max(s.tau_lo, 1e-3), std::isfinite(s.tau_hi) ? s.tau_hi : s.tau * 10};
+        p.series.push_back(bar);
+      } else {
+        open.x.push_back(f->width);
+        open.y.push_back(s.tau_lo);
+      }
+    }
+    if (!mid.x.empty()) p.series.push_back(mid);
+    if (!open.x.empty()) {
+      if (mid.x.empty()) open.label = mid.label + " (no run died)";
+      p.series.push_back(open);
+    }
+    ++k;
+  }
+  if (k == 0) return std::nullopt;
+  p.notes.push_back("The θ at which some box's runs died and another's lived.  Open markers: no run "
+                    "died within the cap; the lifetime is above the marker (95%).");
   return p;
 }
 
@@ -440,6 +547,7 @@ int compare_sweeps(const CompareOptions& o) {
       if (r.branch != o.branch) continue;
       ++f.runs;
       if (f.first_run.empty()) f.first_run = r.run;
+      if (std::isnan(f.width) && r.width > 0) f.width = r.width;
     }
     all_branches.insert(branches.begin(), branches.end());
     branches_of.push_back(branches);
@@ -494,6 +602,7 @@ int compare_sweeps(const CompareOptions& o) {
     f.fit = fit_branch_flux(f.cells, o.branch, &f.points);
     f.thr = thresholds(f.cells, o.branch);
     f.jump = jump_at_onset(f.cells, o.branch);
+    f.live = live_onset(live_points(f.cells, o.branch));
     for (const Cell& c : f.cells)
       if (c.theta == f.thr.lowest_sustained) f.onset_q = c.q_mean, f.onset_q_err = c.q_err;
     if (f.fit.ok) {
@@ -508,6 +617,16 @@ int compare_sweeps(const CompareOptions& o) {
     }
   }
 
+  // The finite-size test: the flux where saltation stops, box by box (folders of one width
+  // each; with one width there is nothing to test).
+  std::vector<BoxOnset> boxes;
+  std::set<double> box_widths;
+  for (const Folder& f : folders)
+    if (f.live.verdict == OnsetVerdict::kMeasured && std::isfinite(f.width) &&
+        box_widths.insert(f.width).second)
+      boxes.push_back({f.width, f.live.q_stop, f.live.q_stop_error, f.live.grid_spread});
+  const FiniteSizeOnset finite = finite_size_onset(boxes);
+
   const fs::path out = o.out.empty() ? fs::path("out/compare") : fs::path(o.out);
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -516,7 +635,9 @@ int compare_sweeps(const CompareOptions& o) {
   {
     std::ofstream csv(out / "compare.csv");
     csv << "label,folder,branch,theta,runs,sustained,q_tilde_mean,q_tilde_error,"
-           "ratio_to_first,difference_to_first,difference_error,difference_sigmas\n";
+           "ratio_to_first,difference_to_first,difference_error,difference_sigmas,width,"
+           "live_q_tilde,live_error,live_runs,live_seconds,airborne,lifetime_runs,deaths,"
+           "exposure,tau,tau_lo,tau_hi,km_median\n";
     for (const Folder& f : folders) {
       const std::vector<Versus> vs = against(f, folders.front());
       for (const Cell& c : f.cells) {
@@ -527,7 +648,15 @@ int compare_sweeps(const CompareOptions& o) {
             << format_double(c.theta) << ',' << c.runs << ',' << c.sustained << ','
             << format_double(c.q_mean) << ',' << format_double(c.q_err) << ','
             << format_double(v.ratio) << ',' << format_double(v.difference) << ','
-            << format_double(v.error) << ',' << format_double(v.sigmas) << '\n';
+            << format_double(v.error) << ',' << format_double(v.sigmas) << ','
+            << format_double(f.width) << ',' << format_double(c.live.mean) << ','
+            << format_double(c.live.error) << ',' << c.live.runs << ','
+            << format_double(c.live.seconds) << ',' << format_double(c.live.airborne) << ','
+            << c.lifetimes.runs << ',' << c.lifetimes.deaths << ','
+            << format_double(c.lifetimes.exposure) << ',' << format_double(c.lifetimes.tau)
+            << ',' << format_double(c.lifetimes.tau_lo) << ','
+            << format_double(c.lifetimes.tau_hi) << ',' << format_double(c.lifetimes.km_median)
+            << '\n';
       }
     }
   }
@@ -557,6 +686,7 @@ int compare_sweeps(const CompareOptions& o) {
     j["verdict_rule"] = kVerdictRule;
     j["jump_sigmas"] = kJumpSigmas;
     j["uncertainties"] = "1 sigma from the covariance (J^T W J)^-1 scaled by chi2/dof";
+    j["finite_size"] = finite_size_json(finite);
     j["folders"] = nlohmann::json::array();
     for (const Folder& f : folders) {
       nlohmann::json e;
@@ -602,6 +732,27 @@ int compare_sweeps(const CompareOptions& o) {
                               {"chi2_per_theta", n > 0 ? chi2 / n : kNaN}};
       }
       e["jump_at_onset"] = jump_json(f.jump);
+      e["width"] = f.width;
+      e["live_onset"] = live_onset_json(f.live);
+      nlohmann::json life = nlohmann::json::array();
+      for (const Cell& c : f.cells) {
+        if (c.lifetimes.runs == 0) continue;
+        const Survival& sv = c.lifetimes;
+        life.push_back({{"theta", c.theta},
+                        {"runs", sv.runs},
+                        {"deaths", sv.deaths},
+                        {"exposure", sv.exposure},
+                        {"tau", std::isinf(sv.tau) ? nlohmann::json("inf") : nlohmann::json(sv.tau)},
+                        {"tau_95", {sv.tau_lo, std::isinf(sv.tau_hi) ? nlohmann::json("inf")
+                                                                    : nlohmann::json(sv.tau_hi)}},
+                        {"km_median", sv.km_median},
+                        {"longest", sv.longest},
+                        {"live_q_tilde", c.live.mean},
+                        {"live_error", c.live.error},
+                        {"live_runs", c.live.runs},
+                        {"airborne", c.live.airborne}});
+      }
+      e["lifetimes"] = life;
       e["q0_sigmas"] = f.sigmas;
       e["jump"] = std::isfinite(f.sigmas) ? nlohmann::json(f.sigmas >= kJumpSigmas)
                                           : nlohmann::json(nullptr);
@@ -624,6 +775,16 @@ int compare_sweeps(const CompareOptions& o) {
     const std::string err = write_plot_png(fig, (out / "compare.png").string());
     if (!err.empty() && !o.quiet)
       std::fprintf(stderr, "saltation compare: compare.png: %s\n", err.c_str());
+    Figure life;
+    life.width = 1400;
+    if (auto p = live_panel(folders)) life.panels.push_back(std::move(*p));
+    if (auto p = lifetime_panel(folders)) life.panels.push_back(std::move(*p));
+    if (!life.panels.empty()) {
+      life.panel_height += 50;
+      const std::string e = write_plot_png(life, (out / "lifetimes.png").string());
+      if (!e.empty() && !o.quiet)
+        std::fprintf(stderr, "saltation compare: lifetimes.png: %s\n", e.c_str());
+    }
   }
   if (!o.quiet) {
     for (const Folder& f : folders) {
@@ -633,9 +794,12 @@ int compare_sweeps(const CompareOptions& o) {
                    format_plus_minus(f.fit.p(0), f.fit.sigma(0)).c_str(), f.verdict.c_str());
     }
     for (const Folder& f : folders)
-      std::fprintf(stderr, "saltation compare: %s: theta_c from the runs in [%s, %s]: %s\n",
-                   f.label.c_str(), fmt("%.4g", f.jump.theta_lo).c_str(),
-                   fmt("%.4g", f.jump.theta_hi).c_str(), jump_at_onset_verdict(f.jump).c_str());
+      if (f.live.verdict != OnsetVerdict::kCannotTell || f.live.message != "no theta with a live flux")
+        std::fprintf(stderr, "saltation compare: %s: %s\n", f.label.c_str(),
+                     live_onset_verdict(f.live).c_str());
+    if (boxes.size() >= 2)
+      std::fprintf(stderr, "saltation compare: finite size: %s\n",
+                   finite_size_verdict(finite).c_str());
     std::fprintf(stderr, "saltation compare: %zu folders -> %s/\n", folders.size(), out.c_str());
   }
   return 0;

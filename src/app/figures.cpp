@@ -456,6 +456,15 @@ Thresholds thresholds(const std::vector<Cell>& cells, const std::string& branch)
   return t;
 }
 
+std::vector<LivePoint> live_points(const std::vector<Cell>& cells, const std::string& branch) {
+  std::vector<LivePoint> out;
+  for (const Cell& c : cells)
+    if (c.branch == branch && c.runs - c.failed > 0 && c.lifetimes.runs > 0)
+      out.push_back({c.theta, c.live.mean, c.live.error, c.live.airborne, c.live.runs,
+                     c.lifetimes.runs});
+  return out;
+}
+
 JumpAtOnset jump_at_onset(const std::vector<Cell>& cells, const std::string& branch) {
   JumpAtOnset j;
   const Thresholds t = thresholds(cells, branch);
@@ -493,6 +502,10 @@ JumpAtOnset jump_at_onset(const std::vector<Cell>& cells, const std::string& bra
 }
 
 std::string jump_at_onset_verdict(const JumpAtOnset& j) {
+  return "retired extrapolation, not an estimate of the jump: " + jump_at_onset_reading(j);
+}
+
+std::string jump_at_onset_reading(const JumpAtOnset& j) {
   if (!j.ok) return "no estimate: " + j.message;
   if (!std::isfinite(j.sigmas)) return "no estimate: too few points for an uncertainty";
   const std::string q = format_plus_minus(j.lo.p(0), j.lo.sigma(0));
@@ -527,6 +540,9 @@ nlohmann::json jump_json(const JumpAtOnset& j) {
   }
   o["q0_sigmas"] = j.sigmas;
   o["verdict"] = jump_at_onset_verdict(j);
+  o["retired"] =
+      "not an estimate of the jump: the law is evaluated at theta_lo where there are no data, and "
+      "a continuous onset whose runs stop above its zero is called a jump (see live_onset)";
   o["method"] =
       "theta_c fixed at each end of the onset read off the runs (highest theta at which every run "
       "stopped, lowest theta with a sustained run); q~0 and A by weighted linear least squares "

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "app/lifetime.h"
+#include "app/onset_estimator.h"
 
 namespace saltation::sweep {
 
@@ -361,6 +362,12 @@ struct Thresholds {
 };
 Thresholds thresholds(const std::vector<Cell>& cells, const std::string& branch);
 
+/// The live flux of one branch per theta, for the jump estimator (app/onset_estimator.h).
+std::vector<LivePoint> live_points(const std::vector<Cell>& cells, const std::string& branch);
+
+/// RETIRED as an estimate of the jump (kept for comparison with earlier reports): it evaluates the
+/// law at theta_lo, where there are no data, and calls a continuous onset a jump whenever runs
+/// stop above its zero (tests/app/test_onset_estimator.cpp). Read live_onset instead.
 /// The jump at the onset with theta_c taken from the runs instead of fitted (with data above the
 /// onset only, the free fit trades q~0 against theta_c): theta_c lies between the highest theta
 /// at which every run stopped (theta_lo) and the lowest with a sustained run (theta_hi), and the
@@ -380,6 +387,8 @@ JumpAtOnset jump_at_onset(const std::vector<Cell>& cells, const std::string& bra
 nlohmann::json jump_json(const JumpAtOnset& j);
 /// "a jump: q~0 >= 0.0012 ± 0.0001 (12 σ)", "no jump: q~0 at the onset consistent with 0", ...
 std::string jump_at_onset_verdict(const JumpAtOnset& j);
+/// The same without the warning that the estimate is retired.
+std::string jump_at_onset_reading(const JumpAtOnset& j);
 
 /// "1.52 ± 0.05": the uncertainty to two significant digits, the value to the same place.
 std::string format_plus_minus(double v, double e);

@@ -18,6 +18,7 @@
 
 #include "app/compare.h"
 #include "app/figures.h"
+#include "app/sweep_plot.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::flux_law;
@@ -212,10 +213,12 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   EXPECT_EQ(ja["theta_c_bracket"], nlohmann::json({0.005, 0.0075}));
   EXPECT_EQ(ja["points"].get<int>(), 4);
   EXPECT_NEAR(ja["at_lower_end"]["q0"]["value"].get<double>(), 0.0098, 4e-4) << ja.dump(2);
-  EXPECT_EQ(ja["verdict"].get<std::string>().rfind("a jump: q~0 >= ", 0), 0u) << ja["verdict"];
+  EXPECT_NE(ja["verdict"].get<std::string>().find("a jump: q~0 >= "), std::string::npos)
+      << ja["verdict"];
+  EXPECT_EQ(ja["verdict"].get<std::string>().rfind("retired extrapolation", 0), 0u) << ja["verdict"];
   ASSERT_TRUE(jb["ok"].get<bool>()) << jb.dump(2);
   EXPECT_NEAR(jb["at_lower_end"]["q0"]["value"].get<double>(), -0.0002, 4e-4) << jb.dump(2);
-  EXPECT_NE(jb["verdict"].get<std::string>().rfind("a jump", 0), 0u) << jb["verdict"];
+  EXPECT_EQ(jb["verdict"].get<std::string>().find("a jump"), std::string::npos) << jb["verdict"];
 
   // compare.csv: a row per folder and theta.
   std::vector<std::string> header;
@@ -223,7 +226,9 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   EXPECT_EQ(header, (std::vector<std::string>{
                         "label", "folder", "branch", "theta", "runs", "sustained", "q_tilde_mean",
                         "q_tilde_error", "ratio_to_first", "difference_to_first",
-                        "difference_error", "difference_sigmas"}));
+                        "difference_error", "difference_sigmas", "width", "live_q_tilde",
+                        "live_error", "live_runs", "live_seconds", "airborne", "lifetime_runs",
+                        "deaths", "exposure", "tau", "tau_lo", "tau_hi", "km_median"}));
   ASSERT_EQ(rows.size(), 2 * kThetas.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& row = rows[i];
@@ -420,4 +425,87 @@ TEST(Compare, VerdictRule) {
   EXPECT_EQ(jump_verdict(-0.001, 0.002), "q~0 consistent with 0 (continuous onset)");
   EXPECT_EQ(jump_verdict(-0.01, 0.002).rfind("q~0 < 0 at 5.0 σ", 0), 0u);
   EXPECT_NE(jump_verdict(0.01, 0).find("without an uncertainty"), std::string::npos);
+}
+
+namespace {
+
+// A merged sweep folder of the down branch in a box `width` D wide: live flux 0.39 (theta - zero)
+// + q0 where saltation lives (every run alive at the 20 s cap), runs dead within 0.3 s at and
+// below `dead`; one airborne grain carries 2e-4 250 / width.
+fs::path make_lifetime_sweep(const std::string& name, double width, double q0, double zero,
+                             double dead) {
+  const fs::path dir = temp(name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::vector<ResultRow> rows;
+  for (double t : {0.003, 0.0035, 0.004, 0.0045, 0.005, 0.0055, 0.006, 0.0065, 0.007, 0.008}) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      ResultRow r;
+      r.branch = "down";
+      r.theta = t;
+      r.seed = seed;
+      r.status = "ok";
+      r.width = width;
+      r.t_target = 5;
+      const bool alive = t > dead + 1e-12;
+      r.sustained = alive;
+      r.settled = !alive;
+      r.q_tilde = alive ? q0 + 0.39 * (t - zero) : 0.0;
+      r.error = 5e-5;
+      r.lifetime = alive ? 20 : 0.3;
+      r.lifetime_censored = alive;
+      if (alive) {
+        r.live_q_tilde = r.q_tilde + (seed % 2 ? 2e-5 : -2e-5);
+        r.live_error = 5e-5;
+        r.live_seconds = 19.5;
+        r.airborne_mean = r.q_tilde / (2e-4 * 250 / width);
+      }
+      r.run = "runs/down/theta_" + saltation::sweep::format_double(t) + "/seed_" +
+              std::to_string(seed);
+      rows.push_back(r);
+    }
+  }
+  saltation::sweep::write_results((dir / "results.csv").string(), rows);
+  return dir;
+}
+
+}  // namespace
+
+TEST(Compare, LifetimesAcrossBoxesGiveTheFiniteSizeVerdict) {
+  // A jump of 0.0012 at theta = 0.006 in every box, and a continuous law (zero at 0.0034) whose
+  // boxes stop closer to the zero the wider they are.
+  const fs::path out = temp("finite");
+  struct Case {
+    double q0, zero;
+    std::vector<double> dead;
+    std::string verdict;
+  };
+  for (const Case& c : {Case{0.0012, 0.006, {0.0055, 0.0055, 0.0055}, "jump"},
+                        Case{0.0, 0.0034, {0.0045, 0.004, 0.0035}, "continuous"}}) {
+    std::string dirs;
+    const double widths[] = {250, 500, 1000};
+    for (int k = 0; k < 3; ++k)
+      dirs += " " + make_lifetime_sweep("box" + std::to_string(k), widths[k], c.q0, c.zero,
+                                        c.dead[k])
+                        .string();
+    fs::remove_all(out);
+    const Result r = run_saltation("compare" + dirs + " --branch down --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json j = read_json(out / "compare.json");
+    SCOPED_TRACE(c.verdict);
+    EXPECT_EQ(j["finite_size"]["verdict"], c.verdict) << j["finite_size"].dump(2);
+    EXPECT_EQ(j["finite_size"]["boxes"], 3);
+    const auto& live = j["folders"][0]["live_onset"];
+    EXPECT_EQ(live["verdict"], "measured");
+    EXPECT_DOUBLE_EQ(live["theta_dead"].get<double>(), c.dead[0]);
+    // Every run alive at the cap: the lifetime is bounded below only.
+    const auto& life = j["folders"][0]["lifetimes"];
+    EXPECT_EQ(life.back()["tau"], "inf");
+    EXPECT_EQ(life.back()["deaths"], 0);
+    EXPECT_NE(r.output.find("finite size: " + std::string(c.verdict == "jump" ? "a jump" : "continuous")),
+              std::string::npos)
+        << r.output;
+    if (saltation::sweep::plotting_available()) EXPECT_TRUE(fs::exists(out / "lifetimes.png"));
+  }
+  fs::remove_all(out);
 }
