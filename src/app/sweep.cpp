@@ -363,6 +363,23 @@ double num(const nlohmann::json& j, const char* key, double fallback = kNaN) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
 }
 
+nlohmann::json lifetime_json(const RunLifetime& l) {
+  return {{"lifetime", l.lifetime},     {"censored", l.censored},
+          {"live_q_tilde", l.live_q},   {"live_error", l.live_error},
+          {"live_seconds", l.live_seconds}, {"airborne", l.airborne}};
+}
+
+RunLifetime lifetime_of(const nlohmann::json& j) {
+  RunLifetime l;
+  l.lifetime = num(j, "lifetime");
+  l.censored = j.value("censored", false);
+  l.live_q = num(j, "live_q_tilde");
+  l.live_error = num(j, "live_error");
+  l.live_seconds = num(j, "live_seconds", 0);
+  l.airborne = num(j, "airborne");
+  return l;
+}
+
 ResultRow row_of(const fs::path& run_dir, const nlohmann::json& info, const nlohmann::json& s,
                  const fs::path& out) {
   ResultRow r;
@@ -394,11 +411,13 @@ ResultRow row_of(const fs::path& run_dir, const nlohmann::json& info, const nloh
               .lexically_normal()
               .lexically_relative(fs::absolute(out).lexically_normal())
               .string();
-  // The lifetime at the target and the live flux, from the time series (runs of older versions
-  // did not record stop_flux: theirs was the default).
-  const double stop_flux = num(par, "stop_flux", MeasureSection{}.stop_flux);
-  const RunLifetime life =
-      run_lifetime(read_timeseries((run_dir / "timeseries.csv").string()), r.t_target, stop_flux);
+  // The lifetime at the target and the live flux: as the run recorded it, else from its time
+  // series (runs of older versions recorded neither, nor stop_flux: theirs was the default;
+  // merge_runs then records it in run.json).
+  const RunLifetime life = info.contains("lifetime") && info["lifetime"].is_object()
+                               ? lifetime_of(info["lifetime"])
+                               : run_lifetime(read_timeseries((run_dir / "timeseries.csv").string()),
+                                              r.t_target, num(par, "stop_flux", MeasureSection{}.stop_flux));
   r.lifetime = life.lifetime;
   r.lifetime_censored = life.censored;
   r.live_q_tilde = life.live_q;
@@ -429,12 +448,24 @@ std::vector<ResultRow> merge_runs(const std::vector<std::string>& dirs, const st
       for (const auto& t : fs::directory_iterator(b.path()))
         for (const auto& s : fs::directory_iterator(t.path())) {
           if (!s.is_directory() || is_temporary(s.path())) continue;
-          const auto info = read_json(s.path() / "run.json");
+          auto info = read_json(s.path() / "run.json");
           const auto summary = read_json(s.path() / "summary.json");
           if (!info || !summary) continue;
           ResultRow r;
           try {
             r = row_of(s.path(), *info, *summary, out);
+            if (!info->contains("lifetime")) {
+              // Recorded once, so that run.json and summary.json alone can be kept and merged.
+              RunLifetime l;
+              l.lifetime = r.lifetime, l.censored = r.lifetime_censored;
+              l.live_q = r.live_q_tilde, l.live_error = r.live_error;
+              l.live_seconds = r.live_seconds, l.airborne = r.airborne_mean;
+              (*info)["lifetime"] = lifetime_json(l);
+              const fs::path path = s.path() / "run.json", tmp = path.string() + ".tmp-merge";
+              std::ofstream(tmp) << info->dump(2) << '\n';
+              std::error_code write_error;
+              fs::rename(tmp, path, write_error);
+            }
           } catch (const std::exception& e) {
             std::fprintf(stderr, "saltation merge: %s: %s (skipped)\n", s.path().c_str(), e.what());
             continue;
@@ -930,6 +961,10 @@ int SweepCommands::sweep() const {
             flowing += std::abs(s.q_tilde) >= scene.measure.stop_flux;
           }
         info["flowing_fraction"] = window > 0 ? static_cast<double>(flowing) / window : kNaN;
+        // The lifetime at the target and the live flux, so that run.json and summary.json alone
+        // are a finished run (the time series need not be kept to merge it).
+        info["lifetime"] = lifetime_json(
+            run_lifetime(run->recorder().samples(), r.t_target, scene.measure.stop_flux));
         write_atomically(tmp / "run.json", info.dump(2) + "\n");
         std::error_code rename_error;
         fs::rename(tmp, final_dir, rename_error);

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "app/figures.h"
+#include "app/sweep.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::fit_flux;
@@ -528,5 +529,71 @@ TEST(Fit, FiguresCommandFitsSyntheticResults) {
   if (r.output.find("without the renderer") == std::string::npos)
     for (const char* f : {"fig3a.png", "fig3b.png", "fig3c.png"})
       EXPECT_TRUE(fs::exists(dir / "figures" / f)) << f;
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, ARunKeptAsRunJsonAndSummaryAloneMergesWithItsLifetime) {
+  // What scripts/keep-runs.sh commits: no time series, the lifetime recorded in run.json.
+  const fs::path dir = temp("compact");
+  fs::remove_all(dir);
+  const fs::path run = dir / "runs" / "down" / "theta_0.005" / "seed_1";
+  fs::create_directories(run);
+  const nlohmann::json info = {{"branch", "down"}, {"theta", 0.005}, {"seed", 1}, {"t_target", 5.0},
+                               {"flowing_fraction", 1.0},
+                               {"lifetime", {{"lifetime", 7.25}, {"censored", false},
+                                             {"live_q_tilde", 0.0011}, {"live_error", 4e-5},
+                                             {"live_seconds", 6.25}, {"airborne", 5.5}}}};
+  std::ofstream(run / "run.json") << info.dump(2);
+  const nlohmann::json summary = {
+      {"status", "ok"}, {"settled", true}, {"settling_time", 12.25}, {"t_end", 12.75},
+      {"saturated_flux", {{"q_tilde", 0.001}, {"error", 5e-5}, {"t_start", 7.0}, {"t_end", 12.7}}},
+      {"parameters", {{"N", 1000}, {"width", 0.1}, {"d_mean", 0.0002}}}};
+  std::ofstream(run / "summary.json") << summary.dump(2);
+  const auto rows = saltation::sweep::merge_runs({dir.string()}, dir.string(), true);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_DOUBLE_EQ(rows[0].lifetime, 7.25);
+  EXPECT_FALSE(rows[0].lifetime_censored);
+  EXPECT_DOUBLE_EQ(rows[0].live_q_tilde, 0.0011);
+  EXPECT_DOUBLE_EQ(rows[0].live_seconds, 6.25);
+  EXPECT_DOUBLE_EQ(rows[0].airborne_mean, 5.5);
+  EXPECT_DOUBLE_EQ(rows[0].width, 500);
+  // The results file reads back the same.
+  const auto back = saltation::sweep::read_results((dir / "results.csv").string());
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_DOUBLE_EQ(back[0].lifetime, 7.25);
+  EXPECT_DOUBLE_EQ(back[0].live_error, 4e-5);
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, MergeRecordsTheLifetimeOfAnOlderRunInItsRunJson) {
+  // A run of an earlier version: no lifetime in run.json, a time series that stops at t = 9 s.
+  const fs::path dir = temp("older");
+  fs::remove_all(dir);
+  const fs::path run = dir / "runs" / "down" / "theta_0.005" / "seed_1";
+  fs::create_directories(run);
+  std::ofstream(run / "run.json")
+      << nlohmann::json{{"branch", "down"}, {"theta", 0.005}, {"seed", 1}, {"t_target", 4.0}}.dump();
+  std::ofstream(run / "summary.json")
+      << nlohmann::json{{"status", "ok"},
+                        {"saturated_flux", {{"q_tilde", 0.001}, {"error", 5e-5}}},
+                        {"parameters", {{"N", 500}, {"width", 0.05}, {"d_mean", 0.0002}}}}
+             .dump();
+  {
+    std::ofstream ts(run / "timeseries.csv");
+    ts << "t,q,q_tilde,q_tilde_air,airborne,h0,kinetic_energy,theta\n";
+    for (int k = 0; k <= 950; ++k) {
+      const double t = k * 0.01;
+      const bool alive = t < 9.0 - 1e-9;
+      ts << t << ",0," << (alive ? 0.002 : 0.0) << ",0," << (alive ? 4 : 0) << ",0,0,0.005\n";
+    }
+  }
+  const auto rows = saltation::sweep::merge_runs({dir.string()}, dir.string(), true);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(rows[0].lifetime, 5.0, 1e-9);
+  EXPECT_NEAR(rows[0].live_q_tilde, 0.002, 1e-12);
+  nlohmann::json info;
+  std::ifstream(run / "run.json") >> info;
+  ASSERT_TRUE(info.contains("lifetime"));
+  EXPECT_NEAR(info["lifetime"]["lifetime"].get<double>(), 5.0, 1e-9);
   fs::remove_all(dir);
 }
