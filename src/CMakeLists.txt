@@ -4,7 +4,18 @@ add_library(saltation_core STATIC ${SALTATION_CORE_SOURCES})
 target_include_directories(saltation_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(saltation_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
                                              nlohmann_json::nlohmann_json)
-target_compile_definitions(saltation_core PUBLIC SALTATION_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(saltation_core PUBLIC SALTATION_VERSION="${PROJECT_VERSION}"
+                                                  SALTATION_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+# The commit the build compiles (core/provenance.cpp), looked up at every build.
+set(SALTATION_GENERATED ${PROJECT_BINARY_DIR}/generated)
+add_custom_target(saltation_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUTPUT=${SALTATION_GENERATED}/saltation_commit.h
+          -P ${PROJECT_SOURCE_DIR}/scripts/commit.cmake
+  BYPRODUCTS ${SALTATION_GENERATED}/saltation_commit.h
+  VERBATIM)
+add_dependencies(saltation_core saltation_commit)
+target_include_directories(saltation_core PRIVATE ${SALTATION_GENERATED})
 saltation_warnings(saltation_core)
 
 if(SALTATION_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)

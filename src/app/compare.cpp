@@ -140,6 +140,7 @@ struct Folder {
   JumpAtOnset jump;      // with theta_c from the runs (retired)
   LiveOnset live;        // the onset from the live flux (app/onset_estimator.h)
   double width = kNaN;   // D_mean, of the compared branch's runs
+  std::set<std::string> builds;  // "commit build_type" of its runs
 };
 
 std::string join(const std::vector<std::string>& v, const std::string& sep) {
@@ -548,6 +549,7 @@ int compare_sweeps(const CompareOptions& o) {
       ++f.runs;
       if (f.first_run.empty()) f.first_run = r.run;
       if (std::isnan(f.width) && r.width > 0) f.width = r.width;
+      f.builds.insert(r.commit.empty() ? "unrecorded" : r.commit + " " + r.build_type);
     }
     all_branches.insert(branches.begin(), branches.end());
     branches_of.push_back(branches);
@@ -733,6 +735,7 @@ int compare_sweeps(const CompareOptions& o) {
       }
       e["jump_at_onset"] = jump_json(f.jump);
       e["width"] = f.width;
+      e["builds"] = f.builds;
       e["live_onset"] = live_onset_json(f.live);
       nlohmann::json life = nlohmann::json::array();
       for (const Cell& c : f.cells) {

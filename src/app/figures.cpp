@@ -34,7 +34,7 @@ const std::string& results_header() {
       "t_target,q_tilde_at_target,airborne_at_target,t_end,steps,wall_seconds,particle_steps_per_"
       "second,"
       "N,width,perturbations,run,lifetime,lifetime_censored,live_q_tilde,live_error,live_seconds,"
-      "airborne_mean";
+      "airborne_mean,commit,build_type";
   return kHeader;
 }
 
@@ -57,7 +57,7 @@ void write_results(const std::string& path, const std::vector<ResultRow>& rows) 
           << r.run << ',' << format_double(r.lifetime) << ','
           << (r.lifetime_censored ? "true" : "false") << ',' << format_double(r.live_q_tilde)
           << ',' << format_double(r.live_error) << ',' << format_double(r.live_seconds) << ','
-          << format_double(r.airborne_mean) << '\n';
+          << format_double(r.airborne_mean) << ',' << r.commit << ',' << r.build_type << '\n';
     }
     if (!out) throw std::runtime_error("cannot write " + tmp);
   }
@@ -148,6 +148,8 @@ std::vector<ResultRow> read_results(const std::string& path) {
     r.live_error = num("live_error", kNaN);
     r.live_seconds = num("live_seconds", 0);
     r.airborne_mean = num("airborne_mean", kNaN);
+    r.commit = get("commit");
+    r.build_type = get("build_type");
     if (r.branch.empty() || !std::isfinite(r.theta))
       throw std::runtime_error(at + ": needs a branch and a theta");
     rows.push_back(std::move(r));

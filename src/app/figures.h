@@ -65,6 +65,7 @@ struct ResultRow {
   double live_q_tilde = kNaN, live_error = kNaN;
   double live_seconds = 0;
   double airborne_mean = kNaN;  // grains above h0 in the live window
+  std::string commit, build_type;  // of the build that ran it (summary.json; "" before they were kept)
 };
 
 /// The header of results.csv.

@@ -407,6 +407,8 @@ ResultRow row_of(const fs::path& run_dir, const nlohmann::json& info, const nloh
   r.n_grains = par.value("N", 0);
   r.width = num(par, "width") / num(par, "d_mean");
   r.perturbations = s.value("perturbations", 0);
+  r.commit = s.value("commit", "");
+  r.build_type = s.value("build_type", "");
   r.run = fs::absolute(run_dir)
               .lexically_normal()
               .lexically_relative(fs::absolute(out).lexically_normal())

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "core/output.h"
+#include "core/provenance.h"
 
 namespace saltation {
 
@@ -154,6 +155,8 @@ nlohmann::json Run::summary(double wall_seconds, const std::string& error) const
   j["scene"] = scene_.name;
   j["source"] = scene_.source;
   j["version"] = SALTATION_VERSION;
+  j["commit"] = provenance().commit;
+  j["build_type"] = provenance().build_type;
   j["status"] = error.empty() ? "ok" : "failed";
   if (!error.empty()) j["error"] = error;
   j["parameters"] = {
