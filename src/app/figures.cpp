@@ -187,6 +187,7 @@ std::string branch_title(const std::string& b) {
   if (b == "perturbation") return "perturbation";
   if (b == "lift") return "lift";
   if (b == "down") return "down (from saltation)";
+  if (b == "restart") return "restart (one perturbation of a bed at rest)";
   return b;
 }
 

@@ -36,7 +36,7 @@ namespace {
 constexpr int kExitBadInput = 2;
 constexpr int kExitNumerical = 3;
 
-const std::vector<std::string> kBranches = {"trigger", "perturbation", "lift", "down"};
+const std::vector<std::string> kBranches = {"trigger", "perturbation", "lift", "down", "restart"};
 
 std::string shortest(double v) {
   char buf[64];
@@ -155,7 +155,8 @@ Plan load_plan(const std::string& path) {
           for (const auto& e : r.array(v, key)) {
             const std::string b = r.text(e, key);
             if (std::find(kBranches.begin(), kBranches.end(), b) == kBranches.end())
-              r.fail(e, key, "unknown branch \"" + b + "\" (trigger, perturbation, lift, down)");
+              r.fail(e, key,
+                     "unknown branch \"" + b + "\" (trigger, perturbation, lift, down, restart)");
             if (std::find(p.branches.begin(), p.branches.end(), b) != p.branches.end())
               r.fail(e, key, "branch \"" + b + "\" twice");
             p.branches.push_back(b);
@@ -202,6 +203,18 @@ Plan load_plan(const std::string& path) {
         else
           r.unknown(v, key, "[down] keys: from, hold, ramp");
       }
+    } else if (table == "restart") {
+      for (auto&& [kk, v] : r.table(node, table)) {
+        const std::string key = table + "." + std::string(kk.str());
+        if (kk.str() == "at") {
+          p.restart_at = r.real(v, key, 0, true);
+        } else if (kk.str() == "probability") {
+          p.restart_probability = r.real(v, key, 0, true);
+          if (p.restart_probability > 1) r.fail(v, key, "must be <= 1");
+        } else {
+          r.unknown(v, key, "[restart] keys: at, probability");
+        }
+      }
     } else if (table == "figures") {
       for (auto&& [kk, v] : r.table(node, table)) {
         const std::string key = table + "." + std::string(kk.str());
@@ -236,7 +249,8 @@ Plan load_plan(const std::string& path) {
         }
       }
     } else {
-      r.unknown(node, table, "tables: [plan], [perturbation], [lift], [down], [figures]");
+      r.unknown(node, table,
+                "tables: [plan], [perturbation], [lift], [down], [restart], [figures]");
     }
   }
   if (!have_scene) throw PlanError{path + ": plan.scene: missing (the base scene file)"};
@@ -260,7 +274,7 @@ std::string theta_folder(double theta) {
 }
 
 nlohmann::json RunSpec::identity() const {
-  return {{"version", SALTATION_VERSION},
+  nlohmann::json id = {{"version", SALTATION_VERSION},
           {"branch", branch},
           {"theta", theta},
           {"seed", seed},
@@ -268,6 +282,9 @@ nlohmann::json RunSpec::identity() const {
           {"t_target", t_target},
           {"duration", duration},
           {"ramp", ramp ? nlohmann::json{ramp_t0, ramp_t1} : nlohmann::json(nullptr)}};
+  // Only where there is one, so that runs of the other branches keep the identity they had.
+  if (perturb_at >= 0) id["perturb"] = {perturb_at, perturb_probability};
+  return id;
 }
 
 std::vector<RunSpec> expand(const Plan& plan, const std::vector<std::string>& extra_sets) {
@@ -281,6 +298,12 @@ std::vector<RunSpec> expand(const Plan& plan, const std::vector<std::string>& ex
   if (rel_start >= plan.duration)
     throw SceneError{plan.path + ": plan.measure_start: must be < plan.duration = " +
                      shortest(plan.duration) + " s"};
+  const bool restart =
+      std::find(plan.branches.begin(), plan.branches.end(), "restart") != plan.branches.end();
+  if (restart && plan.restart_at >= base.run.settle_window)
+    throw SceneError{plan.path + ": restart.at: must be < run.settle_window = " +
+                     shortest(base.run.settle_window) +
+                     " s (a bed at rest longer than that counts as settled and the run ends)"};
   std::vector<RunSpec> runs;
   int index = 0;
   for (const std::string& branch : plan.branches) {
@@ -299,7 +322,7 @@ std::vector<RunSpec> expand(const Plan& plan, const std::vector<std::string>& ex
         if (perturb && plan.perturbation_interval > 0)
           r.sets.push_back("perturbation.interval=" + shortest(plan.perturbation_interval));
         r.sets.push_back("wind.lift=" + shortest(lift ? plan.lift : 0.0));
-        const bool can_stop = branch == "trigger" || branch == "down";
+        const bool can_stop = branch == "trigger" || branch == "down" || branch == "restart";
         r.sets.push_back(std::string("run.stop_when_settled=") +
                          (can_stop && plan.stop_when_settled ? "true" : "false"));
         if (branch == "down") {
@@ -310,6 +333,11 @@ std::vector<RunSpec> expand(const Plan& plan, const std::vector<std::string>& ex
           r.sets.push_back("wind.shields=" + shortest(plan.down_from));
         } else {
           r.sets.push_back("wind.shields=" + shortest(theta));
+        }
+        if (branch == "restart") {
+          r.sets.push_back("trigger.count=0");
+          r.t_target = r.perturb_at = plan.restart_at;
+          r.perturb_probability = plan.restart_probability;
         }
         r.duration = r.t_target + plan.duration;
         r.sets.push_back("run.seed=" + std::to_string(seed));
@@ -332,9 +360,16 @@ Scene scene_for(const Plan& plan, const RunSpec& run) {
     e.t_end = run.ramp_t1;
     e.shields = run.theta;
     s.events.push_back(e);
-    std::stable_sort(s.events.begin(), s.events.end(),
-                     [](const Event& a, const Event& b) { return a.t < b.t; });
   }
+  if (run.perturb_at >= 0) {
+    Event e;
+    e.kind = EventKind::kPerturb;
+    e.t = run.perturb_at;
+    e.probability = run.perturb_probability;
+    s.events.push_back(e);
+  }
+  std::stable_sort(s.events.begin(), s.events.end(),
+                   [](const Event& a, const Event& b) { return a.t < b.t; });
   return s;
 }
 

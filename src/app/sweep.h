@@ -18,6 +18,10 @@
 //                 ramp; 0 = a step) down to the target theta, then the plan's duration there. No
 //                 perturbation, no lift. Its stationary window and settling time count from the
 //                 end of the ramp (t_target).
+//   restart       the metastable band: a bed at rest at the target theta (no trigger grains) gets
+//                 one perturbation (probability [restart] probability, 0.2) at t = [restart] at
+//                 (0.2 s, before the run could count as settled); does saltation start and live?
+//                 No lift, no periodic perturbation; t_target is the perturbation.
 // Runs of trigger and down stop once their flux has stopped for run.settle_window (it cannot
 // restart), unless the plan says stop_when_settled = false.
 #pragma once
@@ -47,13 +51,14 @@ struct Plan {
       seeds;                  // run.seed of each run (also the bed's, unless the scene fixes it)
   double duration = 0;        // s simulated at the target theta
   double measure_start = -1;  // s after reaching the target; < 0: the scene's, else 0.4 duration
-  std::vector<std::string> branches = {"trigger", "perturbation", "lift", "down"};
+  std::vector<std::string> branches = {"trigger", "perturbation", "lift", "down"};  // or restart
   bool stop_when_settled = true;
   std::vector<std::string> sets;  // --set overrides for every run
   double perturbation_probability = 0.2;
   double perturbation_interval = -1;  // s; < 0: the scene's
   double lift = 0.425;
   double down_from = 0.1, down_hold = 2.0, down_ramp = 1.0;
+  double restart_at = 0.2, restart_probability = 0.2;
   std::vector<Fig2Pick> fig2;
   double zoom_min = kNaN, zoom_max = kNaN;
 };
@@ -73,6 +78,8 @@ struct RunSpec {
   double duration = 0;            // s, the whole run
   bool ramp = false;              // down: a shields event from down_from to theta
   double ramp_t0 = 0, ramp_t1 = -1;
+  double perturb_at = -1;            // restart: the one perturbation (s; < 0: none)
+  double perturb_probability = 0;
   /// What identifies the run (kept in its run.json; a finished run is reused only if it matches).
   nlohmann::json identity() const;
 };

@@ -597,3 +597,29 @@ TEST(Sweep, MergeRecordsTheLifetimeOfAnOlderRunInItsRunJson) {
   EXPECT_NEAR(info["lifetime"]["lifetime"].get<double>(), 5.0, 1e-9);
   fs::remove_all(dir);
 }
+
+TEST(Sweep, RestartBranchPerturbsABedAtRestOnce) {
+  using namespace saltation::sweep;
+  const Plan plan = load_plan(source("assets/plans/restart_w250.toml"));
+  const std::vector<RunSpec> runs = expand(plan, {});
+  ASSERT_FALSE(runs.empty());
+  const RunSpec& r = runs.front();
+  EXPECT_EQ(r.branch, "restart");
+  EXPECT_DOUBLE_EQ(r.t_target, 0.2);
+  EXPECT_NE(std::find(r.sets.begin(), r.sets.end(), "trigger.count=0"), r.sets.end());
+  EXPECT_NE(std::find(r.sets.begin(), r.sets.end(), "perturbation.probability=0"), r.sets.end());
+  const saltation::Scene scene = scene_for(plan, r);
+  int perturbs = 0;
+  for (const saltation::Event& e : scene.events)
+    if (e.kind == saltation::EventKind::kPerturb) {
+      ++perturbs;
+      EXPECT_DOUBLE_EQ(e.t, 0.2);
+      EXPECT_DOUBLE_EQ(e.probability, 0.2);
+    }
+  EXPECT_EQ(perturbs, 1);
+  EXPECT_EQ(scene.trigger.count, 0);
+  EXPECT_TRUE(r.identity().contains("perturb"));
+  // The other branches keep the identity their finished runs have on disk.
+  for (const RunSpec& q : expand(load_plan(source("assets/plans/quick.toml")), {}))
+    EXPECT_FALSE(q.identity().contains("perturb")) << q.rel;
+}
