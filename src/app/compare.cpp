@@ -317,7 +317,7 @@ std::optional<Panel> live_panel(const std::vector<Folder>& folders) {
     double top = 0;
     for (const Cell& c : f.cells) {
       if (c.lifetimes.runs == 0) continue;
-      if (c.live.runs > 0) {
+      if (c.live.runs > 0 && std::isfinite(c.live.error)) {  // as the estimator reads it
         alive.x.push_back(c.theta);
         alive.y.push_back(c.live.mean);
         alive.yerr.push_back(c.live.error);
@@ -344,7 +344,7 @@ std::optional<Panel> live_panel(const std::vector<Folder>& folders) {
     p.series.push_back(line);
   }
   if (!any) return std::nullopt;
-  p.notes.push_back("Open markers at 0: no run lived 1.5 s at that θ.  Dashed: the line through "
+  p.notes.push_back("Open markers at 0: no run lived 2 s at that θ.  Dashed: the line through "
                     "the lowest living θ, to its zero θ₀.  Error bars: 1 standard error.");
   return p;
 }

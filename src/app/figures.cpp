@@ -463,8 +463,8 @@ std::vector<LivePoint> live_points(const std::vector<Cell>& cells, const std::st
   std::vector<LivePoint> out;
   for (const Cell& c : cells)
     if (c.branch == branch && c.runs - c.failed > 0 && c.lifetimes.runs > 0)
-      out.push_back({c.theta, c.live.mean, c.live.error, c.live.airborne, c.live.runs,
-                     c.lifetimes.runs});
+      out.push_back({c.theta, c.live.mean, c.live.error, c.live.airborne, c.lifetimes.tau_hi,
+                     c.live.runs, c.lifetimes.runs});
   return out;
 }
 

@@ -13,6 +13,9 @@ namespace {
 constexpr double kSigmas = 2;        // significance of a verdict
 constexpr double kFitSpan = 2;       // the line reads the living theta up to 2 theta_alive
 constexpr int kMinPoints = 3;
+// s after the target a run must live to give a live flux with an error bar (LiveWindow: skip
+// 0.5 + two blocks of 0.5 + tail 0.5).
+constexpr double kShortLife = 2.0;
 
 }  // namespace
 
@@ -37,8 +40,9 @@ LiveOnset live_onset(std::vector<LivePoint> points) {
   o.q_alive = points[first].q;
   o.q_alive_error = points[first].error;
   o.jump_upper = o.q_alive + kSigmas * o.q_alive_error;
+  // Dead: no usable live flux, and lifetimes surely shorter than a live window needs.
   for (std::size_t i = first; i-- > 0;)
-    if (points[i].runs > 0 && points[i].live_runs == 0) {
+    if (points[i].runs > 0 && !alive(points[i]) && points[i].tau_hi < kShortLife) {
       o.theta_dead = points[i].theta;
       break;
     }

@@ -3,7 +3,11 @@
 // Input: per theta of one branch (runs started from established saltation), the live flux (q~
 // while saltation lived, app/lifetime.h) and how many runs lived long enough to give one. The
 // onset lies between theta_dead, the highest theta below the living ones at which no run lived,
-// and theta_alive, the lowest theta at which one did. A straight line q~ = a (theta - theta_0) is
+// and theta_alive, the lowest theta at which one did; "lived" means a live flux with an error
+// bar (two blocks of 0.5 s: 2 s after the target, with the skip and the tail), "no run lived"
+// that the lifetimes are surely short: the upper end of the 95% interval of the exponential
+// lifetime is below those 2 s. A theta that is neither (a few runs, each dying after 1-3 s)
+// widens the bracket instead of deciding it by the chance of 4 seeds. A straight line q~ = a (theta - theta_0) is
 // fitted to the live flux of the lowest living theta (up to 2 theta_alive, at least 3 of them);
 // theta_0 is where the flux of the living state extrapolates to zero.
 // In a box wide enough that chance plays no part:
@@ -41,6 +45,8 @@ struct LivePoint {
   double q = std::numeric_limits<double>::quiet_NaN();      // pooled live flux
   double error = std::numeric_limits<double>::quiet_NaN();  // its 1-sigma error
   double airborne = std::numeric_limits<double>::quiet_NaN();  // mean grains above h0 then
+  double tau_hi = std::numeric_limits<double>::quiet_NaN();  // upper end of the 95% lifetime
+                                                             // interval (inf: not bounded)
   int live_runs = 0;                                        // runs that gave a live flux
   int runs = 0;                                             // valid runs
 };

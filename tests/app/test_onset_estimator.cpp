@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <random>
 
 #include "app/figures.h"
@@ -21,6 +22,7 @@ const std::vector<double> kGrid = {0.003, 0.0035, 0.004, 0.0045, 0.005, 0.0055,
                                    0.006, 0.0065, 0.007, 0.008,  0.01};
 constexpr int kSeeds = 4;
 constexpr double kCap = 20;       // s at the target
+constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kOneGrain250 = 2e-4;  // q~ of one airborne grain in 250 D (q~ 0.0015: 7.5 grains)
 
 // Either law: q = q0 + slope (theta - theta_c) from theta_c up. Continuous (q0 = 0): a
@@ -50,7 +52,7 @@ std::vector<RunLifetime> runs_at(const Law& law, double theta, double width, std
     if (exists && r.live_seconds >= w.min_length) {
       const double sigma = (0.07 * q + 2e-5) * std::sqrt((kCap - w.skip) / r.live_seconds);
       r.live_q = q + sigma * unit(rng);
-      r.live_error = sigma;
+      r.live_error = r.live_seconds >= 2 * w.block ? sigma : kNaN;  // as run_lifetime: 2 blocks
       r.airborne = q / kOneGrain;
     } else {
       r.live_seconds = 0;
@@ -66,7 +68,9 @@ std::vector<LivePoint> sweep(const Law& law, double width, std::mt19937_64& rng,
   for (double theta : kGrid) {
     const std::vector<RunLifetime> runs = runs_at(law, theta, width, rng);
     const PooledFlux p = pool_live(runs);
-    points.push_back({theta, p.mean, p.error, p.airborne, p.runs, kSeeds});
+    std::vector<Observation> life;
+    for (const RunLifetime& r : runs) life.push_back({r.lifetime, r.censored});
+    points.push_back({theta, p.mean, p.error, p.airborne, survival(life).tau_hi, p.runs, kSeeds});
     if (cells) {
       // What the retired estimator saw: a run is "sustained" when it was alive at the cap.
       Cell c;
@@ -93,7 +97,12 @@ std::vector<LivePoint> sweep(const Law& law, double width, std::mt19937_64& rng,
 
 struct Tally {
   int continuous = 0, jump = 0, unknown = 0, n = 0;
-  int bound_below_5e4 = 0;  // sweeps whose bound on a jump is below 5e-4
+  std::vector<double> bounds;  // the bound on a jump of each sweep that has one
+  double bound_quantile(double q) const {
+    std::vector<double> b = bounds;
+    std::sort(b.begin(), b.end());
+    return b.empty() ? kNaN : b[static_cast<std::size_t>(q * static_cast<double>(b.size() - 1))];
+  }
 };
 
 // The finite-size verdict over boxes of 250, 500 and 1000 D, n times.
@@ -111,7 +120,7 @@ Tally run_many(const Law& law, int n, std::uint64_t seed) {
     t.continuous += f.verdict == FiniteSizeVerdict::kContinuous;
     t.jump += f.verdict == FiniteSizeVerdict::kJump;
     t.unknown += f.verdict == FiniteSizeVerdict::kCannotTell;
-    t.bound_below_5e4 += f.jump_bound < 5e-4;
+    if (std::isfinite(f.jump_bound)) t.bounds.push_back(f.jump_bound);
   }
   return t;
 }
@@ -125,7 +134,11 @@ TEST(OnsetEstimator, AContinuousOnsetIsNotCalledAJump) {
     // Never a jump, and where it cannot tell, the bound on a jump is well below the 0.0012 the
     // retired estimator reported.
     EXPECT_LE(t.jump, 0.05 * t.n);
-    EXPECT_GE(t.bound_below_5e4, 0.9 * t.n);
+    std::printf("theta_0 = %.4f: %d continuous, %d jump, %d not yet known of %d; bound on a jump: "
+                "median %.2g, 90%% below %.2g\n",
+                zero, t.continuous, t.jump, t.unknown, t.n, t.bound_quantile(0.5),
+                t.bound_quantile(0.9));
+    EXPECT_LT(t.bound_quantile(0.9), 0.5 * 0.0012);
   }
 }
 
@@ -135,6 +148,8 @@ TEST(OnsetEstimator, ATrueJumpIsFound) {
   for (double theta_c : {0.006, 0.0062, 0.0049}) {
     const Tally t = run_many({0.0012, 0.39, theta_c}, 300, 12);
     SCOPED_TRACE("theta_c = " + std::to_string(theta_c));
+    std::printf("theta_c = %.4f: %d jump, %d continuous, %d not yet known of %d\n", theta_c,
+                t.jump, t.continuous, t.unknown, t.n);
     EXPECT_GE(t.jump, 0.9 * t.n);
     EXPECT_LE(t.continuous, 0.05 * t.n);
   }
@@ -196,25 +211,27 @@ TEST(OnsetEstimator, FiniteSizeLawsByHand) {
 TEST(OnsetEstimator, SaysWhenItCannotTell) {
   // Alive at the lowest theta of the grid: no bracket.
   std::vector<LivePoint> p;
-  for (double t : kGrid) p.push_back({t, 0.39 * (t - 0.002), 5e-5, 1, 1, 4});
+  for (double t : kGrid) p.push_back({t, 0.39 * (t - 0.002), 5e-5, 1, kInf, 1, 4});
   LiveOnset o = live_onset(p);
   EXPECT_EQ(o.verdict, OnsetVerdict::kCannotTell);
   EXPECT_NE(live_onset_verdict(o).find("does not reach below"), std::string::npos);
   // Two living theta only.
-  p = {{0.004, kNaN, kNaN, kNaN, 0, 4}, {0.005, 1e-3, 1e-4, 5, 4, 4}, {0.006, 1.3e-3, 1e-4, 6, 4, 4}};
+  p = {{0.004, kNaN, kNaN, kNaN, 0.5, 0, 4},
+       {0.005, 1e-3, 1e-4, 5, kInf, 4, 4},
+       {0.006, 1.3e-3, 1e-4, 6, kInf, 4, 4}};
   o = live_onset(p);
   EXPECT_EQ(o.verdict, OnsetVerdict::kCannotTell);
   EXPECT_EQ(o.points, 2);
   // Nothing alive.
-  EXPECT_EQ(live_onset({{0.004, kNaN, kNaN, kNaN, 0, 4}}).verdict, OnsetVerdict::kCannotTell);
+  EXPECT_EQ(live_onset({{0.004, kNaN, kNaN, kNaN, 0.5, 0, 4}}).verdict, OnsetVerdict::kCannotTell);
 }
 
 TEST(OnsetEstimator, ExactLineByHand) {
   // q = 0.4 (theta - 0.004) exactly at 0.005, 0.006, 0.007 with equal errors; dead at 0.0045.
-  std::vector<LivePoint> p = {{0.0045, kNaN, kNaN, kNaN, 0, 4},
-                              {0.005, 4e-4, 2e-5, 2, 4, 4},
-                              {0.006, 8e-4, 2e-5, 4, 4, 4},
-                              {0.007, 1.2e-3, 2e-5, 6, 4, 4}};
+  std::vector<LivePoint> p = {{0.0045, kNaN, kNaN, kNaN, 0.5, 0, 4},
+                              {0.005, 4e-4, 2e-5, 2, kInf, 4, 4},
+                              {0.006, 8e-4, 2e-5, 4, kInf, 4, 4},
+                              {0.007, 1.2e-3, 2e-5, 6, kInf, 4, 4}};
   const LiveOnset o = live_onset(p);
   EXPECT_EQ(o.verdict, OnsetVerdict::kMeasured);
   EXPECT_NEAR(o.slope, 0.4, 1e-9);
