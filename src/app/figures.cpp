@@ -565,6 +565,18 @@ std::string format_plus_minus(double v, double e) {
   return buf;
 }
 
+bool holds_committed_files(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return false;
+  const std::string cmd = "git -C '" + dir + "' ls-files -- . 2>/dev/null";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return false;
+  char buf[256];
+  const bool any = std::fgets(buf, sizeof buf, pipe) != nullptr;
+  ::pclose(pipe);
+  return any;
+}
+
 FigureOptions figure_options(const std::string& dir) {
   FigureOptions o;
   const fs::path path = fs::path(dir) / "sweep.json";
@@ -595,7 +607,7 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     std::fprintf(stderr, "saltation figures: %s\n", e.what());
     return 1;
   }
-  const fs::path out = fs::path(dir) / "figures";
+  const fs::path out = o.out.empty() ? fs::path(dir) / "figures" : fs::path(o.out);
   fs::create_directories(out);
   const std::vector<Cell> cells = aggregate(rows);
   std::vector<std::string> branches;
@@ -661,6 +673,56 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     fits.settling[b] = f;
     fj["fig3c"][b] = fit_json(f, static_cast<int>(x.size()));
     fit_rows("fig3c", b, f, static_cast<int>(x.size()));
+  }
+  // Fig. 3c from the lifetimes (every branch that has them): the settling law as the mean
+  // lifetime, fitted to every run with censoring (app/lifetime.h).
+  std::map<std::string, LifetimeLawFit> lifetime_fits;
+  for (const std::string& b : branches) {
+    std::vector<ThetaLifetimes> data;
+    for (const ResultRow& r : rows)
+      if (r.branch == b && r.status == "ok" && std::isfinite(r.lifetime)) {
+        if (data.empty() || data.back().theta != r.theta) {
+          auto it = std::find_if(data.begin(), data.end(),
+                                 [&](const ThetaLifetimes& d) { return d.theta == r.theta; });
+          if (it == data.end()) data.push_back({r.theta, {}});
+        }
+        std::find_if(data.begin(), data.end(), [&](const ThetaLifetimes& d) {
+          return d.theta == r.theta;
+        })->lifetimes.push_back({r.lifetime, r.lifetime_censored});
+      }
+    if (data.empty()) continue;
+    const LifetimeLawFit f = fit_lifetime_law(data);
+    lifetime_fits[b] = f;
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("inf"); };
+    nlohmann::json j = {{"ok", f.ok},
+                        {"runs", f.runs},
+                        {"deaths", f.deaths},
+                        {"thetas", f.thetas},
+                        {"method",
+                         "tau(theta) = t0 [theta / (theta_c - theta)]^p as the mean of exponential "
+                         "lifetimes, maximum likelihood over every run with censoring; 95% "
+                         "profile-likelihood intervals; theta_c bounded below only by the highest "
+                         "theta with a death"}};
+    if (!f.message.empty()) j["message"] = f.message;
+    if (f.ok) {
+      j["t0"] = f.t0;
+      j["theta_c"] = {{"value", f.theta_c}, {"interval_95", {num(f.theta_c_lo), num(f.theta_c_hi)}}};
+      j["p"] = {{"value", f.p}, {"interval_95", {num(f.p_lo), num(f.p_hi)}}};
+      j["log_likelihood"] = f.log_likelihood;
+    }
+    fj["fig3c_lifetimes"][b] = j;
+    if (f.ok) {
+      fcsv << "fig3c_lifetimes," << b << ",t0," << format_double(f.t0) << ",,,," << f.thetas
+           << ",true,\n";
+      fcsv << "fig3c_lifetimes," << b << ",theta_c," << format_double(f.theta_c)
+           << ",95% [" << format_double(f.theta_c_lo) << " " << format_double(f.theta_c_hi)
+           << "],,," << f.thetas << ",true,\n";
+      fcsv << "fig3c_lifetimes," << b << ",p," << format_double(f.p) << ",95% ["
+           << format_double(f.p_lo) << " " << format_double(f.p_hi) << "],,," << f.thetas
+           << ",true,\n";
+    } else {
+      fcsv << "fig3c_lifetimes," << b << ",,,,,," << f.thetas << ",false," << f.message << '\n';
+    }
   }
   // Thresholds straight from the runs.
   for (const std::string& b : branches) {
@@ -784,6 +846,86 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     Figure fig;
     fig.panels.push_back(p);
     save_png(fig, out / "fig3c.png", o);
+  }
+
+  // Fig. 3c from the lifetimes: tau per theta with its 95% interval, and the fitted law.
+  if (!lifetime_fits.empty()) {
+    Panel p;
+    p.title = "Fig. 3c: lifetime of saltation against the Shields number";
+    p.x.label = "Shields number θ";
+    p.y.label = "lifetime [s] (exponential, 95% interval)";
+    p.y.log = true;
+    std::size_t k = 0;
+    bool open_any = false;
+    for (const auto& [b, f] : lifetime_fits) {
+      const BranchStyle st = style(b);
+      Series mid, open;
+      mid.label = branch_title(b);
+      mid.color = open.color = st.color;
+      mid.marker = open.marker = st.marker;
+      open.hollow = true;
+      for (const Cell& c : cells) {
+        if (c.branch != b || c.lifetimes.runs == 0) continue;
+        const Survival& sv = c.lifetimes;
+        if (std::isfinite(sv.tau)) {
+          mid.x.push_back(c.theta);
+          mid.y.push_back(std::max(sv.tau, 1e-3));
+          Series bar;
+          bar.color = st.color;
+          bar.marker = Marker::kNone;
+          bar.line_width = 1.5;
+          bar.x = {c.theta, c.theta};
+          bar.y = {std::max(sv.tau_lo, 1e-3), std::isfinite(sv.tau_hi) ? sv.tau_hi : 10 * sv.tau};
+          p.series.push_back(bar);
+        } else {
+          open.x.push_back(c.theta);
+          open.y.push_back(sv.tau_lo);
+        }
+      }
+      if (mid.x.empty()) std::swap(mid.label, open.label);
+      if (!mid.x.empty()) p.series.push_back(mid);
+      if (!open.x.empty()) p.series.push_back(open), open_any = true;
+      if (f.ok) {
+        Series curve;
+        curve.color = st.color;
+        curve.marker = Marker::kNone;
+        curve.line_width = 2.2;
+        curve.dash = 9;
+        curve.sets_range = false;
+        double lo = f.theta_c;
+        for (const Cell& c : cells)
+          if (c.branch == b) lo = std::min(lo, c.theta);
+        for (int i = 0; i <= 300; ++i) {
+          const double t = lo + (f.theta_c - lo) * (1 - std::pow(1 - i / 300.0, 3)) * 0.995;
+          curve.x.push_back(t);
+          curve.y.push_back(f.t0 * std::pow(t / (f.theta_c - t), f.p));
+        }
+        p.series.push_back(curve);
+        auto bound = [](const char* format, double v) {
+          char buf[32];
+          if (!std::isfinite(v)) return std::string("open");
+          std::snprintf(buf, sizeof buf, format, v);
+          return std::string(buf);
+        };
+        p.notes.push_back(b + ": t0 = " + bound("%.3g", f.t0) + " s, θc = " +
+                          bound("%.4g", f.theta_c) + " (95%: " + bound("%.4g", f.theta_c_lo) +
+                          " to " + bound("%.4g", f.theta_c_hi) + "), p = " + bound("%.2f", f.p) +
+                          " (95%: " + bound("%.2f", f.p_lo) + " to " + bound("%.2f", f.p_hi) +
+                          ")");
+      } else {
+        p.notes.push_back(b + ": no fit (" + f.message + ")");
+      }
+      ++k;
+    }
+    p.notes.insert(p.notes.begin(),
+                   "Dashed: lifetime = t0 [θ / (θc − θ)]^p fitted to every run's lifetime with censoring:");
+    if (open_any)
+      p.notes.push_back("Open markers: no run died within the cap; the lifetime is above the "
+                        "marker (95%).");
+    Figure fig;
+    fig.panels.push_back(p);
+    fig.panel_height += 25 * static_cast<int>(p.notes.size());
+    save_png(fig, out / "fig3c_lifetimes.png", o);
   }
 
   // Fig. 2: flux series of chosen runs.

@@ -409,7 +409,12 @@ struct FigureOptions {
   std::vector<Fig2Pick> fig2;  // empty: a run that settled and one that kept going, near onset
   double zoom_min = kNaN, zoom_max = kNaN;  // theta range of Fig. 3b (NaN: around the onset)
   bool quiet = false;
+  std::string out;  // folder of the figures; "" = DIR/figures
 };
+
+/// True when `dir` holds files that git tracks (committed figures a redraw would overwrite);
+/// false outside a git checkout or without git.
+bool holds_committed_files(const std::string& dir);
 
 /// Reads DIR/sweep.json (written by the sweep) for the plan's figure choices, if it is there.
 FigureOptions figure_options(const std::string& dir);

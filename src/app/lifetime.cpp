@@ -95,6 +95,74 @@ Survival survival(const std::vector<Observation>& lifetimes, double resolution) 
   return s;
 }
 
+LifetimeLawFit fit_lifetime_law(const std::vector<ThetaLifetimes>& data, double resolution) {
+  LifetimeLawFit f;
+  double top_death = 0, top = 0;
+  for (const ThetaLifetimes& d : data) {
+    if (d.lifetimes.empty()) continue;
+    ++f.thetas;
+    top = std::max(top, d.theta);
+    for (const Observation& o : d.lifetimes) {
+      ++f.runs;
+      if (!o.censored) ++f.deaths, top_death = std::max(top_death, d.theta);
+    }
+  }
+  if (f.deaths < 3 || f.thetas < 3) {
+    f.message = "needs 3 or more theta and deaths (has " + std::to_string(f.thetas) + " theta, " +
+                std::to_string(f.deaths) + " deaths)";
+    return f;
+  }
+  const double d_total = f.deaths;
+  // The profile over t0: l(theta_c, p) at t0 = sum(t / g) / D, g = [theta / (theta_c - theta)]^p.
+  auto profile = [&](double tc, double p, double* t0_out) {
+    double sum_t_over_g = 0, sum_log_g = 0;
+    for (const ThetaLifetimes& d : data) {
+      if (d.theta >= tc) continue;  // tau = inf: censored runs add 0 (no death here: tc > top_death)
+      const double log_g = p * std::log(d.theta / (tc - d.theta)), inv_g = std::exp(-log_g);
+      for (const Observation& o : d.lifetimes) {
+        sum_t_over_g += std::max(o.time, resolution) * inv_g;
+        if (!o.censored) sum_log_g += log_g;
+      }
+    }
+    const double t0 = sum_t_over_g / d_total;
+    if (t0_out) *t0_out = t0;
+    return -d_total * std::log(t0) - sum_log_g - d_total;
+  };
+  // theta_c from just above the highest death to 10 x the highest theta (log-spaced), p in
+  // [0.02, 8] (log-spaced).
+  const double tc_lo = top_death * (1 + 1e-6), tc_hi = 10 * std::max(top, top_death);
+  const int n_tc = 400, n_p = 300;
+  auto tc_at = [&](int i) { return tc_lo * std::pow(tc_hi / tc_lo, i / (n_tc - 1.0)); };
+  auto p_at = [&](int j) { return 0.02 * std::pow(8 / 0.02, j / (n_p - 1.0)); };
+  std::vector<double> grid(static_cast<std::size_t>(n_tc) * n_p);
+  double best = -std::numeric_limits<double>::infinity();
+  int bi = 0, bj = 0;
+  for (int i = 0; i < n_tc; ++i)
+    for (int j = 0; j < n_p; ++j) {
+      const double l = profile(tc_at(i), p_at(j), nullptr);
+      grid[static_cast<std::size_t>(i) * n_p + j] = l;
+      if (l > best) best = l, bi = i, bj = j;
+    }
+  f.theta_c = tc_at(bi);
+  f.p = p_at(bj);
+  f.log_likelihood = profile(f.theta_c, f.p, &f.t0);
+  // Profile intervals from the grid: the range of each parameter over the points within 3.84/2.
+  const double cut = best - 0.5 * kChi2One95;
+  int i_lo = n_tc, i_hi = -1, j_lo = n_p, j_hi = -1;
+  for (int i = 0; i < n_tc; ++i)
+    for (int j = 0; j < n_p; ++j)
+      if (grid[static_cast<std::size_t>(i) * n_p + j] >= cut)
+        i_lo = std::min(i_lo, i), i_hi = std::max(i_hi, i), j_lo = std::min(j_lo, j),
+        j_hi = std::max(j_hi, j);
+  f.theta_c_lo = tc_at(i_lo);
+  f.theta_c_hi = i_hi == n_tc - 1 ? kInf : tc_at(i_hi);
+  f.p_lo = j_lo == 0 ? 0.0 : p_at(j_lo);
+  f.p_hi = j_hi == n_p - 1 ? kInf : p_at(j_hi);
+  f.ok = std::isfinite(f.t0) && f.t0 > 0;
+  if (!f.ok) f.message = "no finite t0";
+  return f;
+}
+
 PooledFlux pool_live(const std::vector<RunLifetime>& runs) {
   PooledFlux p;
   double w = 0, wq = 0, wa = 0, w2e2 = 0;

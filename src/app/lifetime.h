@@ -9,6 +9,7 @@
 #pragma once
 
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "core/measure.h"
@@ -67,6 +68,31 @@ struct Survival {
   double longest = 0;  // s
 };
 Survival survival(const std::vector<Observation>& lifetimes, double resolution = 0.01);
+
+/// The paper's settling law read as the mean lifetime of saltation below the onset,
+/// tau(theta) = t0 [theta / (theta_c - theta)]^p for theta < theta_c (and no death at or above
+/// theta_c), fitted to the lifetimes of every run by maximum likelihood with censoring (each run
+/// an exponential lifetime of mean tau(theta)). theta_c is only bounded below by the highest
+/// theta at which a run died: runs alive at the cap above it are consistent with any theta_c
+/// under them. For given theta_c and p the best t0 is closed-form; theta_c and p are found on a
+/// grid refined around the best point, and the 95% intervals of p and theta_c are those of the
+/// profile likelihood (2 [l_max - l] <= 3.84, the other parameters at their best), read off the
+/// grid; an interval that reaches the grid's end is open there (p_hi = inf, theta_c_hi = inf).
+struct LifetimeLawFit {
+  bool ok = false;
+  std::string message;
+  double t0 = std::numeric_limits<double>::quiet_NaN();
+  double theta_c = t0, theta_c_lo = t0, theta_c_hi = t0;
+  double p = t0, p_lo = t0, p_hi = t0;
+  double log_likelihood = t0;
+  int runs = 0, deaths = 0, thetas = 0;
+};
+struct ThetaLifetimes {
+  double theta = 0;
+  std::vector<Observation> lifetimes;
+};
+LifetimeLawFit fit_lifetime_law(const std::vector<ThetaLifetimes>& data,
+                                double resolution = 0.01);
 
 /// The live flux of several runs pooled: the mean weighted by each run's live seconds; its error
 /// is the larger of the propagated block errors and the weighted scatter between the runs (two

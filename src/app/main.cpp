@@ -187,7 +187,8 @@ int main(int argc, char** argv) {
       "accuracy", "What accuracy costs: a grid over dt, stiffness, wind update, T_w, skin and grid; "
                   "writes accuracy.csv, accuracy.md and accuracy.png");
   accuracy->add_flag("--reduced", sa.reduced, "CI-sized grid and runs (a few minutes)");
-  accuracy->add_option("--out", sa.out_dir, "Output folder (default: docs)");
+  accuracy->add_option("--out", sa.out_dir,
+                       "Output folder (default: out/study; --out docs replaces the committed study)");
   accuracy->add_option("--jobs", sa.jobs, "Points run in parallel (default: the number of cores)");
   accuracy->add_option("--scene", sa.scene, "Scene of the flux runs (default: assets/scenes/onset.toml)");
   accuracy->add_option("--bed-cache", sa.bed_cache, "Folder of settled beds to reuse");

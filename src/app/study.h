@@ -13,7 +13,7 @@ namespace saltation {
 
 struct StudyOptions {
   bool reduced = false;           // CI-sized grid and runs
-  std::string out_dir = "docs";   // where accuracy.{csv,md,png} go
+  std::string out_dir = "out/study";  // where accuracy.{csv,md,png} go (docs/ holds the committed ones)
   int jobs = 0;                   // points run in parallel (0: the number of cores)
   std::string scene = "assets/scenes/onset.toml";  // the flux runs' scene
   std::string bed_cache;          // folder of settled beds ("" = settle every time)

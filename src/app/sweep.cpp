@@ -800,6 +800,9 @@ SweepCommands::SweepCommands(CLI::App& app) {
   figures_ = app.add_subcommand(
       "figures", "Draw Fig. 2, 3a, 3b, 3c (PNG + CSV) and the fits from DIR/results.csv");
   figures_->add_option("dir", figures_dir_, "Folder with results.csv (a merged sweep)")->required();
+  figures_->add_option("--out", figures_out_, "Folder of the figures (default: DIR/figures)");
+  figures_->add_flag("--force", force_,
+                     "Write into a folder that holds committed files (default: refuse)");
   figures_->add_flag("--no-png", no_png_, "The CSVs and fits only, no PNGs");
   figures_->add_flag("-q,--quiet", quiet_, "Print only errors");
 }
@@ -815,6 +818,16 @@ int SweepCommands::figures() const {
   FigureOptions o = figure_options(figures_dir_);
   o.png = !no_png_;
   o.quiet = quiet_;
+  o.out = figures_out_.empty() ? (fs::path(figures_dir_) / "figures").string() : figures_out_;
+  // A redraw from the committed results (whose run folders are not committed) would replace the
+  // committed figures with fewer rows: only when asked.
+  if (!force_ && holds_committed_files(o.out)) {
+    std::fprintf(stderr,
+                 "saltation figures: %s holds committed files; draw elsewhere with --out OUT, or "
+                 "replace them with --force\n",
+                 o.out.c_str());
+    return kExitBadInput;
+  }
   return make_figures(figures_dir_, o);
 }
 

@@ -124,8 +124,8 @@ class SweepCommands {
   double speed_ = 8.0;
   // merge / figures
   std::vector<std::string> dirs_;
-  std::string merge_out_, figures_dir_;
-  bool no_figures_ = false, no_png_ = false;
+  std::string merge_out_, figures_dir_, figures_out_;
+  bool no_figures_ = false, no_png_ = false, force_ = false;
 };
 
 }  // namespace saltation::sweep

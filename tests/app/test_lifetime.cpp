@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace saltation::sweep {
@@ -138,6 +139,64 @@ TEST(PoolLive, WeighsRunsByTheirLiveSeconds) {
   // Propagated: sqrt(1 + 9) 1e-4 / 4 = 7.9e-5, smaller.
   EXPECT_NEAR(p.error, 0.000375, 1e-12);
   EXPECT_TRUE(std::isnan(pool_live({dead}).mean));
+}
+
+}  // namespace
+}  // namespace saltation::sweep
+
+namespace saltation::sweep {
+namespace {
+
+// Lifetimes drawn from the settling law, 16 seeds at 6 theta below theta_c, capped at 40 s.
+std::vector<ThetaLifetimes> law_sample(std::mt19937_64& rng, double t0, double tc, double p) {
+  std::vector<ThetaLifetimes> data;
+  for (double theta : {0.003, 0.004, 0.005, 0.0055, 0.006, 0.0065}) {
+    std::exponential_distribution<double> life(1 / (t0 * std::pow(theta / (tc - theta), p)));
+    ThetaLifetimes d{theta, {}};
+    for (int s = 0; s < 16; ++s) {
+      const double t = life(rng);
+      d.lifetimes.push_back(t > 40 ? Observation{40, true} : Observation{t, false});
+    }
+    data.push_back(d);
+  }
+  return data;
+}
+
+TEST(LifetimeLaw, RecoversTheLawWithHonestIntervals) {
+  std::mt19937_64 rng(21);
+  int p_covered = 0, tc_covered = 0, n = 40;
+  double p_sum = 0;
+  for (int k = 0; k < n; ++k) {
+    const LifetimeLawFit f = fit_lifetime_law(law_sample(rng, 0.5, 0.007, 1.5));
+    ASSERT_TRUE(f.ok) << f.message;
+    p_covered += f.p_lo <= 1.5 && 1.5 <= f.p_hi;
+    tc_covered += f.theta_c_lo <= 0.007 && 0.007 <= f.theta_c_hi;
+    p_sum += f.p;
+  }
+  std::printf("p: mean %.3f, 95%% interval held 1.5 in %d of %d; theta_c's held 0.007 in %d\n",
+              p_sum / n, p_covered, n, tc_covered);
+  // 95% profile intervals on a grid: allow for the grid and for 40 samples.
+  EXPECT_GE(p_covered, 0.85 * n);
+  EXPECT_GE(tc_covered, 0.85 * n);
+  EXPECT_NEAR(p_sum / n, 1.5, 0.2);
+}
+
+TEST(LifetimeLaw, ThetaCIsBoundedBelowByTheHighestDeathOnly) {
+  // Deaths up to 0.005, runs alive at the cap from 0.006: theta_c may lie anywhere above 0.005,
+  // also below the highest theta of the data.
+  std::vector<ThetaLifetimes> data = {{0.003, {{0.3, false}, {0.4, false}, {0.2, false}}},
+                                      {0.004, {{0.9, false}, {1.4, false}, {0.6, false}}},
+                                      {0.005, {{3.0, false}, {5.0, false}, {40, true}}},
+                                      {0.006, {{40, true}, {40, true}, {40, true}}},
+                                      {0.007, {{40, true}, {40, true}, {40, true}}}};
+  const LifetimeLawFit f = fit_lifetime_law(data);
+  ASSERT_TRUE(f.ok) << f.message;
+  EXPECT_GT(f.theta_c, 0.005);
+  EXPECT_GE(f.theta_c_lo, 0.005);
+  EXPECT_LT(f.theta_c_lo, 0.007);
+  EXPECT_EQ(f.deaths, 8);
+  // Too few deaths.
+  EXPECT_FALSE(fit_lifetime_law({{0.003, {{0.3, false}}}, {0.004, {{40, true}}}}).ok);
 }
 
 }  // namespace

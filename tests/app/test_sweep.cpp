@@ -623,3 +623,42 @@ TEST(Sweep, RestartBranchPerturbsABedAtRestOnce) {
   for (const RunSpec& q : expand(load_plan(source("assets/plans/quick.toml")), {}))
     EXPECT_FALSE(q.identity().contains("perturb")) << q.rel;
 }
+
+TEST(Sweep, FiguresNeverOverwriteCommittedFilesUnlessAsked) {
+  // docs/reproduction/onset_250/figures is committed; its runs' folders are not, so a redraw
+  // there would replace the figures with fewer rows.
+  const std::string committed = source("docs/reproduction/onset_250");
+  if (!saltation::sweep::holds_committed_files(committed + "/figures"))
+    GTEST_SKIP() << "not a git checkout";
+  const fs::path fits = fs::path(committed) / "figures" / "fits.json";
+  const auto before = fs::last_write_time(fits);
+  Result r = run_saltation("figures " + committed + " --no-png");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("holds committed files"), std::string::npos) << r.output;
+  EXPECT_EQ(fs::last_write_time(fits), before);
+  // Elsewhere, from the committed results alone: Fig. 3 and, from the lifetimes, Fig. 3c's law.
+  const fs::path out = temp("redraw");
+  fs::remove_all(out);
+  r = run_saltation("figures " + source("docs/reproduction/lifetime_w250") + " --no-png --out " +
+                    out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "fig3.csv"));
+  nlohmann::json j;
+  std::ifstream(out / "fits.json") >> j;
+  ASSERT_TRUE(j.contains("fig3c_lifetimes")) << j.dump(2);
+  EXPECT_GT(j["fig3c_lifetimes"]["down"]["runs"].get<int>(), 0);
+  fs::remove_all(out);
+}
+
+TEST(Sweep, RedrawScriptDrawsFromTheCommittedResultsAlone) {
+  const fs::path out = temp("redraw-all");
+  fs::remove_all(out);
+  const std::string cmd = "SALTATION=" + std::string(SALTATION_EXE) + " " +
+                          source("scripts/redraw-figures.sh") + " " + out.string() +
+                          " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::exists(out / "onset_250" / "fits.json"));
+  EXPECT_TRUE(fs::exists(out / "lifetime_w250" / "fig3.csv"));
+  EXPECT_TRUE(fs::exists(out / "lifetime" / "compare.json"));
+  fs::remove_all(out);
+}
