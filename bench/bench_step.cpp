@@ -1,13 +1,23 @@
-// Particle-steps per second of the simulation core on one core: the paper's 500-grain scene with
-// every effect on (drag, lift, feedback, perturbation), and the same bed ten times wider (5 000).
-// Each case first runs 0.2 s of simulated time so that saltation is under way, then times a fixed
-// 60 000 steps (0.1 s), so every repetition does the same work.
+// Particle-steps per second of the simulation core on one core, in saturated transport: the
+// paper's 500-grain scene at theta = 0.1 (onset.toml) with every effect on (drag, lift, feedback,
+// perturbation) or with drag and feedback only, and the same bed ten times wider (5 000 grains).
+//
+// The figure is the one summary.json reports for a whole run (particle_steps_per_second: mobile
+// grains x steps / wall seconds), here over a fixed 60 000 steps (0.1 s) of saturated transport:
+// the state after 2 s of simulated time, when the flux has saturated. That state is simulated
+// once and kept in $SALTATION_BENCH_CACHE (default /tmp/saltation-bench-states), one file per case;
+// each repetition starts a World from it, runs 0.01 s (the wind's grain stress relaxes in
+// T_w = 1 ms) and then times the steps, so every repetition does the same work.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 
+#include "core/model.h"
 #include "core/run.h"
 #include "core/scene.h"
 
@@ -15,7 +25,10 @@ using namespace saltation;
 
 namespace {
 
-std::unique_ptr<Run> prepared(int grains, bool all_effects) {
+constexpr double kSaturated = 2.0;  // s of transport before the timed steps
+constexpr double kWarmUp = 0.01;    // s after a restart from the kept state
+
+std::vector<std::string> case_sets(int grains, bool all_effects) {
   const int widen = grains / 500;
   std::vector<std::string> sets = {"grains.count=" + std::to_string(grains),
                                    "domain.width=" + std::to_string(250 * widen),
@@ -29,24 +42,69 @@ std::unique_ptr<Run> prepared(int grains, bool all_effects) {
     std::istringstream words(extra);
     for (std::string w; words >> w;) sets.push_back(w);
   }
-  Scene scene = load_scene(std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/onset.toml", sets);
+  return sets;
+}
+
+Scene case_scene(const std::vector<std::string>& sets) {
+  return load_scene(std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/onset.toml", sets);
+}
+
+std::string state_file(const std::vector<std::string>& sets) {
+  const char* env = std::getenv("SALTATION_BENCH_CACHE");
+  const std::filesystem::path dir = env ? env : "/tmp/saltation-bench-states";
+  std::filesystem::create_directories(dir);
+  std::uint64_t h = 1469598103934665603ull;
+  for (const std::string& s : sets)
+    for (unsigned char c : s + ";") h = (h ^ c) * 1099511628211ull;
+  char name[64];
+  std::snprintf(name, sizeof name, "state-%s-%016llx.txt", SALTATION_VERSION,
+                static_cast<unsigned long long>(h));
+  return (dir / name).string();
+}
+
+// The grains after kSaturated s of transport: read from the kept file, or simulated and kept.
+Grains saturated_grains(const std::vector<std::string>& sets, const Model& model) {
+  const std::string path = state_file(sets);
+  Grains g;
+  if (std::ifstream in(path); in) {
+    double x, y, vx, vy, d;
+    int fixed;
+    while (in >> x >> y >> vx >> vy >> d >> fixed) g.add(x, y, vx, vy, d, model.rho_s, fixed != 0);
+    if (g.size() > 0) return g;
+  }
   RunOptions opt;
   opt.bed_cache = "/tmp/saltation-bench-beds";
-  auto run = std::make_unique<Run>(scene, opt);
-  return run;
+  Run run(case_scene(sets), opt);
+  World& world = const_cast<World&>(run.world());
+  while (world.time() < kSaturated) world.step();
+  const Grains& s = world.grains();
+  std::ofstream out(path + ".tmp");
+  out.precision(17);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    out << s.x[i] << ' ' << s.y[i] << ' ' << s.vx[i] << ' ' << s.vy[i] << ' ' << s.d[i] << ' '
+        << (s.is_fixed(i) ? 1 : 0) << '\n';
+  out.close();
+  std::filesystem::rename(path + ".tmp", path);
+  return s;
 }
 
 void BM_Step(benchmark::State& state) {
-  const int grains = static_cast<int>(state.range(0));
-  auto run = prepared(grains, state.range(1) != 0);
-  World& world = const_cast<World&>(run->world());
-  while (world.time() < 0.2) world.step();
+  const std::vector<std::string> sets =
+      case_sets(static_cast<int>(state.range(0)), state.range(1) != 0);
+  const Scene scene = case_scene(sets);
+  const Model model = resolve_model(scene);
+  World world(scene, model, saturated_grains(sets, model));
+  while (world.time() < kWarmUp) world.step();
   const double mobile = static_cast<double>(world.grains().mobile());
+  const long builds = world.neighbors().builds();
   for (auto _ : state) world.step();
   state.counters["particle_steps_per_s"] =
       benchmark::Counter(mobile * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["airborne"] = world.airborne();
   state.counters["grains"] = mobile;
+  state.counters["steps_per_rebuild"] =
+      static_cast<double>(state.iterations()) /
+      static_cast<double>(std::max(1L, world.neighbors().builds() - builds));
 }
 
 }  // namespace
