@@ -28,7 +28,7 @@ namespace {
 constexpr double kSaturated = 2.0;  // s of transport before the timed steps
 constexpr double kWarmUp = 0.01;    // s after a restart from the kept state
 
-std::vector<std::string> case_sets(int grains, bool all_effects) {
+std::vector<std::string> case_sets(int grains, bool all_effects, bool extra = true) {
   const int widen = grains / 500;
   std::vector<std::string> sets = {"grains.count=" + std::to_string(grains),
                                    "domain.width=" + std::to_string(250 * widen),
@@ -38,8 +38,8 @@ std::vector<std::string> case_sets(int grains, bool all_effects) {
     sets.push_back("perturbation.probability=0.2");
   }
   // Extra overrides for experiments: SALTATION_BENCH_SET="run.skin=0.5 wind.update_interval=20".
-  if (const char* extra = std::getenv("SALTATION_BENCH_SET")) {
-    std::istringstream words(extra);
+  if (const char* env = extra ? std::getenv("SALTATION_BENCH_SET") : nullptr) {
+    std::istringstream words(env);
     for (std::string w; words >> w;) sets.push_back(w);
   }
   return sets;
@@ -63,6 +63,8 @@ std::string state_file(const std::vector<std::string>& sets) {
 }
 
 // The grains after kSaturated s of transport: read from the kept file, or simulated and kept.
+// `sets` name the case without SALTATION_BENCH_SET's knobs: every setting of a knob starts from
+// the same state.
 Grains saturated_grains(const std::vector<std::string>& sets, const Model& model) {
   const std::string path = state_file(sets);
   Grains g;
@@ -93,7 +95,10 @@ void BM_Step(benchmark::State& state) {
       case_sets(static_cast<int>(state.range(0)), state.range(1) != 0);
   const Scene scene = case_scene(sets);
   const Model model = resolve_model(scene);
-  World world(scene, model, saturated_grains(sets, model));
+  World world(scene, model,
+              saturated_grains(case_sets(static_cast<int>(state.range(0)), state.range(1) != 0,
+                                         false),
+                               model));
   while (world.time() < kWarmUp) world.step();
   const double mobile = static_cast<double>(world.grains().mobile());
   const long builds = world.neighbors().builds();

@@ -1,6 +1,7 @@
 #include "core/model.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace saltation {
@@ -76,6 +77,9 @@ Model resolve_model(const Scene& sc) {
                      " s)"};
   }
   m.skin = sc.run.skin * m.d_mean;
+  m.dilute_speed = sc.run.dilute_steps > 0
+                       ? m.skin / (2.0 * m.dt * sc.run.dilute_steps)
+                       : std::numeric_limits<double>::infinity();
 
   m.wind_on = sc.wind.enabled;
   m.rho_a = sc.fluid.density;

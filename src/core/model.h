@@ -38,6 +38,7 @@ struct Model {
   double dt = 0;           // s
   double dt_limit = 0;     // s, undamped Verlet stability limit 2 / sqrt(2k)
   double skin = 0;         // m, neighbour-list skin
+  double dilute_speed = 0; // m/s, above which a grain leaves the Verlet list (inf: none)
 
   // Wind (meaningful when wind_on).
   bool wind_on = false;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace saltation {
 
@@ -16,6 +17,15 @@ void NeighborList::rebuild(const Grains& g) {
   disp_y_.assign(n, 0.0);
   max_disp2_ = 0;
   ++builds_;
+  // Which grains are dilute this time (frozen ones never are).
+  keep_.assign(n, 1.0);
+  dilute_.clear();
+  if (dilute_speed2_ < std::numeric_limits<double>::infinity())
+    for (std::size_t i = g.n_fixed; i < n; ++i)
+      if (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] > dilute_speed2_) {
+        keep_[i] = 0.0;
+        dilute_.push_back(static_cast<std::uint32_t>(i));
+      }
   if (n == 0) return;
 
   // Cells at least as wide as the largest interaction range, so neighbours are in the 3x3 block.
@@ -52,6 +62,7 @@ void NeighborList::rebuild(const Grains& g) {
   auto try_pair = [&](std::uint32_t a, std::uint32_t b) {
     if (a > b) std::swap(a, b);
     if (g.is_fixed(b)) return;  // a < b and b fixed: both frozen, they never interact
+    if (keep_[a] == 0.0 || keep_[b] == 0.0) return;  // dilute: found at every step instead
     const double dx = periodic_dx(g.x[b] - g.x[a], width_);
     const double dy = g.y[b] - g.y[a];
     const double reach = 0.5 * (g.d[a] + g.d[b]) + skin;
@@ -70,6 +81,66 @@ void NeighborList::rebuild(const Grains& g) {
       if (yy >= ny) continue;
       const std::size_t e = static_cast<std::size_t>(yy) * nx + (cx + o[0] + nx) % nx;
       for (std::uint32_t q = cell_start_[e]; q < cell_start_[e + 1]; ++q) try_pair(a, cell_items_[q]);
+    }
+  }
+  nx_ = nx, ny_ = ny, cw_ = cw, ch_ = ch, y_lo_ = y_lo;
+  dense_mobile_ = mobile_.size();
+  dense_fixed_ = fixed_.size();
+  refresh(g);
+}
+
+void NeighborList::find_dilute_pairs(const Grains& g) {
+  mobile_.resize(dense_mobile_);
+  fixed_.resize(dense_fixed_);
+  // Pairs within reach + skin, as in the list (a little more than the contacts: the pair passes
+  // test the overlap themselves).
+  auto add = [&](std::uint32_t a, std::uint32_t b, double dx, double dy) {
+    const double reach = 0.5 * (g.d[a] + g.d[b]) + skin_;
+    if (dx * dx + dy * dy >= reach * reach) return;
+    if (a > b) std::swap(a, b);
+    (g.is_fixed(a) ? fixed_ : mobile_).push_back({a, b});
+  };
+  // Against the grains of the list, through the build's cells (3 x 3 around the grain now).
+  for (std::uint32_t a : dilute_) {
+    const int cx = std::clamp(static_cast<int>(g.x[a] / cw_), 0, nx_ - 1);
+    const int cy = std::clamp(static_cast<int>((g.y[a] - y_lo_) / ch_), 0, ny_ - 1);
+    for (int oy = -1; oy <= 1; ++oy) {
+      const int yy = cy + oy;
+      if (yy < 0 || yy >= ny_) continue;
+      for (int ox = -1; ox <= 1; ++ox) {
+        if (nx_ == 1 && ox != 0) continue;  // one column: x neighbours are the cell itself
+        const std::size_t e = static_cast<std::size_t>(yy) * nx_ + (cx + ox + nx_) % nx_;
+        for (std::uint32_t q = cell_start_[e]; q < cell_start_[e + 1]; ++q) {
+          const std::uint32_t b = cell_items_[q];
+          if (keep_[b] == 0.0) continue;  // dilute: below
+          add(a, b, periodic_dx(g.x[b] - g.x[a], width_), g.y[b] - g.y[a]);
+        }
+      }
+    }
+  }
+  // Among themselves: sorted by x, each meets those ahead of it within the largest reach (and
+  // across the periodic boundary).
+  double d_max = 0;
+  for (std::uint32_t a : dilute_) d_max = std::max(d_max, g.d[a]);
+  const double range = d_max + skin_;
+  by_x_.assign(dilute_.begin(), dilute_.end());
+  std::sort(by_x_.begin(), by_x_.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return g.x[a] < g.x[b] || (g.x[a] == g.x[b] && a < b); });
+  const std::size_t m = by_x_.size();
+  if (width_ < 2 * range) {  // a box this narrow: every pair once, by brute force
+    for (std::size_t p = 0; p < m; ++p)
+      for (std::size_t k = p + 1; k < m; ++k)
+        add(by_x_[p], by_x_[k], periodic_dx(g.x[by_x_[k]] - g.x[by_x_[p]], width_),
+            g.y[by_x_[k]] - g.y[by_x_[p]]);
+    return;
+  }
+  for (std::size_t p = 0; p < m; ++p) {
+    const std::uint32_t a = by_x_[p];
+    for (std::size_t k = 1; k < m; ++k) {  // at most once around the box
+      const std::uint32_t b = by_x_[(p + k) % m];
+      const double ahead = g.x[b] - g.x[a] + (p + k >= m ? width_ : 0.0);
+      if (ahead >= range) break;
+      add(a, b, periodic_dx(g.x[b] - g.x[a], width_), g.y[b] - g.y[a]);
     }
   }
 }

@@ -2,9 +2,19 @@
 // It is rebuilt when some grain has moved more than skin/2 since the last build, so no contact
 // is ever missed. Pairs with a frozen grain are kept apart from mobile-mobile pairs so that the
 // contact pass needs no per-pair branch.
+//
+// The dilute phase (optional, set_dilute_speed): a few saltating grains cross half the skin in
+// a few steps and would force the whole dense bed to be rebuilt with them. Grains faster than
+// the dilute speed at a build are left out of the Verlet list; their contacts are looked up
+// again at every step (refresh): against the grains of the list through the build's cell grid
+// (those moved less than skin/2 since, and cells are wider than the largest reach plus the skin),
+// and against each other by a sweep along x. Their displacement does not make the list stale;
+// the next build sorts them again. The contacts found are exactly those of a full list; only the
+// order of the pairs, hence the round-off of the force sums, changes.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/grains.h"
@@ -23,13 +33,22 @@ class NeighborList {
 
   /// Builds the pair lists from the current positions and resets the displacement record.
   void rebuild(const Grains& g);
+  /// Grains faster than `speed` (m/s) at a build join the dilute phase; infinite: none (the
+  /// default, a plain Verlet list).
+  void set_dilute_speed(double speed) { dilute_speed2_ = speed * speed; }
+  /// The dilute grains' pairs at the current positions (after every move that did not make the
+  /// list stale; rebuild does it too). Nothing to do without dilute grains.
+  void refresh(const Grains& g) {
+    if (!dilute_.empty()) find_dilute_pairs(g);
+  }
+  std::size_t dilute_grains() const { return dilute_.size(); }
   /// Records a step's displacement of mobile grain i; cheap, called from the position update.
   void moved(std::size_t i, double dx, double dy) {
     double& ux = disp_x_[i];
     double& uy = disp_y_[i];
     ux += dx;
     uy += dy;
-    const double d2 = ux * ux + uy * uy;
+    const double d2 = (ux * ux + uy * uy) * keep_[i];  // dilute grains (keep_ = 0) do not count
     if (d2 > max_disp2_ || d2 != d2) max_disp2_ = d2;  // a NaN sticks: stale() then says so
   }
   /// True when a grain has moved far enough that a contact could be missed.
@@ -41,9 +60,19 @@ class NeighborList {
   double skin() const { return skin_; }
 
  private:
+  void find_dilute_pairs(const Grains& g);
+
   double width_, height_, skin_;
   std::vector<Pair> mobile_, fixed_;
   std::vector<double> disp_x_, disp_y_;
+  // Dilute phase: its grains, 1 for a grain of the list and 0 for a dilute one (a NaN
+  // displacement times 0 stays NaN), and the lengths of the lists' dense parts.
+  double dilute_speed2_ = std::numeric_limits<double>::infinity();
+  std::vector<std::uint32_t> dilute_, by_x_;
+  std::vector<double> keep_;
+  std::size_t dense_mobile_ = 0, dense_fixed_ = 0;
+  int nx_ = 1, ny_ = 1;
+  double cw_ = 1, ch_ = 1, y_lo_ = 0;
   double max_disp2_ = 0;
   long builds_ = 0;
   // Cell grid scratch (counting sort of grains into cells).

@@ -326,6 +326,7 @@ std::vector<Field> make_fields() {
       boolean(KEY(run, stop_when_settled)),
       real(KEY(run, settle_window), Limits("s").gt(0)),
       real(KEY(run, skin), Limits("D_mean").gt(0).le(5)),
+      integer(KEY(run, dilute_steps), Limits().ge(0).le(1000000)),
       word(KEY(run, preset), {"draft", "standard", "reference"}),
       real(KEY(domain, width), Limits("D_mean").ge(4)),
       real(KEY(domain, height), Limits("D_mean").ge(4)),

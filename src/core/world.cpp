@@ -76,6 +76,7 @@ World::World(const Scene& scene, const Model& model, Grains grains)
     effects_.push_back("perturbation");
   }
   if (!timeline_.events.empty()) effects_.push_back("events");
+  neighbors_.set_dilute_speed(model_.dilute_speed);
   grains_changed();
 }
 
@@ -90,6 +91,8 @@ void World::step() {
   if (neighbors_.stale()) {
     check_at(steps_ + 1, t_ + model_.dt);          // a guard at every rebuild: cheap, and on time
     neighbors_.rebuild(grains_);
+  } else {
+    neighbors_.refresh(grains_);                   // the dilute grains' pairs (if any)
   }
   start_forces();                                  // a = -g e_y
   add_contact_forces(model_, neighbors_, grains_);

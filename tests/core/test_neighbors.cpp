@@ -181,3 +181,76 @@ TEST(Neighbor, WorldRebuildsTheListTheStepAGrainPassesHalfTheSkin) {
 
 }  // namespace
 }  // namespace saltation
+
+namespace saltation {
+namespace {
+
+// The dilute phase: fast grains leave the Verlet list and are paired again at every step; after
+// any sequence of moves that leaves the list fresh, every contact is listed exactly once.
+TEST(Neighbor, DilutePhaseMissesNoContactAsItsGrainsFlyThroughTheBed) {
+  for (std::uint64_t seed : {4, 5, 6}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const double width_d = 120, height_d = 30, width = width_d * kD, skin = 0.3 * kD;
+    Grains g = random_grains(width_d, height_d, 100, 900, seed);
+    std::mt19937_64 rng(seed + 100);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (std::size_t i = g.n_fixed; i < g.size(); ++i)
+      if (i % 15 == 0) g.vx[i] = 5.0, g.vy[i] = 0.5 * u(rng);  // one grain in 15 is fast
+    NeighborList list(width, height_d * kD, skin);
+    list.set_dilute_speed(1.0);
+    list.rebuild(g);
+    ASSERT_GT(list.dilute_grains(), 50u);
+    int refreshed = 0;
+    for (int step = 0; step < 60; ++step) {
+      // Slow grains creep (a tenth of the skin per 10 steps), fast ones jump up to 3 D.
+      for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+        const bool fast = g.vx[i] > 1;
+        const double dx = (fast ? 3 * kD : 0.01 * skin) * u(rng);
+        const double dy = (fast ? 1 * kD : 0.01 * skin) * u(rng);
+        list.moved(i, dx, dy);
+        g.x[i] = std::fmod(g.x[i] + dx + width, width);
+        g.y[i] += dy;
+      }
+      if (list.stale()) {
+        list.rebuild(g);
+      } else {
+        list.refresh(g);
+        ++refreshed;
+      }
+      PairSet seen;
+      for (const Pair& p : list.mobile_pairs()) {
+        ASSERT_LT(p.i, p.j);
+        ASSERT_FALSE(g.is_fixed(p.i));
+        ASSERT_TRUE(seen.insert({p.i, p.j}).second) << "pair twice " << p.i << "-" << p.j;
+      }
+      for (const Pair& p : list.fixed_pairs()) {
+        ASSERT_TRUE(g.is_fixed(p.i) && !g.is_fixed(p.j));
+        ASSERT_TRUE(seen.insert({p.i, p.j}).second) << "pair twice " << p.i << "-" << p.j;
+      }
+      long missing = 0;
+      for (const auto& p : brute_force_pairs(g, width, 0.0))  // the contacts now
+        missing += !seen.count(p);
+      ASSERT_EQ(missing, 0) << "step " << step;
+    }
+    EXPECT_GT(refreshed, 40);  // the fast grains' jumps did not make the list stale
+  }
+}
+
+TEST(Neighbor, WithoutADiluteSpeedTheListIsThePlainVerletList) {
+  const double width = 120 * kD, skin = 0.3 * kD;
+  Grains g = random_grains(120, 30, 100, 900, 7);
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) g.vx[i] = 5.0;
+  NeighborList plain(width, 30 * kD, skin), off(width, 30 * kD, skin);
+  off.set_dilute_speed(std::numeric_limits<double>::infinity());
+  plain.rebuild(g);
+  off.rebuild(g);
+  EXPECT_EQ(off.dilute_grains(), 0u);
+  ASSERT_EQ(plain.mobile_pairs().size(), off.mobile_pairs().size());
+  for (std::size_t k = 0; k < plain.mobile_pairs().size(); ++k) {
+    EXPECT_EQ(plain.mobile_pairs()[k].i, off.mobile_pairs()[k].i);
+    EXPECT_EQ(plain.mobile_pairs()[k].j, off.mobile_pairs()[k].j);
+  }
+}
+
+}  // namespace
+}  // namespace saltation
