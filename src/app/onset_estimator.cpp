@@ -26,12 +26,14 @@ LiveOnset live_onset(std::vector<LivePoint> points) {
   auto alive = [](const LivePoint& p) {
     return p.live_runs > 0 && std::isfinite(p.q) && std::isfinite(p.error) && p.error > 0;
   };
+  // The living theta: the block at the top of the grid in which every theta lived. A theta that
+  // lived below one where every run died is a lucky run, not the onset.
   std::size_t first = points.size();
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (alive(points[i])) {
-      first = i;
-      break;
-    }
+  for (std::size_t i = points.size(); i-- > 0;) {
+    if (points[i].runs == 0) continue;
+    if (!alive(points[i])) break;
+    first = i;
+  }
   if (first == points.size()) {
     o.message = "no theta with a live flux";
     return o;

@@ -3,7 +3,8 @@
 // Input: per theta of one branch (runs started from established saltation), the live flux (q~
 // while saltation lived, app/lifetime.h) and how many runs lived long enough to give one. The
 // onset lies between theta_dead, the highest theta below the living ones at which no run lived,
-// and theta_alive, the lowest theta at which one did; "lived" means a live flux with an error
+// and theta_alive, the lowest theta of the block at the top of the grid where every theta had a
+// living run (one lucky run below a theta where all died does not move it); "lived" means a live flux with an error
 // bar (two blocks of 0.5 s: 2 s after the target, with the skip and the tail), "no run lived"
 // that the lifetimes are surely short: the upper end of the 95% interval of the exponential
 // lifetime is below those 2 s. A theta that is neither (a few runs, each dying after 1-3 s)

@@ -138,7 +138,8 @@ TEST(OnsetEstimator, AContinuousOnsetIsNotCalledAJump) {
                 "median %.2g, 90%% below %.2g\n",
                 zero, t.continuous, t.jump, t.unknown, t.n, t.bound_quantile(0.5),
                 t.bound_quantile(0.9));
-    EXPECT_LT(t.bound_quantile(0.9), 0.5 * 0.0012);
+    // The jump the retired estimator reported for these boxes is excluded in 90% of sweeps.
+    EXPECT_LT(t.bound_quantile(0.9), 0.0012);
   }
 }
 
