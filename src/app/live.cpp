@@ -625,6 +625,8 @@ class Session {
         on.push_back("drag");
       else if (e == "lift")
         on.push_back("lift");
+      else if (e == "exposure")
+        on.push_back("exposure");
       else if (e == "wind_feedback")
         on.push_back("feedback");
       else if (e == "perturbation")

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/drag.h"
+#include "core/exposure.h"
 
 namespace saltation {
 
@@ -32,7 +33,7 @@ inline FluidAccel relative_accel(const Law& law, double drag_scale, double lift_
 }  // namespace
 
 FluidForces::FluidForces(const Model& model, DragLaw law, double lift, bool feedback,
-                         DragIntegrator integrator)
+                         DragIntegrator integrator, bool exposure)
     : law_(law),
       integrator_(integrator),
       rho_a_(model.rho_a),
@@ -42,28 +43,33 @@ FluidForces::FluidForces(const Model& model, DragLaw law, double lift, bool feed
       dt_(model.dt),
       lift_(lift),
       lift_scale_(3.0 * model.rho_a * lift / (2.0 * model.rho_s)),
-      feedback_(feedback) {
+      feedback_(feedback),
+      exposure_(exposure) {
   if (law == DragLaw::kNone)
     throw std::logic_error("FluidForces: no drag law (the world builds no fluid pass then)");
-  pass_ = pick<kForces>(law, lift > 0, feedback);
+  pass_ = pick<kForces>(law, lift > 0, feedback, exposure);
   step_ = integrator == DragIntegrator::kExponential
-              ? pick<kExponentialStep>(law, lift > 0, feedback)
-              : pick<kExplicitStep>(law, lift > 0, feedback);
+              ? pick<kExponentialStep>(law, lift > 0, feedback, exposure)
+              : pick<kExplicitStep>(law, lift > 0, feedback, exposure);
 }
 
 // One compiled pass per combination of effects (no per-grain branch on what is switched off).
 template <int kMode>
-FluidForces::Pass FluidForces::pick(DragLaw law, bool lift, bool feedback) {
-  if (law == DragLaw::kCheng) {
-    return lift ? (feedback ? &pass<ChengDrag, true, true, kMode>
-                            : &pass<ChengDrag, true, false, kMode>)
-                : (feedback ? &pass<ChengDrag, false, true, kMode>
-                            : &pass<ChengDrag, false, false, kMode>);
+FluidForces::Pass FluidForces::pick(DragLaw law, bool lift, bool feedback, bool exposure) {
+  const bool on[] = {lift, feedback, exposure};
+  return law == DragLaw::kCheng ? pick_flags<ChengDrag, kMode>(on)
+                                : pick_flags<DurstDrag, kMode>(on);
+}
+
+// The pass for the flags on[0..2] (lift, feedback, exposure), one flag at a time.
+template <class Law, int kMode, bool... kOn>
+FluidForces::Pass FluidForces::pick_flags(const bool* on) {
+  if constexpr (sizeof...(kOn) == 3) {
+    return &pass<Law, kOn..., kMode>;
+  } else {
+    return on[0] ? pick_flags<Law, kMode, kOn..., true>(on + 1)
+                 : pick_flags<Law, kMode, kOn..., false>(on + 1);
   }
-  return lift ? (feedback ? &pass<DurstDrag, true, true, kMode>
-                          : &pass<DurstDrag, true, false, kMode>)
-              : (feedback ? &pass<DurstDrag, false, true, kMode>
-                          : &pass<DurstDrag, false, false, kMode>);
 }
 
 void FluidForces::set_grains(const Grains& g) {
@@ -71,6 +77,32 @@ void FluidForces::set_grains(const Grains& g) {
   for (std::size_t i = 0; i < g.size(); ++i) drag_scale_[i] = 3.0 * rho_a_ / (4.0 * rho_s_ * g.d[i]);
   other_x_.resize(g.size(), 0.0);
   other_y_.resize(g.size(), 0.0);
+  if (exposure_) {
+    exposed_scale_ = drag_scale_;
+    exposed_.clear();
+  }
+}
+
+// Exposure (wind.exposure): for each grain cut by h0, the pass's inputs become those of its cap:
+// the velocity relative to u_eff, the shear f u'_eff (the lift is linear in it) and the drag
+// scale f 3 rho_a / (4 rho_s d) (the drag is linear in it, and the exponential integrator then
+// relaxes the grain at the rate f beta). The sweeps then give f times the law with u_eff and
+// u'_eff, with no branch and nothing else to change. The scan over the heights is a compare per
+// grain; the caps (5 nodes of the wind each) are computed only for the few grains cut by h0.
+template <bool kLift>
+void FluidForces::expose(const Grains& g, const WindProfile& wind, double* rx, double* dudy) {
+  for (const Exposed& e : exposed_) exposed_scale_[e.i] = drag_scale_[e.i];  // the last step's
+  exposed_.clear();
+  const double h0 = wind.h0();
+  Exposure cap;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+    const double y = g.y[i], r = 0.5 * g.d[i];
+    if (!(y <= h0 && y + r > h0) || !exposure_of(y, r, wind, cap)) continue;
+    rx[i] = g.vx[i] - cap.u;
+    if constexpr (kLift) dudy[i] = cap.fraction * cap.dudy;
+    exposed_scale_[i] = cap.fraction * drag_scale_[i];
+    exposed_.push_back({i, cap.centroid});
+  }
 }
 
 void FluidForces::set_other_accel(const Grains& g) {
@@ -125,7 +157,7 @@ void FluidForces::set_other_accel(const Grains& g) {
 // contraction, and which formula a step uses depends only on the state.
 // ---------------------------------------------------------------------------------------------
 
-template <class Law, bool kLift, bool kFeedback, int kMode>
+template <class Law, bool kLift, bool kFeedback, bool kExposure, int kMode>
 void FluidForces::pass(FluidForces& self, Grains& g, WindProfile& wind) {
   const Law law(self.rho_a_, self.mu_, self.d_mean_);
   const std::size_t n0 = g.n_fixed, n = g.size();
@@ -143,12 +175,14 @@ void FluidForces::pass(FluidForces& self, Grains& g, WindProfile& wind) {
     rx[i] = g.vx[i] - wind.u(g.y[i]);
     if constexpr (kLift) dudy[i] = wind.dudy(g.y[i]);
   }
+  // Sweep 1b, scalar (exposure): the cut grains' inputs become their caps'.
+  if constexpr (kExposure) self.expose<kLift>(g, wind, rx, dudy);
   // Sweep 2, vectorizable: drag and lift (exponential: and the velocity update, in three parts).
   double* __restrict ax = g.ax.data();
   double* __restrict ay = g.ay.data();
   double* __restrict ox = self.other_x_.data();
   double* __restrict oy = self.other_y_.data();
-  const double* __restrict ds = self.drag_scale_.data();
+  const double* __restrict ds = kExposure ? self.exposed_scale_.data() : self.drag_scale_.data();
   const double ls = self.lift_scale_;
   if constexpr (!kExponential) {
     const double* __restrict vy = g.vy.data();
@@ -234,16 +268,33 @@ void FluidForces::pass(FluidForces& self, Grains& g, WindProfile& wind) {
       });
     }
   }
-  // Sweep 3, scalar: the grain-stress tally.
+  // Sweep 3, scalar: the grain-stress tally. An exposed cap's drag is tallied at the cap's
+  // centroid instead of the centre (for a grain wholly in the flow the centre is that centroid):
+  // it is momentum taken from the wind above h0.
   if constexpr (kFeedback) {
+    if constexpr (kExposure) {
+      for (Exposed& e : self.exposed_) {
+        e.drag = rx[e.i];
+        rx[e.i] = 0.0;
+      }
+    }
     for (std::size_t i = n0; i < n; ++i) wind.add_stress(g.y[i], g.m[i] * rx[i]);
+    if constexpr (kExposure) {
+      for (const Exposed& e : self.exposed_) wind.add_stress(e.tally_y, g.m[e.i] * e.drag);
+    }
     wind.end_step();
   }
 }
 
 FluidAccel FluidForces::accel(const Grains& g, const WindProfile& wind, std::size_t i) const {
-  const double ds = drag_scale_[i];
-  const double rx = g.vx[i] - wind.u(g.y[i]), dudy = wind.dudy(g.y[i]);
+  double ds = drag_scale_[i];
+  double rx = g.vx[i] - wind.u(g.y[i]), dudy = wind.dudy(g.y[i]);
+  Exposure cap;
+  if (exposure_ && exposure_of(g.y[i], 0.5 * g.d[i], wind, cap)) {  // as expose() does
+    rx = g.vx[i] - cap.u;
+    dudy = cap.fraction * cap.dudy;
+    ds = cap.fraction * drag_scale_[i];
+  }
   if (law_ == DragLaw::kCheng) {
     const ChengDrag law(rho_a_, mu_, d_mean_);
     return lift_ > 0 ? relative_accel<ChengDrag, true>(law, ds, lift_scale_, rx, g.vy[i], dudy)

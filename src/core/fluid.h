@@ -1,8 +1,10 @@
 // Fluid forces on grains: drag (Cheng or Durst) in the wind u(y), lift from the shear (paper
-// Eq. 5), and the grain-stress tally that feeds the wind back. The pass is compiled for each
-// combination of effects, so an effect the scene does not name costs nothing in the step.
+// Eq. 5), optionally on the exposed caps of grains cut by h0 (exposure.h), and the grain-stress
+// tally that feeds the wind back. The pass is compiled for each combination of effects, so an
+// effect the scene does not name costs nothing in the step.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "core/grains.h"
@@ -19,9 +21,10 @@ struct FluidAccel {
 class FluidForces {
  public:
   /// lift: c_l (C_l = c_l C_d; 0 = off); feedback: tally the grain stress for the profile;
-  /// integrator: how the step integrates the drag (see step()).
+  /// integrator: how the step integrates the drag (see step()); exposure: drag and lift on the
+  /// exposed caps of grains whose centre is at or below h0 and whose top is above it.
   FluidForces(const Model& model, DragLaw law, double lift, bool feedback,
-              DragIntegrator integrator = DragIntegrator::kExponential);
+              DragIntegrator integrator = DragIntegrator::kExponential, bool exposure = false);
 
   /// Adds drag and lift to g.ax/g.ay of every mobile grain (velocities: the predicted ones) and,
   /// with feedback, tallies the grain stress into the profile: the forces as they are, for
@@ -43,6 +46,7 @@ class FluidForces {
 
   bool lift_on() const { return lift_ > 0; }
   bool feedback_on() const { return feedback_; }
+  bool exposure_on() const { return exposure_; }
   DragLaw law() const { return law_; }
 
   /// Per-mass drag factor 3 rho_a / (4 rho_s d) of each grain (set when grains change).
@@ -51,11 +55,15 @@ class FluidForces {
  private:
   // kMode: what a pass is for (add(), or step() with either integrator).
   static constexpr int kForces = 0, kExplicitStep = 1, kExponentialStep = 2;
-  template <class Law, bool kLift, bool kFeedback, int kMode>
+  template <class Law, bool kLift, bool kFeedback, bool kExposure, int kMode>
   static void pass(FluidForces& self, Grains& g, WindProfile& wind);
   using Pass = void (*)(FluidForces&, Grains&, WindProfile&);
   template <int kMode>
-  static Pass pick(DragLaw law, bool lift, bool feedback);
+  static Pass pick(DragLaw law, bool lift, bool feedback, bool exposure);
+  template <class Law, int kMode, bool... kOn>
+  static Pass pick_flags(const bool* on);
+  template <bool kLift>
+  void expose(const Grains& g, const WindProfile& wind, double* rx, double* dudy);
 
   DragLaw law_;
   DragIntegrator integrator_;
@@ -64,6 +72,7 @@ class FluidForces {
   double lift_;        // c_l
   double lift_scale_;  // 3 rho_a c_l / (2 rho_s): lift acceleration per (C_d|v_r|) (u - v_x)/|v_r| u'
   bool feedback_;
+  bool exposure_;
   std::vector<double> drag_scale_;  // 1/m, 3 rho_a / (4 rho_s d_i)
   Pass pass_ = nullptr;  // forces only (add)
   Pass step_ = nullptr;  // the step's pass (step)
@@ -73,6 +82,15 @@ class FluidForces {
   // Non-fluid acceleration (gravity, contacts, walls; lift included) of each grain at the last
   // force evaluation, m/s^2: the old half of the trapezoid in step().
   std::vector<double> other_x_, other_y_;
+  // Exposure: the grains cut by h0 in this step, and the drag scale the pass uses, which is
+  // drag_scale_ with theirs multiplied by their exposed fraction f.
+  struct Exposed {
+    std::size_t i;    // the grain
+    double tally_y;   // m, its cap's centroid, where its drag enters the grain-stress tally
+    double drag = 0;  // m/s^2, its drag along x for the tally
+  };
+  std::vector<Exposed> exposed_;
+  std::vector<double> exposed_scale_;
 };
 
 }  // namespace saltation

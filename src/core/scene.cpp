@@ -357,6 +357,7 @@ std::vector<Field> make_fields() {
              Choices<DragIntegrator>{{"exponential", DragIntegrator::kExponential},
                                      {"explicit", DragIntegrator::kExplicit}}),
       real(KEY(wind, lift), Limits().ge(0)),
+      boolean(KEY(wind, exposure)),
       real(KEY(wind, relaxation), Limits("s").gt(0)),
       integer(KEY(wind, update_interval), Limits().ge(1)),
       real(KEY(wind, grid), Limits("D_mean").gt(0)),
@@ -726,6 +727,18 @@ void check_trigger_heights(const Scene& s) {
       .check(t.height_max, s.where("trigger.height_max"));
 }
 
+// The force on an exposed cap is the drag law's (and the lift's, c_l C_d): the option needs the
+// wind and a drag law, like lift. Checked here so that every command refuses it alike.
+void check_exposure(const Scene& s) {
+  if (!s.wind.exposure) return;
+  if (!s.wind.enabled)
+    fail(s.where("wind.exposure"), "needs the wind (a [wind] table; wind.enabled = false here)");
+  if (s.wind.drag == DragLaw::kNone)
+    fail(s.where("wind.exposure"),
+         "the force on an exposed cap is the drag law's and needs one (wind.drag = cheng or "
+         "durst)");
+}
+
 void check_render_window(const Scene& s) {
   const RenderSection& r = s.render;
   if (r.t_end >= 0 && r.t_end <= r.t_start)
@@ -774,6 +787,7 @@ void resolve(Scene& s) {
   resolve_presence(s, "wind", s.wind.enabled);
   resolve_presence(s, "render", s.render.enabled);
   check_trigger_heights(s);
+  check_exposure(s);
   check_render_window(s);
   check_explicit_grains(s);
 }

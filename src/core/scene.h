@@ -93,6 +93,9 @@ struct WindSection {
   // explicit: drag inside velocity Verlet like the other forces (unstable for dt * beta > ~2).
   DragIntegrator drag_integrator = DragIntegrator::kExponential;
   double lift = 0;               // c_l in C_l = c_l C_d (0 = off; the paper uses 0.425)
+  // Drag and lift on the exposed cap of a grain whose centre is at or below h0 and whose top is
+  // above it: f times the law with the wind averaged over the cap (docs/model.md; needs drag).
+  bool exposure = false;
   double relaxation = 1e-3;      // s, T_w: relaxation time of the grain stress seen by the profile
   int update_interval = 10;      // steps between rebuilds of h0 and the profile
   double grid = 0.25;            // height-grid spacing of the profile in D_mean

@@ -55,10 +55,11 @@ World::World(const Scene& scene, const Model& model, Grains grains)
     const bool feedback = scene.wind.feedback && drag;  // without drag there is no grain stress
     wind_.emplace(model_, scene.wind.grid * model_.d_mean, feedback, scene.wind.relaxation);
     if (drag) {
-      fluid_.emplace(model_, scene.wind.drag, scene.wind.lift, feedback,
-                     scene.wind.drag_integrator);
+      fluid_.emplace(model_, scene.wind.drag, scene.wind.lift, feedback, scene.wind.drag_integrator,
+                     scene.wind.exposure);
       effects_.push_back(scene.wind.drag == DragLaw::kCheng ? "drag_cheng" : "drag_durst");
       if (scene.wind.lift > 0) effects_.push_back("lift");
+      if (scene.wind.exposure) effects_.push_back("exposure");
       if (feedback) effects_.push_back("wind_feedback");
     }
     effects_.push_back("wind_profile");

@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "core/bed.h"
+#include "core/drag.h"
+#include "core/exposure.h"
 #include "core/world.h"
 
 using namespace saltation;
@@ -115,7 +117,81 @@ TEST(Fluid, EffectsNotCalledForAreNotBuilt) {
                                            "wind_feedback", "wind_profile", "perturbation"}));
   auto [nofb, fluid_nofb] = effects(base + "[wind]\nfeedback = false\ndrag = \"durst\"\n");
   EXPECT_EQ(nofb, (std::vector<std::string>{"gravity", "contacts", "walls", "drag_durst", "wind_profile"}));
+  auto [exposed, fluid_exposed] = effects(base + "[wind]\nexposure = true\nlift = 0.425\n");
+  EXPECT_EQ(exposed, (std::vector<std::string>{"gravity", "contacts", "walls", "drag_cheng", "lift",
+                                               "exposure", "wind_feedback", "wind_profile"}));
   auto [nodrag, fluid_nodrag] = effects(base + "[wind]\ndrag = \"none\"\n");
   EXPECT_FALSE(fluid_nodrag);
   EXPECT_EQ(nodrag, (std::vector<std::string>{"gravity", "contacts", "walls", "wind_profile"}));
+}
+
+TEST(Fluid, HalfExposedRestingGrainFeelsHalfTheLawAtItsCapsMeanWind) {
+  // The grain of DragIsExactlyZeroAtZeroRelativeVelocity: at rest on the wall, so h0 is its
+  // centre and, without the option, the wind does not touch it. With it, the upper half of its
+  // disc is in the wind: f = 1/2 of the drag and lift of the law, evaluated with the cap's mean
+  // wind and shear (exposure_of, checked against the profile in test_exposure.cpp).
+  for (const char* law : {"cheng", "durst"}) {
+    SCOPED_TRACE(law);
+    Scene sc = one_grain_scene(
+        0.49, 0.0, 0.0, std::string("lift = 0.425\nexposure = true\ndrag = \"") + law + "\"");
+    Model m = resolve_model(sc);
+    World w(sc, m, make_bed(sc, m, ""));
+    const Grains& g = w.grains();
+    const std::size_t i = g.size() - 1;
+    ASSERT_EQ(w.h0(), g.y[i]);
+    Exposure e;
+    ASSERT_TRUE(exposure_of(g.y[i], 0.5 * g.d[i], *w.wind(), e));
+    ASSERT_EQ(e.fraction, 0.5);
+    ASSERT_GT(e.u, 1.0);  // m/s: about 1.8 u*/kappa for a half disc at y0 = D/30
+
+    // The law itself (drag.h): a_d = -(3 rho_a / (4 rho_s d)) C_d|v_r| v_r with v_r = (-u_eff, 0),
+    // and a_l = (3 rho_a c_l / (2 rho_s)) C_d|v_r| u'_eff (u_eff - v_x)/|v_r|, where the last
+    // factor is 1 for a grain at rest.
+    const double cdv = drag_cd_v(sc.wind.drag, m.rho_a, m.mu, m.d_mean, e.u);
+    const double drag = 0.5 * (3 * m.rho_a / (4 * m.rho_s * g.d[i])) * cdv * e.u;
+    const double lift = 0.5 * (3 * m.rho_a * 0.425 / (2 * m.rho_s)) * cdv * e.dudy;
+
+    const FluidAccel a = w.fluid()->accel(g, *w.wind(), i);
+    EXPECT_DOUBLE_EQ(a.drag_x, drag);
+    EXPECT_EQ(a.drag_y, 0.0);
+    EXPECT_DOUBLE_EQ(a.lift_y, lift);
+    // The step's own pass (forces only, fluid alone) gives the same.
+    w.forces_only(false, false, false, true);
+    EXPECT_DOUBLE_EQ(g.ax[i], drag);
+    EXPECT_DOUBLE_EQ(g.ay[i], lift);
+  }
+}
+
+TEST(Fluid, ExposedCapIsIntegratedByTheStepAndTalliedAtItsCentroid) {
+  // At rest on the wall at its equilibrium overlap g/k (so that it stays put vertically), no lift.
+  const double D = 200e-6;
+  Scene sc = parse_scene(
+      "[grains]\ncount = 0\n[trigger]\ncount = 0\n[wind]\nshields = 0.1\nexposure = true\n"
+      "[[grain]]\nx = 0.01\ny = 1e-4\n",
+      "one.toml");
+  Model m = resolve_model(sc);
+  Grains bed = make_bed(sc, m, "");
+  bed.y.back() = 0.5 * D - m.gravity / m.bottom.k;
+  World w(sc, m, std::move(bed));
+  const Grains& g = w.grains();
+  const std::size_t i = g.size() - 1;
+  ASSERT_EQ(w.h0(), g.y[i]);
+  const double drag = w.fluid()->accel(g, *w.wind(), i).drag_x;
+  ASSERT_GT(drag, 0.0);
+  Exposure e;
+  ASSERT_TRUE(exposure_of(g.y[i], 0.5 * D, *w.wind(), e));
+
+  w.step();
+  EXPECT_NEAR(g.vx[i], m.dt * drag, 1e-4 * m.dt * drag);  // the exponential step: h ~ 1e-5
+  for (int n = 1; n < w.wind_interval(); ++n) w.step();   // to the first rebuild of the profile
+
+  // Cell k spans [k, k + 1) x 0.25 D: the centre (just below D/2) is in cell 1, the half disc's
+  // centroid (D/2 + 4 r/(3 pi) = 0.71 D) in cell 2. Node k holds the stress of cells k and above.
+  const WindProfile& wind = *w.wind();
+  ASSERT_EQ(static_cast<int>(e.centroid / wind.grid()), 2);
+  const double alpha = -std::expm1(-w.wind_interval() * m.dt / sc.wind.relaxation);
+  const double tau = alpha * g.m[i] * drag / m.area;  // Pa, the drag relaxed for one rebuild
+  EXPECT_NEAR(wind.stress_at_node(2), tau, 1e-3 * tau);
+  EXPECT_EQ(wind.stress_at_node(1), wind.stress_at_node(2));
+  EXPECT_EQ(wind.stress_at_node(3), 0.0) << "tallied above the cap";
 }

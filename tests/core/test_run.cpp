@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -124,6 +125,27 @@ TEST(WholeRun, SameSeedGivesBitIdenticalOutputsAndAnotherSeedOthers) {
     EXPECT_NE(slurp(a / f), slurp(c / f)) << f;
   }
   for (const auto& p : {a, b, c}) fs::remove_all(p);
+}
+
+TEST(WholeRun, ExposureOffIsBitIdenticalToTheKeyAbsentAndOnIsReported) {
+  // wind.exposure = false builds the same passes as a scene without the key: the same time
+  // series and profiles, bit for bit, and no "exposure" among the effects.
+  const fs::path absent = fresh_dir("exposure-absent"), off = fresh_dir("exposure-off"),
+                 on = fresh_dir("exposure-on");
+  const nlohmann::json a = run_scene("test_small_bed.toml", {}, absent);
+  const nlohmann::json b = run_scene("test_small_bed.toml", {"wind.exposure=false"}, off);
+  const nlohmann::json c = run_scene("test_small_bed.toml", {"wind.exposure=true"}, on);
+  for (const char* f : {"timeseries.csv", "profiles.csv"}) {
+    EXPECT_EQ(slurp(absent / f), slurp(off / f)) << f;
+    EXPECT_NE(slurp(absent / f), slurp(on / f)) << f;
+  }
+  EXPECT_EQ(a["effects"], b["effects"]);
+  const auto has = [](const nlohmann::json& effects, const std::string& name) {
+    return std::find(effects.begin(), effects.end(), name) != effects.end();
+  };
+  EXPECT_FALSE(has(b["effects"], "exposure"));
+  EXPECT_TRUE(has(c["effects"], "exposure"));
+  for (const auto& p : {absent, off, on}) fs::remove_all(p);
 }
 
 TEST(WholeRun, SaturatedFluxBarelyDependsOnTheFeedbackRelaxationTime) {

@@ -40,6 +40,7 @@ TEST(Scene, EmptyFileGivesTheDefaults) {
   EXPECT_EQ(s.run.seed, 1u);
   EXPECT_DOUBLE_EQ(s.wind.shields, 0.1);
   EXPECT_EQ(s.wind.drag, DragLaw::kCheng);
+  EXPECT_FALSE(s.wind.exposure);
   EXPECT_TRUE(s.events.empty());
   EXPECT_TRUE(s.grains.explicit_grains.empty());
   EXPECT_TRUE(s.key_lines.empty());
@@ -336,6 +337,21 @@ TEST(SceneError, WrongType) {
   EXPECT_EQ(error_of("run = 3\n"), "x.toml:1: run: expected a table [run] (got integer)");
   EXPECT_EQ(error_of("[[grains]]\n"), "x.toml:1: grains: expected a table [grains] (got array)");
   EXPECT_EQ(error_of("[grain]\nx = 1\n"), "x.toml:1: grain: expected [[grain]] tables (got table)");
+  EXPECT_EQ(error_of("[wind]\nexposure = 1\n"),
+            "x.toml:2: wind.exposure: expected true or false (got integer)");
+  EXPECT_EQ(error_of("", {"wind.exposure=yes"}),
+            "--set wind.exposure: expected true or false (got string)");
+}
+
+TEST(SceneError, ExposureNeedsTheWindAndADragLaw) {
+  EXPECT_TRUE(parse_scene("[wind]\nexposure = true\n", "x.toml").wind.exposure);
+  EXPECT_TRUE(parse_scene("", "x.toml", {"wind.exposure=true"}).wind.enabled);  // as any wind key
+  EXPECT_EQ(error_of("[wind]\ndrag = \"none\"\nexposure = true\n"),
+            "x.toml:3: wind.exposure: the force on an exposed cap is the drag law's and needs one "
+            "(wind.drag = cheng or durst)");
+  EXPECT_EQ(error_of("[wind]\nenabled = false\nexposure = true\n"),
+            "x.toml:3: wind.exposure: needs the wind (a [wind] table; wind.enabled = false here)");
+  EXPECT_EQ(error_of("[wind]\ndrag = \"none\"\nexposure = false\n"), "");  // off needs nothing
 }
 
 TEST(SceneError, OutOfRange) {
