@@ -72,6 +72,44 @@ TEST(World, SettledBedStaysAtRestWithoutTriggerLiftOrPerturbation) {
   EXPECT_EQ(w.airborne(), 0);
 }
 
+TEST(World, ExposedCapsLeaveABedAtRestInStillAirAndDislodgeItInAStrongWind) {
+  // wind.exposure, no trigger grains, no perturbation. The grain that defines h0 is cut through
+  // its centre (f = 1/2), and a dozen others of this bed through their caps.
+  auto moved = [](const Built& b, const Grains& start) {
+    const Grains& g = b.world->grains();
+    double most = 0;
+    for (std::size_t i = g.n_fixed; i < g.size(); ++i)
+      most = std::max(
+          most, std::hypot(periodic_dx(g.x[i] - start.x[i], b.model.width), g.y[i] - start.y[i]));
+    return most / b.model.d_mean;
+  };
+  {
+    // theta = 0: u* = 0, no wind over any cap, so no force, lift or not: the bed stays as it was.
+    Built b = build({"wind.shields=0", "wind.exposure=true", "wind.lift=0.425"}, false);
+    const Grains start = b.world->grains();
+    advance(*b.world, 0.2);
+    EXPECT_LT(moved(b, start), 1e-4);
+    EXPECT_LT(max_speed(*b.world), 1e-5);
+  }
+  {
+    // theta = 0.1, drag alone: the half-exposed top grain feels f C_d|v_r| u_eff at
+    // u_eff ~ 1.8 u*/kappa ~ 3 m/s, about 2 g along the wind, more than a frictionless grain
+    // resting on the highest point of the bed can hold against: it is pushed out of its pocket,
+    // and its impacts set others moving (measured: q~ > 1e-3 from 0.04 s on). Without the option
+    // the same bed stays at rest (SettledBedStaysAtRestWithoutTriggerLiftOrPerturbation).
+    Built b = build({"wind.shields=0.1", "wind.exposure=true"}, false);
+    World& w = *b.world;
+    const Grains start = w.grains();
+    double q_max = 0;
+    while (w.time() < 0.2) {
+      w.step();
+      q_max = std::max(q_max, w.flux() / b.model.q_unit);
+    }
+    EXPECT_GT(moved(b, start), 1.0) << "no grain left its place";
+    EXPECT_GT(q_max, 1e-3);
+  }
+}
+
 TEST(World, TriggerGrainsAreReleasedAboveTheBed) {
   Built b = build({}, /*triggers=*/false);
   World& w = *b.world;
