@@ -132,7 +132,11 @@ struct OutputSection {
 /// The render table (consumed by the renderer; present when the scene has [render]).
 struct RenderSection {
   bool enabled = false;
-  double fps = 30;                 // frames per simulated second
+  double fps = 30;                 // frames per simulated second (the sampling)
+  double playback_fps = 30;        // frames per second of the movie: fps / playback_fps is the
+                                   // slow-motion factor
+  double trails = 0;               // s of fading trail behind each moving grain; 0: none
+  std::string title;               // drawn at the top left of every frame; empty for none
   int width = 1920, height = 576;  // pixels
   std::string color_by = "speed";  // speed, vx, vy, height
   std::vector<std::string> overlays; // wind, concentration, momentum, h0
