@@ -7,12 +7,15 @@ flat in float disk_radius;
 flat in vec4 disk_color;
 
 uniform vec2 viewport;  // px
+uniform float rim;      // px of darker rim (0: none), so pale colours stand out on white
 
 out vec4 frag_color;
 
 void main() {
   vec2 pixel = vec2(gl_FragCoord.x, viewport.y - gl_FragCoord.y);  // y down, like the centre
-  float coverage = clamp(disk_radius - length(pixel - disk_center) + 0.5, 0.0, 1.0);
+  float inside = disk_radius - length(pixel - disk_center);
+  float coverage = clamp(inside + 0.5, 0.0, 1.0);
   if (coverage <= 0.0) discard;
-  frag_color = vec4(disk_color.rgb, disk_color.a * coverage);
+  float edge = rim > 0.0 ? clamp(rim - inside + 0.5, 0.0, 1.0) : 0.0;
+  frag_color = vec4(mix(disk_color.rgb, 0.55 * disk_color.rgb, edge), disk_color.a * coverage);
 }

@@ -1,5 +1,6 @@
 #include "core/model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -88,6 +89,9 @@ Model resolve_model(const Scene& sc) {
   m.kappa = sc.wind.kappa;
   m.y0 = sc.wind.roughness * m.d_mean;
   m.u_star = m.shear_velocity(m.theta);
+  m.theta_max = m.theta;
+  for (const Event& e : sc.events)
+    if (e.kind == EventKind::kShields) m.theta_max = std::max(m.theta_max, e.shields);
   m.rest_speed = 0.25 * std::sqrt(m.g_scale * m.d_mean);
   const double s = m.rho_s / m.rho_a;
   m.q_unit = m.rho_s * std::sqrt((s - 1.0) * m.g_scale * m.d_mean * m.d_mean * m.d_mean);

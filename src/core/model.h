@@ -43,6 +43,7 @@ struct Model {
   // Wind (meaningful when wind_on).
   bool wind_on = false;
   double theta = 0;        // Shields number at t = 0
+  double theta_max = 0;    // the largest the scene's events reach (run-wide render scales)
   double u_star = 0;       // m/s
   double rho_a = 0;        // kg/m^3
   double mu = 0;           // kg/(m s)

@@ -17,6 +17,8 @@ Snapshot take_snapshot(const World& world, long frame, double q_tilde) {
   s.t = world.time();
   s.theta = world.theta();
   s.u_star = world.u_star();
+  // The live view can push theta past what the scene planned.
+  s.u_star_max = std::max(s.u_star, m.wind_on ? m.shear_velocity(m.theta_max) : 0.0);
   s.q_tilde = q_tilde;
   s.h0 = world.h0();
   s.width = m.width;

@@ -12,6 +12,7 @@ struct Snapshot {
   double t = 0;          // s, simulated time
   double theta = 0;      // Shields number in force
   double u_star = 0;     // m/s
+  double u_star_max = 0; // m/s, the largest u* of the run so far planned (0: unknown, use u_star)
   double q_tilde = 0;    // dimensionless flux at t
   double h0 = 0;         // m, bed height
   double width = 0;      // m, domain width (periodic in x)

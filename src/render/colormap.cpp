@@ -8,6 +8,23 @@
 #include "render/embedded_colormaps.h"
 
 namespace saltation::render {
+namespace {
+
+double value_of(ColorScale::Quantity quantity, const Snapshot& snapshot, std::size_t i) {
+  switch (quantity) {
+    case ColorScale::Quantity::kSpeed:
+      return std::hypot(double{snapshot.vx[i]}, double{snapshot.vy[i]});
+    case ColorScale::Quantity::kVx:
+      return snapshot.vx[i];
+    case ColorScale::Quantity::kVy:
+      return snapshot.vy[i];
+    case ColorScale::Quantity::kHeight:
+      return snapshot.y[i] - snapshot.h0;
+  }
+  return 0;
+}
+
+}  // namespace
 
 Colormap::Colormap(std::string_view name, std::string_view csv) : name_(name) {
   std::size_t count = 0;
@@ -58,8 +75,8 @@ ColorScale::Quantity ColorScale::parse(const std::string& color_by) {
   throw std::runtime_error("render.color_by: unknown '" + color_by + "' (speed, vx, vy or height)");
 }
 
-ColorScale::ColorScale(const RenderSection& render, const Snapshot& snapshot)
-    : quantity_(parse(render.color_by)) {
+ColorScale::ColorScale(const std::string& color_by, ColorRange range)
+    : quantity_(parse(color_by)), min_(range.min), max_(range.max) {
   const bool diverging = quantity_ == Quantity::kVx || quantity_ == Quantity::kVy;
   map_ = diverging ? &Colormap::coolwarm() : &Colormap::viridis();
   switch (quantity_) {
@@ -76,21 +93,6 @@ ColorScale::ColorScale(const RenderSection& render, const Snapshot& snapshot)
       label_ = "height above h\u2080 [m]";
       break;
   }
-
-  if (render.color_max >= render.color_min) {
-    min_ = render.color_min;
-    max_ = render.color_max;
-  } else {
-    // Automatic: from the grains that move; the floor would only pin the range at 0.
-    double largest = 0;
-    for (std::size_t i = 0; i < snapshot.x.size(); ++i) {
-      if (i < snapshot.fixed.size() && snapshot.fixed[i]) continue;
-      const double v = value(snapshot, i);
-      largest = std::max(largest, diverging ? std::abs(v) : v);
-    }
-    min_ = diverging ? -largest : 0.0;
-    max_ = largest;
-  }
   // A degenerate range (every grain at rest, or min == max given) is widened by one unit.
   if (!(max_ > min_)) {
     if (diverging) min_ -= 1;
@@ -98,18 +100,72 @@ ColorScale::ColorScale(const RenderSection& render, const Snapshot& snapshot)
   }
 }
 
-double ColorScale::value(const Snapshot& snapshot, std::size_t i) const {
-  switch (quantity_) {
-    case Quantity::kSpeed:
-      return std::hypot(double{snapshot.vx[i]}, double{snapshot.vy[i]});
-    case Quantity::kVx:
-      return snapshot.vx[i];
-    case Quantity::kVy:
-      return snapshot.vy[i];
-    case Quantity::kHeight:
-      return snapshot.y[i] - snapshot.h0;
+ColorRange ColorScale::frame_range(Quantity quantity, const Snapshot& snapshot) {
+  const bool diverging = quantity == Quantity::kVx || quantity == Quantity::kVy;
+  // From the grains that move; the floor would only pin the range at 0.
+  double largest = 0;
+  for (std::size_t i = 0; i < snapshot.x.size(); ++i) {
+    if (i < snapshot.fixed.size() && snapshot.fixed[i]) continue;
+    const double v = value_of(quantity, snapshot, i);
+    largest = std::max(largest, diverging ? std::abs(v) : v);
   }
-  return 0;
+  return {diverging ? -largest : 0.0, largest};
+}
+
+ColorRange ColorScale::run_range(const RenderSection& render, const Snapshot& first) {
+  if (render.color_max >= render.color_min) return {render.color_min, render.color_max};
+  const Quantity quantity = parse(render.color_by);
+  const double u = first.u_star_max > 0 ? first.u_star_max : first.u_star;
+  double end = 0;
+  switch (quantity) {
+    case Quantity::kSpeed:
+    case Quantity::kVx:
+      end = round_up(4 * u);
+      break;
+    case Quantity::kVy:
+      end = round_up(2 * u);
+      break;
+    case Quantity::kHeight:
+      end = round_up(first.height - first.h0);
+      break;
+  }
+  if (!(end > 0)) end = round_up(frame_range(quantity, first).max);
+  if (!(end > 0)) end = 1;
+  const bool diverging = quantity == Quantity::kVx || quantity == Quantity::kVy;
+  return {diverging ? -end : 0.0, end};
+}
+
+std::vector<double> ColorScale::ticks(int count) const {
+  return round_ticks(min_, max_, count);
+}
+
+std::vector<double> round_ticks(double min, double max, int count) {
+  std::vector<double> values;
+  if (count < 2 || !(max > min)) return {min, max};
+  const double decade = std::pow(10.0, std::floor(std::log10(max - min)) - 1);
+  for (double factor = 1; factor < 1e3; factor *= 10)
+    for (double step : {1.0, 2.0, 2.5, 5.0}) {
+      const double s = step * factor * decade;
+      const long first = std::lround(std::ceil(min / s - 1e-9));
+      const long last = std::lround(std::floor(max / s + 1e-9));
+      if (last - first + 1 > count) continue;
+      // k * s rather than a running sum, so 0.3 prints as 0.3; + 0.0 turns -0 into 0.
+      for (long k = first; k <= last; ++k) values.push_back(static_cast<double>(k) * s + 0.0);
+      return values;
+    }
+  return {min, max};
+}
+
+double round_up(double v) {
+  if (!(v > 0)) return 0;
+  const double decade = std::pow(10.0, std::floor(std::log10(v)));
+  for (double step : {1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0})
+    if (step * decade >= v * (1 - 1e-9)) return step * decade;
+  return 10 * decade;
+}
+
+double ColorScale::value(const Snapshot& snapshot, std::size_t i) const {
+  return value_of(quantity_, snapshot, i);
 }
 
 }  // namespace saltation::render

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/scene.h"
 #include "core/snapshot.h"
@@ -38,15 +39,30 @@ class Colormap {
   std::array<Rgba8, 256> table_{};
 };
 
-/// Which quantity colours the grains, its label and its range in one snapshot.
+/// The values at the two ends of a colour map.
+struct ColorRange {
+  double min = 0, max = 1;
+  friend bool operator==(const ColorRange&, const ColorRange&) = default;
+};
+
+/// Which quantity colours the grains, its label and its range.
 class ColorScale {
  public:
   enum class Quantity { kSpeed, kVx, kVy, kHeight };
 
-  /// render.color_by and render.color_min/max; max < min means automatic: 0 .. the largest
-  /// speed (or height above h0) of the mobile grains, or symmetric about 0 for vx and vy.
-  /// Throws std::runtime_error for an unknown color_by.
-  ColorScale(const RenderSection& render, const Snapshot& snapshot);
+  /// The quantity named by render.color_by over `range` (a degenerate range is widened by one
+  /// unit). Throws std::runtime_error for an unknown color_by.
+  ColorScale(const std::string& color_by, ColorRange range);
+
+  /// The range of a whole run, so one colour means one value in every frame of a movie:
+  /// render.color_min/max when given (max >= min); else from the physics, in round numbers:
+  /// speed 0 .. 4 u* (saltating grains reach about 3-4 u*, a bed at rest is dark), vx -4 u* ..
+  /// 4 u*, vy -2 u* .. 2 u*, with u* the largest of the run (snapshot.u_star_max), and height
+  /// 0 .. the top wall above h0. Without wind, the first frame's range, rounded up.
+  static ColorRange run_range(const RenderSection& render, const Snapshot& first);
+  /// The range of one frame's moving grains (0 .. the fastest, symmetric about 0 for vx and vy):
+  /// what the live view shows while its range is unlocked.
+  static ColorRange frame_range(Quantity quantity, const Snapshot& snapshot);
 
   /// The coloured quantity of grain i (m/s, or m above h0 for height).
   double value(const Snapshot& snapshot, std::size_t i) const;
@@ -56,8 +72,11 @@ class ColorScale {
   const Colormap& map() const { return *map_; }
   double min() const { return min_; }
   double max() const { return max_; }
+  ColorRange range() const { return {min_, max_}; }
   /// Quantity and unit, for the colour bar: "speed [m/s]".
   const std::string& label() const { return label_; }
+  /// Round values for the colour bar's ticks, at most `count` of them (round_ticks).
+  std::vector<double> ticks(int count) const;
 
   /// The quantity named by render.color_by; throws std::runtime_error for an unknown name.
   static Quantity parse(const std::string& color_by);
@@ -68,6 +87,14 @@ class ColorScale {
   double min_ = 0, max_ = 1;
   std::string label_;
 };
+
+/// At most `count` round values in [min, max]: the multiples of the smallest 1, 2, 2.5 or 5 times
+/// a power of ten that keeps within the count ({min, max} when none does).
+std::vector<double> round_ticks(double min, double max, int count);
+
+/// The smallest 1, 1.5, 2, 2.5, 3, 4, 5, 6 or 8 times a power of ten at or above v (0 for v <= 0):
+/// range ends a reader takes in at a glance.
+double round_up(double v);
 
 /// Colour of floor (fixed) grains, whatever the scale.
 inline constexpr Rgba8 kFloorGrey{140, 140, 140, 255};

@@ -1,14 +1,25 @@
 #include "render/disk_pass.h"
 
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #include "render/embedded_shaders.h"
 
 namespace saltation::render {
+namespace {
+
+/// A channel two thirds of the way to white.
+std::uint8_t fade(std::uint8_t c) {
+  return static_cast<std::uint8_t>(255 - (255 - c) / 3);
+}
+
+}  // namespace
 
 DiskPass::Batch::Batch(std::string_view vertex_shader, std::string_view name, bool is_instanced)
     : program(vertex_shader, shaders::disk_frag, name),
       viewport(program.uniform("viewport")),
+      rim(program.uniform("rim")),
       instanced(is_instanced) {
   stream.bind();
   const auto stride = static_cast<GLsizei>(sizeof(Disk));
@@ -24,10 +35,11 @@ DiskPass::Batch::Batch(std::string_view vertex_shader, std::string_view name, bo
   }
 }
 
-void DiskPass::Batch::draw(const std::vector<Disk>& disks, const View& view) {
+void DiskPass::Batch::draw(const std::vector<Disk>& disks, const View& view, float rim_px) {
   if (disks.empty()) return;
   program.use();
   glUniform2f(viewport, static_cast<float>(view.width()), static_cast<float>(view.height()));
+  glUniform1f(rim, rim_px);
   stream.upload(disks.data(), disks.size() * sizeof(Disk));
   const auto count = static_cast<GLsizei>(disks.size());
   if (instanced)
@@ -48,7 +60,7 @@ DiskPass::DiskPass()
 void DiskPass::draw(const Snapshot& snapshot, const View& view, const ColorScale& scale) {
   points_batch_.clear();
   quads_batch_.clear();
-  const double left = view.left(), right = view.right();
+  const double left = view.left(), right = view.right(), box = snapshot.width;
   for (std::size_t i = 0; i < snapshot.x.size(); ++i) {
     const bool floor = i < snapshot.fixed.size() && snapshot.fixed[i];
     const Rgba8 color = floor ? kFloorGrey : scale.color(scale.value(snapshot, i));
@@ -56,20 +68,28 @@ void DiskPass::draw(const Snapshot& snapshot, const View& view, const ColorScale
     const auto radius = static_cast<float>(r * view.scale());
     const auto y = static_cast<float>(view.py(snapshot.y[i]));
     const bool fits_point = 2 * (radius + 1) <= max_point_size_;
-    // The domain is periodic in x: a grain across the boundary shows on both sides.
-    for (const double shift : {0.0, -snapshot.width, snapshot.width}) {
-      const double x = snapshot.x[i] + shift;
-      if (shift != 0 && (snapshot.width <= 0 || x + r < left || x - r > right)) continue;
-      const double px = view.px(x), py = view.py(snapshot.y[i]), reach = radius + 1.0;
+    // The domain is periodic in x: a grain across the boundary shows on both sides, and a view
+    // wider than the box shows it again in each copy, faded so the copies read as copies.
+    const double x = snapshot.x[i];
+    const long first = box > 0 ? static_cast<long>(std::floor((left - x - r) / box)) : 0;
+    const long last = box > 0 ? static_cast<long>(std::ceil((right - x + r) / box)) : 0;
+    for (long k = first; k <= last; ++k) {
+      const double xk = x + static_cast<double>(k) * box;
+      if (xk + r < left || xk - r > right) continue;
+      const bool copy = box > 0 && (xk + r <= 0 || xk - r >= box);
+      const Rgba8 c = copy ? Rgba8{fade(color.r), fade(color.g), fade(color.b), color.a} : color;
+      const double px = view.px(xk), reach = radius + 1.0;
       // GL clips a point by its centre, so one reaching in from outside the frame would vanish.
-      const bool inside = px - reach >= 0 && px + reach <= view.width() && py - reach >= 0 &&
-                          py + reach <= view.height();
+      const bool inside = px - reach >= 0 && px + reach <= view.width() && y - reach >= 0 &&
+                          y + reach <= view.height();
       (fits_point && inside ? points_batch_ : quads_batch_)
-          .push_back({static_cast<float>(px), y, radius, color});
+          .push_back({static_cast<float>(px), y, radius, c});
     }
   }
-  points_.draw(points_batch_, view);
-  quads_.draw(quads_batch_, view);
+  // A diverging map is pale at its middle: a dark rim keeps resting grains visible on white.
+  const float rim = &scale.map() == &Colormap::coolwarm() ? 1.0f : 0.0f;
+  points_.draw(points_batch_, view, rim);
+  quads_.draw(quads_batch_, view, rim);
 }
 
 }  // namespace saltation::render

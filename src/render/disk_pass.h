@@ -26,10 +26,10 @@ class DiskPass {
   /// One way of drawing disks: a program and its vertex stream.
   struct Batch {
     Batch(std::string_view vertex_shader, std::string_view name, bool instanced);
-    void draw(const std::vector<Disk>& disks, const View& view);
+    void draw(const std::vector<Disk>& disks, const View& view, float rim_px);
     GlProgram program;
     GlVertexStream stream;
-    GLint viewport;
+    GLint viewport, rim;
     bool instanced;
   };
   Batch points_, quads_;

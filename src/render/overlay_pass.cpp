@@ -6,14 +6,22 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
+
+#include "render/gl.h"
 
 namespace saltation::render {
 namespace {
 
-// The text size follows the frame height: 17 px in a 576 px frame, never below 8 px.
-int text_size(int height) {
-  return std::max(8, static_cast<int>(std::lround(0.03 * height)));
+// The text size follows the frame height, 17 px in a 576 px frame, and narrow frames: the
+// status line must fit across. Never below 8 px.
+int text_size(int width, int height) {
+  return std::max(8, static_cast<int>(std::lround(std::min(0.03 * height, width / 70.0))));
 }
+
+const std::string kWindName = "wind u [m/s]";
+const std::string kConcentrationName = "solid fraction";
+const std::string kMomentumName = "momentum [N/m\u00b3]";
 
 std::string format(const char* pattern, double value) {
   char buffer[64];
@@ -22,16 +30,6 @@ std::string format(const char* pattern, double value) {
   // A typographic minus sign, as in print.
   if (!text.empty() && text[0] == '-') text.replace(0, 1, "\u2212");
   return text;
-}
-
-/// The smallest 1, 2, 2.5 or 5 times a power of ten at or above v: axis ends that stay put
-/// while the maximum wobbles from frame to frame.
-double nice_ceil(double v) {
-  if (!(v > 0)) return 0;
-  const double decade = std::pow(10.0, std::floor(std::log10(v)));
-  for (double step : {1.0, 2.0, 2.5, 5.0, 10.0})
-    if (step * decade >= v * (1 - 1e-9)) return step * decade;
-  return 10 * decade;
 }
 
 double max_abs(const std::vector<float>& values) {
@@ -106,181 +104,313 @@ Overlays Overlays::parse(const std::vector<std::string>& names) {
   return overlays;
 }
 
-OverlayPass::OverlayPass(int width, int height, const Overlays& overlays)
-    : width_(width), height_(height), overlays_(overlays), text_(text_size(height)) {
-  const int size = text_size(height);
+OverlayPass::OverlayPass(const RenderSection& render)
+    : width_(render.width),
+      height_(render.height),
+      overlays_(Overlays::parse(render.overlays)),
+      title_(render.title),
+      // Enough decimals to tell consecutive frames apart: 2 at 30 frames/s, 3 at 1000.
+      time_decimals_(std::clamp(static_cast<int>(std::ceil(std::log10(render.fps) - 1e-9)), 1, 6)),
+      slow_motion_(render.fps / render.playback_fps),
+      text_(text_size(render.width, render.height)) {
+  const int size = text_size(width_, height_);
   margin_ = std::max(3.0, std::round(0.6 * size));
   bar_height_ = std::max(4.0, std::round(0.6 * size));
-  line_width_ = std::max(1.5, size / 8.0);
+  line_width_ = std::max(2.0, size / 8.0);
 }
 
 FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const ColorScale& scale) {
-  batch_.clear();
-  FrameLayout layout;
-  const bool has_profiles = !snapshot.profile_y.empty();
+  if (!snapshot.profile_y.empty()) fix_scales(snapshot, view);
 
-  // Curves first, so the axes and labels drawn after them stay legible on top.
-  if (overlays_.wind && has_profiles) {
-    double full = interpolate(snapshot.profile_y, snapshot.wind_u_log, view.top());
-    if (!(full > 0)) full = max_abs(snapshot.wind_u);
-    if (full > 0) {
-      layout.wind = {margin_, 1, full, 0.4 * width_};
-      // The wind is nil inside the bed: start the curves at the node just below h0.
-      profile(snapshot, view, snapshot.wind_u_log, layout.wind, 0.75 * line_width_, kInk,
-              4 * line_width_, snapshot.h0);
-      profile(snapshot, view, snapshot.wind_u, layout.wind, line_width_, kInk, 0, snapshot.h0);
-    }
+  // The header: the left column (status, wind axis, legend) and the right one (colour bar, the
+  // right-hand axes) side by side when both fit, else the right one under the left one. In a
+  // frame too small for all of it (more than 40 % of the height), the legend goes first.
+  for (const bool with_legend : {true, false}) {
+    batch_.clear();
+    layout_.text.clear();
+    text_.clear();
+    if (caption_text_) caption_text_->clear();
+    const double gap = 2 * text_.line_height();
+    const double right_width = right_column_width();
+    const bool side_by_side =
+        2 * margin_ + left_column_min_width(snapshot) + gap + right_width <= width_;
+    const double room = width_ - 2 * margin_ - (side_by_side ? right_width + gap : 0);
+    const double left_bottom = left_column(snapshot, view, margin_, room, with_legend);
+    const double right_bottom = right_column(scale, side_by_side ? margin_ : left_bottom);
+    double bottom = std::max(left_bottom, right_bottom);
+    if (!snapshot.caption.empty()) bottom = caption(snapshot.caption, bottom);
+    layout_.plot_top = std::round(bottom + 0.5 * margin_);
+    if (layout_.plot_top <= 0.4 * height_) break;
   }
-  if (overlays_.concentration && has_profiles) {
-    // Logarithmic: the solid fraction falls by decades from the bed up through the
-    // saltation layer, which a linear axis would squash against zero.
-    const double largest = max_abs(snapshot.concentration);
-    if (largest > 0) {
-      const double full = std::pow(10.0, std::ceil(std::log10(largest) - 1e-9));
-      layout.concentration = {width_ - margin_, -1, full, 0.15 * width_, 4};
-      profile(snapshot, view, snapshot.concentration, layout.concentration, line_width_,
-              kConcentrationInk);
-    }
+  // The band under the text: grains beneath it fade, the text on it stays legible.
+  band_.clear();
+  curves_.clear();
+  band_.rect({0, 0}, {double(width_), layout_.plot_top}, {255, 255, 255, 215});
+
+  // The curves, under the header and clipped to the plot below it.
+  if (overlays_.wind && layout_.wind.full_scale > 0) {
+    // The wind is nil inside the bed: start the curves at the node just below h0.
+    profile(snapshot, view, snapshot.wind_u_log, layout_.wind, 0.75 * line_width_, kWindInk,
+            4 * line_width_, snapshot.h0);
+    profile(snapshot, view, snapshot.wind_u, layout_.wind, line_width_, kWindInk, 0, snapshot.h0);
   }
-  if (overlays_.momentum && has_profiles) {
-    const double full = nice_ceil(max_abs(snapshot.momentum));
-    if (full > 0) {
-      layout.momentum = {width_ - margin_, -1, full, 0.15 * width_};
-      profile(snapshot, view, snapshot.momentum, layout.momentum, line_width_, kMomentumInk);
-    }
-  }
+  if (overlays_.concentration && layout_.concentration.full_scale > 0)
+    profile(snapshot, view, snapshot.concentration, layout_.concentration, line_width_,
+            kConcentrationInk);
+  if (overlays_.momentum && layout_.momentum.full_scale > 0)
+    profile(snapshot, view, snapshot.momentum, layout_.momentum, line_width_, kMomentumInk);
   if (overlays_.h0) {
-    const double y = view.py(snapshot.h0);
-    batch_.polyline({{0, y}, {double(width_), y}}, line_width_, kBedInk, 3 * line_width_);
-    // Labelled left of where the right-hand profiles can reach, clear of the wind's foot.
-    label("h\u2080", 0.8 * width_ - margin_, y - 0.4 * text_.line_height(), kBedInk, Align::kRight);
+    // Two pixels on an even row pair: 4:2:0 movies keep its colour.
+    const double y = 2 * std::floor(view.py(snapshot.h0) / 2) + 1;
+    curves_.polyline({{0, y}, {double(width_), y}}, 2, kBedInk, 3 * line_width_);
   }
+  // The box's edges, where the view shows periodic copies beside it.
+  if (snapshot.width > 0 && view.right() - view.left() > snapshot.width * (1 + 1e-9))
+    for (double k = std::ceil(view.left() / snapshot.width);
+         k * snapshot.width <= view.right(); ++k) {
+      const double x = snap(view.px(k * snapshot.width));
+      curves_.polyline({{x, 0}, {x, double(height_)}}, 1, kInk, line_width_);
+    }
 
-  // The axes, each in its profile's colour: the wind's under the status line on the left, level
-  // with the colour bar; the others stacked under the colour bar's labels on the right.
-  const double row = text_.line_height();
-  if (layout.wind.full_scale > 0)
-    axis(layout.wind, margin_ + row + 0.5 * bar_height_, kInk, "wind u [m/s]   (dashed: log law)");
-  double right_axis = margin_ + 2.5 * row + bar_height_;
-  if (layout.concentration.full_scale > 0) {
-    axis(layout.concentration, right_axis, kConcentrationInk, "concentration");
-    right_axis += 2 * row;
-  }
-  if (layout.momentum.full_scale > 0)
-    axis(layout.momentum, right_axis, kMomentumInk, "momentum transfer [N/m\u00b3]");
-  color_bar(scale);
-  status_line(snapshot);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(0, 0, width_, std::max(0, height_ - static_cast<int>(layout_.plot_top)));
+  shapes_.draw(curves_, width_, height_);
+  glDisable(GL_SCISSOR_TEST);
+  shapes_.draw(band_, width_, height_);
   shapes_.draw(batch_, width_, height_);
   text_.draw(width_, height_);
-  if (!snapshot.caption.empty()) {
-    // Its own batch, drawn last: the backing must cover the labels' text as well as their shapes.
-    caption(snapshot.caption);
-    shapes_.draw(caption_batch_, width_, height_);
-    caption_text_->draw(width_, height_);
-  }
-  return layout;
+  if (caption_text_) caption_text_->draw(width_, height_);
+  return layout_;
 }
 
-void OverlayPass::caption(const std::string& text) {
-  // 26 px in a 576 px frame: reads as a title over the 17 px labels, never below 10 px.
-  const int size = std::max(10, static_cast<int>(std::lround(0.045 * height_)));
+void OverlayPass::fix_scales(const Snapshot& snapshot, const View& view) {
+  if (!scales_fixed_) {
+    scales_fixed_ = true;
+    // The log law is proportional to u*: at the run's largest u* it reaches its largest at the
+    // top of the view.
+    double full = interpolate(snapshot.profile_y, snapshot.wind_u_log, view.top());
+    if (snapshot.u_star > 0 && snapshot.u_star_max > snapshot.u_star)
+      full *= snapshot.u_star_max / snapshot.u_star;
+    if (!(full > 0)) full = max_abs(snapshot.wind_u);
+    wind_full_ = round_up(full);
+  }
+  // The momentum transfer has no scale known beforehand: the axis only ever grows.
+  momentum_full_ = std::max(momentum_full_, round_up(max_abs(snapshot.momentum)));
+  if (overlays_.wind && wind_full_ > 0) layout_.wind = {margin_, 1, wind_full_, 0.4 * width_};
+  if (overlays_.concentration)
+    layout_.concentration = {width_ - margin_, -1, 1.0, 0.15 * width_, 4};
+  if (overlays_.momentum && momentum_full_ > 0)
+    layout_.momentum = {width_ - margin_, -1, momentum_full_, 0.15 * width_};
+}
+
+std::string OverlayPass::status(const Snapshot& snapshot) const {
+  const std::string t = "%." + std::to_string(time_decimals_) + "f";
+  std::string line = "t = " + format(t.c_str(), snapshot.t) +
+                     " s    \u03b8 = " + format("%.3f", snapshot.theta) +
+                     "    u* = " + format("%.3f", snapshot.u_star) +
+                     " m/s    q\u0303 = " + number(snapshot.q_tilde);
+  if (slow_motion_ > 1.05) line += "    slow motion " + number(slow_motion_) + "\u00d7";
+  return line;
+}
+
+double OverlayPass::left_column_min_width(const Snapshot& snapshot) const {
+  double width = std::max(text_.measure(title_), text_.measure(status(snapshot)) +
+                                                     text_.measure("00000"));  // digits vary
+  if (overlays_.wind)
+    width = std::max(width, 0.4 * width_ + text_.line_height() + text_.measure("000" + kWindName));
+  return width;
+}
+
+double OverlayPass::left_column(const Snapshot& snapshot, const View& view, double y,
+                                double room, bool with_legend) {
+  const double row = row_height();
+  if (!title_.empty()) {
+    label(title_, margin_, y + text_.ascent());
+    y += row;
+  }
+  label(status(snapshot), margin_, y + text_.ascent());
+  y += row;
+  if (layout_.wind.full_scale > 0)
+    y = axis(layout_.wind, y + axis_drop(), kWindInk, kWindName);
+  return with_legend ? legend(snapshot, view, margin_, y + 0.25 * row, room) : y;
+}
+
+double OverlayPass::right_column_width() const {
+  const double gap = 0.6 * text_.line_height();
+  double width = std::round(std::max(48.0, 0.2 * width_));
+  if (overlays_.concentration)
+    width = std::max(width, 0.15 * width_ + gap + text_.measure("000" + kConcentrationName));
+  if (overlays_.momentum)
+    width = std::max(width, 0.15 * width_ + gap + text_.measure("000" + kMomentumName));
+  return width;
+}
+
+double OverlayPass::right_column(const ColorScale& scale, double y) {
+  color_bar(scale, y);
+  y = layout_.color_bar.bottom + 2 + row_height();
+  if (layout_.concentration.full_scale > 0)
+    y = axis(layout_.concentration, y + axis_drop(), kConcentrationInk, kConcentrationName);
+  if (layout_.momentum.full_scale > 0)
+    y = axis(layout_.momentum, y + axis_drop(), kMomentumInk, kMomentumName);
+  return y;
+}
+
+double OverlayPass::legend(const Snapshot& snapshot, const View& view, double x0, double y,
+                           double room) {
+  struct Entry {
+    Rgba8 color;
+    double dash;  // 0: solid; < 0: a scale bar
+    std::string name;
+  };
+  std::vector<Entry> entries;
+  if (layout_.wind.full_scale > 0) {
+    entries.push_back({kWindInk, 0, "wind slowed by the grains"});
+    entries.push_back({kWindInk, 4 * line_width_, "log law without grains"});
+  }
+  if (overlays_.h0) entries.push_back({kBedInk, 3 * line_width_, "h\u2080 bed height"});
+  if (layout_.concentration.full_scale > 0)
+    entries.push_back({kConcentrationInk, 0, "concentration"});
+  if (layout_.momentum.full_scale > 0) entries.push_back({kMomentumInk, 0, "momentum transfer"});
+  // A scale bar: the round number of grain diameters closest to 3 line heights.
+  const double per_d = snapshot.d_mean * view.scale();
+  double diameters = 0;
+  if (per_d > 0) {
+    for (double n : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0})
+      if (n * per_d <= 4 * text_.line_height()) diameters = n;
+    if (diameters > 0)
+      entries.push_back({kInk, -diameters * per_d,
+                         number(diameters) + " D = " + number(diameters * snapshot.d_mean * 1e3) +
+                             " mm"});
+  }
+  const double row = row_height(), sample = 2 * text_.line_height(), gap = text_.line_height();
+  double x = x0;
+  for (const Entry& e : entries) {
+    const double stroke = e.dash < 0 ? -e.dash : sample;
+    const double width = stroke + 0.4 * row + text_.measure(e.name);
+    if (x > x0 && x + width > x0 + room) {  // wrap
+      x = x0;
+      y += row;
+    }
+    const double mid = std::round(y + 0.5 * row) + 0.5;
+    if (e.dash < 0) {
+      const double tick = 0.3 * row;
+      batch_.line({x, mid}, {x + stroke, mid}, 1.5, e.color);
+      batch_.line({x, mid - tick}, {x, mid + tick}, 1.5, e.color);
+      batch_.line({x + stroke, mid - tick}, {x + stroke, mid + tick}, 1.5, e.color);
+    } else {
+      batch_.polyline({{x, mid}, {x + stroke, mid}}, line_width_, e.color, e.dash);
+    }
+    label(e.name, x + stroke + 0.4 * row, y + text_.ascent());
+    x += width + gap;
+  }
+  return entries.empty() ? y : y + row;
+}
+
+double OverlayPass::caption(const std::string& text, double y) {
+  // Larger than the labels (26 px in a 576 px frame), centred under the header.
+  const int size = std::max(10, static_cast<int>(std::lround(std::min(0.045 * height_,
+                                                                      0.025 * width_))));
   if (!caption_text_) caption_text_ = std::make_unique<TextPass>(size);
   const TextPass& t = *caption_text_;
-  // Under the frame's own labels (status line, wind axis, colour bar: ~0.1 of the height),
-  // above the air where the grains hop, clear of the bed; as the live session's captions.
-  const double pad = 0.4 * size;
-  const double baseline = std::round(0.13 * height_ + pad + t.ascent());
+  const double pad = 0.3 * size;
+  const double baseline = std::round(y + pad + t.ascent());
   const double width = t.measure(text);
   const double left = std::round(0.5 * (width_ - width));
-  caption_batch_.clear();
-  caption_batch_.rect({left - 0.5 * size, std::round(baseline - t.ascent() - pad)},
-                      {left + width + 0.5 * size, std::round(baseline + t.descent() + pad)},
-                      {255, 255, 255, 200});
+  layout_.text.push_back({left, baseline - t.ascent(), left + width, baseline + t.descent()});
   caption_text_->add(text, left, baseline, kInk);
+  return baseline + t.descent() + pad;
 }
 
-void OverlayPass::label(std::string_view text, double x, double baseline, Rgba8 color,
-                        Align align) {
-  // A translucent white backing keeps labels legible over grains and curves.
+void OverlayPass::label(std::string_view text, double x, double baseline, Align align) {
+  // A translucent white backing keeps labels legible over grains.
   constexpr Rgba8 kHalo{255, 255, 255, 170};
   const double width = text_.measure(text);
   const double left = align == Align::kLeft ? x : x - width * (align == Align::kCenter ? 0.5 : 1);
-  batch_.rect({std::round(left) - 2, std::round(baseline) - text_.ascent() - 1},
-              {std::round(left + width) + 2, std::round(baseline) + text_.descent() + 1}, kHalo);
-  text_.add(text, x, baseline, color, align);
+  const Box box{std::round(left), std::round(baseline) - text_.ascent(),
+                std::round(left + width), std::round(baseline) + text_.descent()};
+  batch_.rect({box.left - 2, box.top - 1}, {box.right + 2, box.bottom + 1}, kHalo);
+  layout_.text.push_back(box);
+  text_.add(text, x, baseline, kInk, align);
 }
 
-void OverlayPass::status_line(const Snapshot& snapshot) {
-  const std::string line = "t = " + format("%.3f", snapshot.t) +
-                           " s    \u03b8 = " + format("%.3f", snapshot.theta) +
-                           "    u* = " + format("%.3f", snapshot.u_star) +
-                           " m/s    q\u0303 = " + number(snapshot.q_tilde);
-  label(line, margin_, margin_ + text_.ascent(), kInk);
-}
-
-void OverlayPass::color_bar(const ColorScale& scale) {
-  // Top right: title, the bar one pixel column per colour, then min, middle and max below.
+void OverlayPass::color_bar(const ColorScale& scale, double y) {
+  // Right-aligned: title, the bar one pixel column per colour, round ticks and their values.
   const double length = std::round(std::max(48.0, 0.2 * width_));
   const double x0 = width_ - margin_ - length, x1 = width_ - margin_;
-  const double y0 = std::round(margin_ + text_.line_height()), y1 = y0 + bar_height_;
-  label(scale.label(), 0.5 * (x0 + x1), margin_ + text_.ascent(), kInk, Align::kCenter);
+  label(scale.label(), 0.5 * (x0 + x1), y + text_.ascent(), Align::kCenter);
+  const double y0 = std::round(y + row_height()), y1 = y0 + bar_height_;
   for (double x = x0; x < x1; ++x) {
     const double t = (x + 0.5 - x0) / length;
     batch_.rect({x, y0}, {x + 1, y1}, scale.map().at(t));
   }
+  layout_.color_bar = {x0, y0, x1, y1};
   // A one-pixel frame on the pixels just outside the bar.
   const double left = x0 - 0.5, right = x1 + 0.5, top = y0 - 0.5, bottom = y1 + 0.5;
   batch_.line({left, top}, {right, top}, 1, kInk);
   batch_.line({left, bottom}, {right, bottom}, 1, kInk);
   batch_.line({left, top}, {left, bottom}, 1, kInk);
   batch_.line({right, top}, {right, bottom}, 1, kInk);
+  // As many round ticks as their values have room for.
   const double labels_y = y1 + 2 + text_.ascent();
-  const std::string low = number(scale.min()), high = number(scale.max());
-  // + 0.0 turns the -0 of a symmetric range into 0.
-  const std::string middle = number(0.5 * (scale.min() + scale.max()) + 0.0);
-  label(low, x0, labels_y, kInk, Align::kLeft);
-  label(high, x1, labels_y, kInk, Align::kRight);
-  // The middle value only where it cannot run into the end values.
-  const double half_room = 0.5 * length - std::max(text_.measure(low), text_.measure(high));
-  if (0.5 * text_.measure(middle) + text_.line_height() < half_room)
-    label(middle, 0.5 * (x0 + x1), labels_y, kInk, Align::kCenter);
+  for (int count = 7; count >= 2; --count) {
+    const std::vector<double> ticks = scale.ticks(count);
+    double needed = 0;
+    for (double v : ticks) needed += text_.measure(number(v)) + text_.line_height();
+    if (needed > length && count > 2) continue;
+    for (double v : ticks) {
+      const double x = snap(x0 + (v - scale.min()) / (scale.max() - scale.min()) * length);
+      batch_.line({x, y1}, {x, y1 + 0.4 * bar_height_}, 1, kInk);
+      // The end values stay inside the bar's span.
+      const Align align = x - x0 < 1 ? Align::kLeft : x1 - x < 1 ? Align::kRight : Align::kCenter;
+      label(number(v), x, labels_y, align);
+    }
+    break;
+  }
 }
 
-void OverlayPass::axis(const ProfileAxis& a, double y, Rgba8 color, const std::string& name) {
-  // A thin line from value 0 to full scale, end ticks, their values below, the name beyond.
+double OverlayPass::axis(const ProfileAxis& a, double y, Rgba8 color, const std::string& name) {
+  // A thin line from value 0 to full scale, round ticks with their values below, the name
+  // beside the line on the far side from the anchor.
   const double y_line = snap(y);
   const double x_zero = snap(a.anchor), x_full = snap(a.x(a.full_scale));
   const double tick = 0.5 * bar_height_;
   batch_.line({x_zero, y_line}, {x_full, y_line}, 1, color);
-  batch_.line({x_zero, y_line - tick}, {x_zero, y_line + tick}, 1, color);
-  batch_.line({x_full, y_line - tick}, {x_full, y_line + tick}, 1, color);
   const double labels_y = y_line + tick + 1 + text_.ascent();
-  const bool from_left = a.direction > 0;
-  std::string zero_label = "0", full_label = number(a.full_scale);
+  std::vector<std::pair<double, std::string>> ticks;  // px, label
   if (a.decades > 0) {
     const int top = static_cast<int>(std::lround(std::log10(a.full_scale)));
-    zero_label = power_of_ten(top - a.decades);
-    full_label = power_of_ten(top);
-    for (int k = 1; k < a.decades; ++k) {  // a small tick at each decade between
+    for (int k = 0; k <= a.decades; k += 2)
+      ticks.push_back({a.anchor + a.direction * k * a.length / a.decades,
+                       power_of_ten(top - a.decades + k)});
+    for (int k = 1; k < a.decades; k += 2) {  // a small tick at the other decades
       const double x = snap(a.anchor + a.direction * k * a.length / a.decades);
       batch_.line({x, y_line - 0.5 * tick}, {x, y_line}, 1, color);
     }
-  }
-  label(zero_label, x_zero, labels_y, color, from_left ? Align::kLeft : Align::kRight);
-  label(full_label, x_full, labels_y, color, Align::kCenter);
-  if (from_left) {
-    // The long wind axis has room for its name between the end labels; in a small frame only
-    // for the part before the first double space.
-    const double room = std::abs(x_full - x_zero) - text_.measure(zero_label) -
-                        text_.measure(full_label) - 2 * text_.line_height();
-    std::string shown = name;
-    if (text_.measure(shown) > room) shown = name.substr(0, name.find("  "));
-    if (text_.measure(shown) <= room)
-      label(shown, 0.5 * (x_zero + x_full), labels_y, color, Align::kCenter);
   } else {
-    const double gap = 0.6 * text_.line_height();
-    label(name, x_full - gap, y_line + 0.35 * text_.ascent(), color, Align::kRight);
+    for (double v : round_ticks(0, a.full_scale, 6)) ticks.push_back({a.x(v), number(v)});
   }
+  double free_from = -1e9;  // labels left to right, none over the previous one
+  const std::string full_label = ticks.empty() ? "" : ticks.back().second;
+  if (a.direction < 0) std::reverse(ticks.begin(), ticks.end());
+  for (const auto& [x_tick, text] : ticks) {
+    const double x = snap(x_tick);
+    batch_.line({x, y_line - tick}, {x, y_line + tick}, 1, color);
+    const double w = text_.measure(text);
+    const Align align = std::abs(x - x_zero) < 1 ? (a.direction > 0 ? Align::kLeft : Align::kRight)
+                                                 : Align::kCenter;
+    const double left = align == Align::kLeft ? x : align == Align::kRight ? x - w : x - 0.5 * w;
+    if (left < free_from) continue;
+    label(text, x, labels_y, align);
+    free_from = left + w + 0.5 * text_.line_height();
+  }
+  // Clear of the full-scale value centred under the line's end.
+  const double gap = 0.6 * text_.line_height() + 0.5 * text_.measure(full_label);
+  const double name_y = y_line + 0.35 * text_.ascent();
+  if (a.direction > 0)
+    label(name, x_full + gap, name_y);
+  else
+    label(name, x_full - gap, name_y, Align::kRight);
+  return labels_y + text_.descent();
 }
 
 void OverlayPass::profile(const Snapshot& snapshot, const View& view,
@@ -292,7 +422,7 @@ void OverlayPass::profile(const Snapshot& snapshot, const View& view,
   while (first + 1 < heights.size() && heights[first + 1] <= from_height) ++first;
   std::vector<Point> points;
   auto flush = [&] {
-    batch_.polyline(points, width, color, dash);
+    curves_.polyline(points, width, color, dash);
     points.clear();
   };
   for (std::size_t k = first; k < values.size(); ++k) {

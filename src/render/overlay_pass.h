@@ -43,51 +43,95 @@ struct ProfileAxis {
   }
 };
 
-/// The scales of a drawn frame, for tests and for anyone reading values back from the pixels.
-struct FrameLayout {
-  ProfileAxis wind;           // m/s: u at the top of the frame on the log law -> 40 % of the width
-  ProfileAxis concentration;  // solid fraction, logarithmic: 4 decades up to the maximum's
-                              // power of ten -> 15 % of the width
-  ProfileAxis momentum;       // N/m^3: rounded-up maximum -> 15 % of the width
+/// An axis-aligned box in frame pixels (y down).
+struct Box {
+  double left = 0, top = 0, right = 0, bottom = 0;
+  bool overlaps(const Box& o) const {
+    return left < o.right && o.left < right && top < o.bottom && o.top < bottom;
+  }
+  bool contains(double x, double y) const {
+    return x >= left && x < right && y >= top && y < bottom;
+  }
 };
 
-/// Colours of the overlay strokes (tests look for them).
-inline constexpr Rgba8 kInk{25, 25, 25, 255};  // text, wind profiles
+/// Where a drawn frame put things, for tests and for anyone reading values back from the pixels.
+/// Text lives in a header band at the top; curves are drawn only below it (plot_top), so no
+/// curve crosses a label.
+struct FrameLayout {
+  ProfileAxis wind;           // m/s: the log law's u at plot_top for the run's largest u*,
+                              // rounded up -> 40 % of the width; fixed for the run
+  ProfileAxis concentration;  // solid fraction, logarithmic: 10^-4 .. 1 -> 15 % of the width
+  ProfileAxis momentum;       // N/m^3: the largest so far, rounded up -> 15 % of the width
+  double plot_top = 0;        // px: the header band ends here
+  Box color_bar;              // the bar's coloured pixels
+  std::vector<Box> text;      // every label's glyphs
+};
+
+/// Colours of the overlay strokes (tests look for them). Text is always kInk, so a saturated
+/// pixel in a text box could only be a curve.
+inline constexpr Rgba8 kInk{25, 25, 25, 255};  // text
+inline constexpr Rgba8 kWindInk{20, 90, 170, 255};
 inline constexpr Rgba8 kConcentrationInk{230, 85, 13, 255};
 inline constexpr Rgba8 kMomentumInk{190, 30, 140, 255};
 inline constexpr Rgba8 kBedInk{150, 100, 40, 255};  // h0
 
 class OverlayPass {
  public:
-  OverlayPass(int width, int height, const Overlays& overlays);
-  /// Draws the overlays, colour bar and labels of one frame; returns the profile scales used.
+  /// The overlays of render.overlays (throws std::runtime_error for an unknown one), the header
+  /// (render.title, the time rounded to the frame interval, the slow-motion factor) and the
+  /// colour bar, sized for render.width x render.height.
+  explicit OverlayPass(const RenderSection& render);
+  /// Draws the overlays, colour bar and labels of one frame; returns where they went.
   FrameLayout draw(const Snapshot& snapshot, const View& view, const ColorScale& scale);
 
  private:
-  /// Queues text (as TextPass::add) over a translucent white backing.
-  void label(std::string_view text, double x, double baseline, Rgba8 color,
-             Align align = Align::kLeft);
-  void status_line(const Snapshot& snapshot);
-  /// Queues the caption centred near the top, larger than the labels, over its own backing.
-  void caption(const std::string& text);
-  void color_bar(const ColorScale& scale);
-  void axis(const ProfileAxis& axis, double y, Rgba8 color, const std::string& name);
+  /// The pitch of the header's rows: a label's box and a pixel between them.
+  double row_height() const {
+    return std::max<double>(text_.line_height(), text_.ascent() + text_.descent() + 1);
+  }
+  /// From the row above to an axis line: room for its ticks and for its name beside it.
+  double axis_drop() const { return std::max(0.5 * bar_height_, 0.65 * text_.ascent() + 1); }
+  /// Queues text (as TextPass::add) over a translucent white backing; records its box.
+  void label(std::string_view text, double x, double baseline, Align align = Align::kLeft);
+  /// The header's left column from (x, y): title, status line, wind axis, legend; returns its
+  /// bottom.
+  double left_column(const Snapshot& snapshot, const View& view, double y, double room,
+                     bool with_legend);
+  /// The right column, right-aligned at the frame's margin from y: colour bar, then the axes of
+  /// the right-hand profiles; returns its bottom.
+  double right_column(const ColorScale& scale, double y);
+  double right_column_width() const;
+  double left_column_min_width(const Snapshot& snapshot) const;
+  std::string status(const Snapshot& snapshot) const;
+  void color_bar(const ColorScale& scale, double y);
+  /// An axis line at y with round ticks and their values below; returns the bottom of its labels.
+  double axis(const ProfileAxis& axis, double y, Rgba8 color, const std::string& name);
+  /// The legend's entries (a stroke sample and its name) in rows from (x, y) within `room` px.
+  double legend(const Snapshot& snapshot, const View& view, double x, double y, double room);
+  /// Queues the caption centred at y, larger than the labels; returns its bottom.
+  double caption(const std::string& text, double y);
   /// Draws values(profile_y) as a curve; nodes below the last one at or under from_height are
   /// left out.
   void profile(const Snapshot& snapshot, const View& view, const std::vector<float>& values,
                const ProfileAxis& axis, double width, Rgba8 color, double dash = 0,
                double from_height = -std::numeric_limits<double>::infinity());
+  /// The run-wide profile scales, fixed at the first frame with profiles.
+  void fix_scales(const Snapshot& snapshot, const View& view);
 
   int width_, height_;
   Overlays overlays_;
+  std::string title_;
+  int time_decimals_;
+  double slow_motion_;
   TextPass text_;
   ShapePass shapes_;
-  ShapeBatch batch_;
-  // The caption's text and backing go on top of everything else. Made at the first caption, so
-  // frames without one draw exactly as they did before captions existed.
+  ShapeBatch band_, curves_, batch_;  // drawn in this order
+  // The caption's own, larger text. Made at the first caption.
   std::unique_ptr<TextPass> caption_text_;
-  ShapeBatch caption_batch_;
   double margin_, bar_height_, line_width_;  // px
+  FrameLayout layout_;
+  bool scales_fixed_ = false;
+  double wind_full_ = 0, momentum_full_ = 0;
 };
 
 }  // namespace saltation::render

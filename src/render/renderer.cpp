@@ -12,11 +12,11 @@ namespace saltation::render {
 
 Renderer::Renderer(const RenderSection& render) : render_(render) {
   ColorScale::parse(render.color_by);  // fail now, not at the first frame
-  const Overlays overlays = Overlays::parse(render.overlays);
+  Overlays::parse(render.overlays);
   pixels_.resize(static_cast<std::size_t>(render.width) * render.height * 4);
   context_ = make_gl_context(render.width, render.height, pixels_.data());
   disks_ = std::make_unique<DiskPass>();
-  overlays_ = std::make_unique<OverlayPass>(render.width, render.height, overlays);
+  overlays_ = std::make_unique<OverlayPass>(render);
 }
 
 Renderer::~Renderer() {
@@ -34,7 +34,11 @@ const std::vector<std::uint8_t>& Renderer::draw(const Snapshot& snapshot) {
 void Renderer::draw_into(const Snapshot& snapshot, std::uint8_t* rgba) {
   context_->bind(rgba);
   const View view(render_, snapshot);
-  const ColorScale scale(render_, snapshot);
+  // One range for the whole run, so a colour means one value in every frame.
+  if (!range_ || !range_locked_)
+    range_ = range_locked_ ? ColorScale::run_range(render_, snapshot)
+                           : ColorScale::frame_range(ColorScale::parse(render_.color_by), snapshot);
+  const ColorScale scale(render_.color_by, *range_);
 
   glViewport(0, 0, render_.width, render_.height);
   glClearColor(kBackground.r / 255.0f, kBackground.g / 255.0f, kBackground.b / 255.0f, 1.0f);
@@ -50,6 +54,13 @@ void Renderer::draw_into(const Snapshot& snapshot, std::uint8_t* rgba) {
   if (const GLenum error = glGetError(); error != GL_NO_ERROR)
     throw std::runtime_error("renderer: GL error " + std::to_string(error) + " drawing frame " +
                              std::to_string(snapshot.frame));
+}
+
+void Renderer::lock_color_range(bool locked) {
+  // Locked again, the last frame's range holds, rounded out to round numbers.
+  if (locked && !range_locked_ && range_)
+    range_ = ColorRange{range_->min < 0 ? -round_up(-range_->min) : 0.0, round_up(range_->max)};
+  range_locked_ = locked;
 }
 
 }  // namespace saltation::render

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/scene.h"
@@ -32,8 +33,16 @@ class Renderer {
 
   int width() const { return render_.width; }
   int height() const { return render_.height; }
-  /// The profile scales of the last frame drawn.
+  /// Where the last frame put its overlays and labels.
   const FrameLayout& layout() const { return layout_; }
+
+  /// The colour range in force; fixed at the first frame (ColorScale::run_range) while locked.
+  std::optional<ColorRange> color_range() const { return range_; }
+  /// Locked (the default), every frame shares one range; unlocked, each frame takes its own
+  /// (ColorScale::frame_range), as the live view offers. Locking again keeps the last frame's
+  /// range, rounded out.
+  void lock_color_range(bool locked);
+  bool color_range_locked() const { return range_locked_; }
 
  private:
   RenderSection render_;
@@ -42,6 +51,8 @@ class Renderer {
   std::unique_ptr<DiskPass> disks_;
   std::unique_ptr<OverlayPass> overlays_;
   FrameLayout layout_;
+  std::optional<ColorRange> range_;
+  bool range_locked_ = true;
 };
 
 /// Background of every frame.

@@ -32,6 +32,8 @@ class TextPass {
   int descent() const { return descent_; }
   int line_height() const { return line_height_; }
 
+  /// Empties the queue without drawing.
+  void clear() { vertices_.clear(); }
   /// Draws the queued text and empties the queue.
   void draw(int width, int height);
 

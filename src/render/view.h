@@ -11,8 +11,9 @@ namespace saltation::render {
 /// so grains stay round; a window of another aspect than the frame is centred in it.
 class View {
  public:
-  /// The render.view_* window (in D_mean) of this snapshot, or the whole domain when
-  /// view_width <= 0; view_height <= 0 takes the frame's aspect ratio.
+  /// The render.view_* window (in D_mean) of this snapshot; view_height <= 0 takes the frame's
+  /// aspect ratio. With view_width <= 0, the whole domain, or for a domain wider than the
+  /// frame's aspect (250 x 75 D in 16:9) its full height from x = 0 and the width that fits.
   View(const RenderSection& render, const Snapshot& snapshot);
 
   double px(double x) const { return offset_x_ + (x - x0_) * scale_; }

@@ -48,17 +48,17 @@ inline int difference(Rgba8 a, Rgba8 b) {
   return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
 }
 
-/// A small render section: 320 x 96 px, whole domain, no overlays unless asked.
+/// A small render section: 480 x 144 px, whole domain, no overlays unless asked.
 inline RenderSection small_section(std::vector<std::string> overlays = {}) {
   RenderSection render;
   render.enabled = true;
-  render.width = 320;
-  render.height = 96;
+  render.width = 480;
+  render.height = 144;
   render.overlays = std::move(overlays);
   return render;
 }
 
-/// The reference scene: a 40 x 12 D domain (8 px per grain at 320 x 96), floor, one bed row and
+/// The reference scene: a 40 x 12 D domain (12 px per grain at 480 x 144), floor, one bed row and
 /// a few grains in flight, with all profiles.
 inline Snapshot small_scene(int frame = 0) {
   Snapshot s = saltation_snapshot(48, 40, 12, 7);

@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include "render_test_support.h"
 
 namespace saltation::render {
 namespace {
@@ -61,6 +65,75 @@ TEST(Colormap, LookupFollowsMatplotlibAndClamps) {
 TEST(Colormap, MalformedTableIsRefused) {
   EXPECT_THROW(Colormap("short", "0,0,0\n1,1,1\n"), std::runtime_error);
   EXPECT_THROW(Colormap("bad", "0,0,2\n"), std::runtime_error);
+}
+
+TEST(ColorScale, FrameRangeEndsAtTheFastestMovingGrain) {
+  const Snapshot s = testing::small_scene();
+  double fastest = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (!s.fixed[i]) fastest = std::max(fastest, std::hypot(double{s.vx[i]}, double{s.vy[i]}));
+  const ColorRange speed = ColorScale::frame_range(ColorScale::Quantity::kSpeed, s);
+  EXPECT_DOUBLE_EQ(speed.min, 0);
+  EXPECT_DOUBLE_EQ(speed.max, fastest);
+  const ColorRange vx = ColorScale::frame_range(ColorScale::Quantity::kVx, s);
+  EXPECT_DOUBLE_EQ(vx.min, -vx.max);  // symmetric, so zero sits at the map's middle
+}
+
+TEST(ColorScale, RunRangeIsRoundMultiplesOfTheLargestShearVelocity) {
+  Snapshot s = testing::small_scene();
+  s.u_star = 0.3;
+  s.u_star_max = 0.665;  // theta = 0.1 for 200 um quartz: 4 u* = 2.66 -> 3 m/s
+  RenderSection render = testing::small_section();
+  EXPECT_EQ(ColorScale::run_range(render, s), (ColorRange{0, 3}));
+  render.color_by = "vx";
+  EXPECT_EQ(ColorScale::run_range(render, s), (ColorRange{-3, 3}));
+  render.color_by = "vy";  // 2 u* = 1.33 -> 1.5
+  EXPECT_EQ(ColorScale::run_range(render, s), (ColorRange{-1.5, 1.5}));
+  render.color_by = "height";  // the top wall above h0, rounded up
+  EXPECT_EQ(ColorScale::run_range(render, s).max, round_up(s.height - s.h0));
+  // Without a planned maximum, u* itself.
+  s.u_star_max = 0;
+  render.color_by = "speed";  // 4 x 0.3 = 1.2 -> 1.5
+  EXPECT_EQ(ColorScale::run_range(render, s), (ColorRange{0, 1.5}));
+  // A given range wins.
+  render.color_min = 0.5, render.color_max = 0.7;
+  EXPECT_EQ(ColorScale::run_range(render, s), (ColorRange{0.5, 0.7}));
+}
+
+TEST(ColorScale, RunRangeWithoutWindComesFromTheFirstFrameRounded) {
+  Snapshot s = testing::small_scene();
+  s.u_star = s.u_star_max = 0;
+  const double fastest = ColorScale::frame_range(ColorScale::Quantity::kSpeed, s).max;
+  EXPECT_EQ(ColorScale::run_range(testing::small_section(), s).max, round_up(fastest));
+  // All at rest: one unit, not a collapsed scale that shows creeping grains at full colour.
+  for (float& v : s.vx) v = 1e-9f;
+  for (float& v : s.vy) v = 0;
+  const ColorRange rest = ColorScale::run_range(testing::small_section(), s);
+  EXPECT_EQ(ColorScale("speed", rest).max(), round_up(1e-9));
+  EXPECT_EQ(ColorScale("speed", {0, 0}).max(), 1);
+}
+
+TEST(ColorScale, RoundUpTakesTheNextReadableNumber) {
+  EXPECT_DOUBLE_EQ(round_up(2.66), 3);
+  EXPECT_DOUBLE_EQ(round_up(3), 3);
+  EXPECT_DOUBLE_EQ(round_up(0.84), 1);
+  EXPECT_DOUBLE_EQ(round_up(12.7), 15);
+  EXPECT_DOUBLE_EQ(round_up(0.0131), 0.015);
+  EXPECT_DOUBLE_EQ(round_up(81), 100);
+  EXPECT_EQ(round_up(0), 0);
+  EXPECT_EQ(round_up(-1), 0);
+}
+
+TEST(ColorScale, TicksAreRoundAndWithinTheCount) {
+  using V = std::vector<double>;
+  EXPECT_EQ(round_ticks(0, 3, 5), (V{0, 1, 2, 3}));
+  EXPECT_EQ(round_ticks(-3, 3, 7), (V{-3, -2, -1, 0, 1, 2, 3}));
+  EXPECT_EQ(round_ticks(-3, 3, 4), (V{-2, 0, 2}));
+  EXPECT_EQ(round_ticks(0, 15, 6), (V{0, 5, 10, 15}));
+  const V small = round_ticks(0, 0.3, 4);
+  ASSERT_EQ(small.size(), 4u);
+  EXPECT_DOUBLE_EQ(small[3], 0.3);
+  EXPECT_EQ(ColorScale("speed", {0, 2.5}).ticks(6), (V{0, 0.5, 1, 1.5, 2, 2.5}));
 }
 
 }  // namespace

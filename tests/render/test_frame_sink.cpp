@@ -58,8 +58,8 @@ TEST(FrameSink, WritesEveryFrameAndAManifestOfThem) {
 
   const nlohmann::json manifest =
       nlohmann::json::parse(read_file(out.path() / "frames" / "manifest.json"));
-  EXPECT_EQ(manifest["width"], 320);
-  EXPECT_EQ(manifest["height"], 96);
+  EXPECT_EQ(manifest["width"], 480);
+  EXPECT_EQ(manifest["height"], 144);
   EXPECT_EQ(manifest["fps"], render.fps);
   EXPECT_EQ(manifest["color_by"], "speed");
   EXPECT_EQ(manifest["overlays"], nlohmann::json({"wind", "h0"}));

@@ -62,7 +62,7 @@ struct LoneGrain {
     Snapshot s;
     s.d_mean = 200e-6;
     s.width = 40 * s.d_mean;
-    s.height = 12 * s.d_mean;  // 8 px per D at 320 x 96
+    s.height = 12 * s.d_mean;  // 12 px per D at 480 x 144
     testing::add_grain(s, 17.3 * s.d_mean, 3.7 * s.d_mean, 0.6, -0.8, 2.66 * s.d_mean, false);
     return s;
   }();
@@ -78,8 +78,8 @@ TEST(Renderer, GrainIsDrawnInItsSpeedColourAtItsPosition) {
   const auto& frame = renderer.draw(scene.snapshot);
   const View view(scene.render, scene.snapshot);
   const double cx = view.px(scene.snapshot.x[0]), cy = view.py(scene.snapshot.y[0]);
-  ASSERT_NEAR(cx, 138.4, 1e-3);  // 17.3 D at 8 px per D: the camera maps as it should
-  ASSERT_NEAR(cy, 96 - 29.6, 1e-3);
+  ASSERT_NEAR(cx, 17.3 * 12, 1e-3);  // 17.3 D at 12 px per D: the camera maps as it should
+  ASSERT_NEAR(cy, 144 - 3.7 * 12, 1e-3);
 
   const Rgba8 expected = Colormap::viridis().at(0.5);  // |(0.6, -0.8)| = 1 m/s on 0..2
   EXPECT_EQ(pixel(frame, renderer.width(), static_cast<int>(cx), static_cast<int>(cy)), expected);
@@ -152,11 +152,13 @@ TEST(Renderer, WindOverlayPassesThroughTheProfileValues) {
   const auto& frame = renderer.draw(s);
   const View view(render, s);
   const ProfileAxis& axis = renderer.layout().wind;
-  // Full scale: the log profile at the top of the frame, 1500 * 11 D, over 40 % of the width.
-  ASSERT_NEAR(axis.full_scale, 1500 * 11 * s.d_mean, 1e-3);
+  // Full scale: the log profile at the top of the frame, 1500 * 11 D = 3.3 m/s, rounded up to
+  // 4 m/s, over 40 % of the width.
+  ASSERT_DOUBLE_EQ(axis.full_scale, 4);
   ASSERT_NEAR(axis.x(axis.full_scale) - axis.anchor, 0.4 * render.width, 1e-9);
 
-  for (const int row : {45, 60, 75}) {
+  for (const int row : {75, 90, 105}) {
+    ASSERT_GT(row, renderer.layout().plot_top);
     const double y = view.top() - (row + 0.5) / view.scale();  // world height of the row centre
     const double expected_x = axis.x(600 * (y - s.h0));
     // The ink-weighted centre of the stroke in this row, searched within 8 px of the prediction.
@@ -171,20 +173,38 @@ TEST(Renderer, WindOverlayPassesThroughTheProfileValues) {
   }
 }
 
-TEST(Renderer, AutomaticSpeedRangeEndsAtTheFastestGrain) {
+TEST(Renderer, WindAxisCoversTheRunsLargestShearVelocity) {
   Snapshot s = small_scene();
-  RenderSection render = small_section();  // color_max < color_min: automatic
-  const ColorScale scale(render, s);
-  double fastest = 0;
-  for (std::size_t i = 0; i < s.x.size(); ++i)
-    if (!s.fixed[i]) fastest = std::max(fastest, std::hypot(double{s.vx[i]}, double{s.vy[i]}));
-  EXPECT_DOUBLE_EQ(scale.min(), 0);
-  EXPECT_DOUBLE_EQ(scale.max(), fastest);
+  const RenderSection render = small_section({"wind"});
+  Renderer plain(render);
+  plain.draw(s);
+  // A lesson that will raise u* to 2.5 times its start: the axis makes room from the start.
+  s.u_star_max = 2.5 * s.u_star;
+  Renderer planned(render);
+  planned.draw(s);
+  const double top = plain.layout().wind.full_scale;
+  EXPECT_GT(planned.layout().wind.full_scale, 2 * top);
+  EXPECT_LE(planned.layout().wind.full_scale, round_up(2.5 * top));
+}
 
-  render.color_by = "vx";
-  const ColorScale vx(render, s);
-  EXPECT_DOUBLE_EQ(vx.min(), -vx.max());  // symmetric, so zero sits at the map's middle
-  EXPECT_EQ(&vx.map(), &Colormap::coolwarm());
+TEST(Renderer, ColourRangeIsFixedAtTheFirstFrameUnlessUnlocked) {
+  Snapshot s = small_scene();
+  s.u_star = s.u_star_max = 0.5;  // 4 u* = 2 m/s
+  Renderer renderer(small_section());
+  renderer.draw(s);
+  ASSERT_TRUE(renderer.color_range());
+  EXPECT_EQ(*renderer.color_range(), (ColorRange{0, 2}));
+  for (float& v : s.vx) v *= 5;
+  renderer.draw(s);
+  EXPECT_EQ(*renderer.color_range(), (ColorRange{0, 2}));
+  // Unlocked, it follows each frame's grains; locked again, it keeps the last, rounded out.
+  renderer.lock_color_range(false);
+  renderer.draw(s);
+  const ColorRange followed = ColorScale::frame_range(ColorScale::Quantity::kSpeed, s);
+  EXPECT_EQ(*renderer.color_range(), followed);
+  renderer.lock_color_range(true);
+  renderer.draw(s);
+  EXPECT_EQ(*renderer.color_range(), (ColorRange{0, round_up(followed.max)}));
 }
 
 // Where two frames of the same size differ: the bounding box and count of the pixels.
@@ -212,12 +232,12 @@ std::pair<Changed, Changed> changed(const std::vector<std::uint8_t>& before,
   return {all, ink};
 }
 
-TEST(Renderer, CaptionChangesOnlyACentredBandNearTheTopSizedWithTheFrame) {
+TEST(Renderer, CaptionIsACentredRowUnderTheHeaderSizedWithTheFrame) {
   int ink_height_384 = 0;
   for (const auto& [width, height] :
-       {std::pair{320, 96}, std::pair{640, 384}, std::pair{1280, 768}}) {
+       {std::pair{480, 144}, std::pair{640, 384}, std::pair{1280, 768}}) {
     SCOPED_TRACE(std::to_string(width) + " x " + std::to_string(height));
-    RenderSection render = small_section({"wind", "concentration", "momentum", "h0"});
+    RenderSection render = small_section({"wind", "h0"});
     render.width = width;
     render.height = height;
     Renderer renderer(render);
@@ -225,12 +245,15 @@ TEST(Renderer, CaptionChangesOnlyACentredBandNearTheTopSizedWithTheFrame) {
     Snapshot captioned = plain;
     captioned.caption = "perturbation at t = 9 s";
     const std::vector<std::uint8_t> without = renderer.draw(plain);
+    const double header = renderer.layout().plot_top;
     const std::vector<std::uint8_t> with = renderer.draw(captioned);
+    const double captioned_header = renderer.layout().plot_top;
     const auto [all, ink] = changed(without, with, width, height);
     ASSERT_GT(ink.count, 0) << "no caption drawn";
-    // Under the status line and the colour bar's title, above the bed.
-    EXPECT_GE(all.top, 0.1 * height);
-    EXPECT_LT(all.bottom, 0.4 * height);
+    // A row of its own between the header and the plot, which moves down to make room.
+    EXPECT_GE(all.top, header - 1);
+    EXPECT_LT(all.bottom, captioned_header);
+    EXPECT_LT(captioned_header, 0.6 * height);
     EXPECT_NEAR(0.5 * (ink.left + ink.right), 0.5 * width, 0.01 * width);  // centred
     const int ink_height = ink.bottom - ink.top + 1;
     if (height == 384) ink_height_384 = ink_height;

@@ -1,0 +1,120 @@
+// The header holds at any size: with every overlay, a title and a caption, no text box overlaps
+// another, every label stays inside the frame, and no curve pixel falls inside a text box.
+#include "render/overlay_pass.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "render/renderer.h"
+#include "render_test_support.h"
+
+namespace saltation::render {
+namespace {
+
+using testing::pixel;
+
+/// The benchmark's scene with the grains in flight taken out, so that every saturated pixel
+/// in the header can only be a curve or the colour bar.
+Snapshot bed_only() {
+  Snapshot s = testing::saltation_snapshot(500, 250, 75, 3);
+  Snapshot kept = s;
+  kept.x.clear(), kept.y.clear(), kept.vx.clear(), kept.vy.clear(), kept.d.clear();
+  kept.fixed.clear();
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (s.y[i] < s.h0 + 2 * s.d_mean)
+      testing::add_grain(kept, s.x[i], s.y[i], s.vx[i], s.vy[i], s.d[i], s.fixed[i]);
+  kept.caption = "The wind lifts the first grains";
+  return kept;
+}
+
+int chroma(Rgba8 c) {
+  return std::max({c.r, c.g, c.b}) - std::min({c.r, c.g, c.b});
+}
+
+class Layout : public ::testing::TestWithParam<std::pair<int, int>> {};
+
+TEST_P(Layout, TextNeverOverlapsTextAndCurvesStayOutOfIt) {
+  RenderSection render;
+  render.enabled = true;
+  std::tie(render.width, render.height) = GetParam();
+  render.overlays = {"wind", "concentration", "momentum", "h0"};
+  render.title = "Saltation at theta = 0.1";
+  render.fps = 1000;  // a slow-motion entry in the status line as well
+  Renderer renderer(render);
+  const Snapshot snapshot = bed_only();
+  const std::vector<std::uint8_t>& frame = renderer.draw(snapshot);
+  const FrameLayout& layout = renderer.layout();
+
+  // Every overlay got its axis, and the header stops well above the bed.
+  EXPECT_GT(layout.wind.full_scale, 0);
+  EXPECT_GT(layout.concentration.full_scale, 0);
+  EXPECT_GT(layout.momentum.full_scale, 0);
+  ASSERT_GE(layout.text.size(), 20u);  // title, status, caption, legend, ticks, names
+  EXPECT_LT(layout.plot_top, 0.6 * render.height);
+
+  for (std::size_t a = 0; a < layout.text.size(); ++a) {
+    const Box& box = layout.text[a];
+    EXPECT_GE(box.left, 0) << a;
+    EXPECT_LE(box.right, render.width) << a;
+    EXPECT_GE(box.top, 0) << a;
+    EXPECT_LE(box.bottom, layout.plot_top) << a << ": text below the header";
+    for (std::size_t b = a + 1; b < layout.text.size(); ++b)
+      EXPECT_FALSE(box.overlaps(layout.text[b]))
+          << "text boxes " << a << " [" << box.left << ", " << box.right << "] x [" << box.top
+          << ", " << box.bottom << "] and " << b << " [" << layout.text[b].left << ", "
+          << layout.text[b].right << "] x [" << layout.text[b].top << ", "
+          << layout.text[b].bottom << "]";
+  }
+  // Text is grey, even over the translucent header band and its halo; a tinted pixel inside a
+  // text box could only be a curve crossing it.
+  int crossings = 0;
+  for (const Box& box : layout.text)
+    for (int y = static_cast<int>(box.top); y < static_cast<int>(box.bottom); ++y)
+      for (int x = static_cast<int>(box.left); x < static_cast<int>(box.right); ++x)
+        if (chroma(pixel(frame, render.width, x, y)) > 3) ++crossings;
+  EXPECT_EQ(crossings, 0);
+
+  // The curves are there, below the header: saturated pixels of each ink in the plot.
+  auto count_near = [&](Rgba8 ink) {
+    int n = 0;
+    for (int y = static_cast<int>(layout.plot_top); y < render.height; ++y)
+      for (int x = 0; x < render.width; ++x)
+        if (testing::difference(pixel(frame, render.width, x, y), ink) < 30) ++n;
+    return n;
+  };
+  EXPECT_GT(count_near(kWindInk), 50);
+  EXPECT_GT(count_near(kConcentrationInk), 50);
+  EXPECT_GT(count_near(kMomentumInk), 50);
+  EXPECT_GT(count_near(kBedInk), 50);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, Layout,
+                         ::testing::Values(std::pair{1920, 576}, std::pair{1920, 1080},
+                                           std::pair{1024, 1024}),
+                         [](const auto& info) {
+                           return std::to_string(info.param.first) + "x" +
+                                  std::to_string(info.param.second);
+                         });
+
+TEST(Layout, ProfileScalesAreFixedForTheRun) {
+  RenderSection render = testing::small_section({"wind", "concentration", "momentum"});
+  Renderer renderer(render);
+  Snapshot s = testing::small_scene();
+  renderer.draw(s);
+  const FrameLayout first = renderer.layout();
+  // A gustier frame later in the run: the wind axis stays; the momentum axis only grows.
+  for (float& u : s.wind_u_log) u *= 1.3f;
+  for (float& m : s.momentum) m *= 0.5f;
+  renderer.draw(s);
+  EXPECT_EQ(renderer.layout().wind.full_scale, first.wind.full_scale);
+  EXPECT_EQ(renderer.layout().momentum.full_scale, first.momentum.full_scale);
+  for (float& m : s.momentum) m *= 10.0f;
+  renderer.draw(s);
+  EXPECT_GT(renderer.layout().momentum.full_scale, first.momentum.full_scale);
+}
+
+}  // namespace
+}  // namespace saltation::render
