@@ -21,7 +21,7 @@ endif()
 file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
 if(TARGET saltation_render AND RENDER_TESTS)
   add_executable(saltation_render_tests ${RENDER_TESTS})
-  target_link_libraries(saltation_render_tests PRIVATE saltation_render
+  target_link_libraries(saltation_render_tests PRIVATE saltation_render saltation_core
                                                       GTest::gtest_main)
   target_compile_definitions(saltation_render_tests PRIVATE ${SALTATION_TEST_DEFS})
   gtest_discover_tests(saltation_render_tests TEST_PREFIX render. DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

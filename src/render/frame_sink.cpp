@@ -186,6 +186,8 @@ class FrameSink::Pipeline {
             {snapshot->frame, snapshot->t, snapshot->q_tilde, snapshot->theta, snapshot->caption});
         if (contact_sheet_ && sheet_.wants(n)) sheet_.add(n, frame->rgba.data());
         ++n;
+        color_range_ = renderer->color_range();
+        wind_axis_ = renderer->layout().wind.full_scale;
         if (movie_wanted_) to_movie_.push(frame);
         to_encode_.push(std::move(frame));
       }
@@ -219,7 +221,7 @@ class FrameSink::Pipeline {
       try {
         if (!movie)
           movie = std::make_unique<MovieWriter>(ffmpeg_, movie_path_, render_.width, render_.height,
-                                                render_.fps);
+                                                render_.playback_fps);
         movie->write((*frame)->rgba.data());
         ++frames;
       } catch (const std::exception& e) {
@@ -258,7 +260,15 @@ class FrameSink::Pipeline {
         {"width", render_.width},
         {"height", render_.height},
         {"fps", render_.fps},
+        {"playback_fps", render_.playback_fps},
+        {"slow_motion", render_.fps / render_.playback_fps},
         {"color_by", render_.color_by},
+        // One range for every frame: a pixel's colour can be read back as a value.
+        {"color_range", color_range_ ? nlohmann::ordered_json::array({color_range_->min,
+                                                                      color_range_->max})
+                                     : nlohmann::ordered_json()},
+        {"wind_axis_max", wind_axis_ > 0 ? nlohmann::ordered_json(wind_axis_)
+                                         : nlohmann::ordered_json()},
         {"overlays", render_.overlays},
         {"movie",
          render_.movie.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(render_.movie)},
@@ -297,6 +307,8 @@ class FrameSink::Pipeline {
 
   // Touched by the render thread only, until it is joined.
   std::vector<ManifestEntry> manifest_;
+  std::optional<ColorRange> color_range_;
+  double wind_axis_ = 0;  // m/s
   ContactSheet sheet_;
   bool contact_sheet_ = true;
 

@@ -94,8 +94,14 @@ MovieWriter::MovieWriter(const std::string& ffmpeg, const std::string& path, int
     // One palette for the whole movie: far better colours than gif's fixed default palette.
     args.insert(args.end(), {"-vf", "split[a][b];[a]palettegen[p];[b][p]paletteuse"});
   } else {
-    // yuv420p halves the chroma resolution, so it needs even sizes: pad odd ones by a pixel.
-    if (width % 2 || height % 2) args.insert(args.end(), {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"});
+    // yuv420p plays everywhere (browsers, presentation software); it halves the chroma
+    // resolution, so it needs even sizes (odd ones are padded by a pixel), and the renderer keeps
+    // coloured strokes two pixels wide on even rows. The conversion uses the BT.709 matrix in
+    // limited range and the stream says so, so players show the frames' colours.
+    std::string filter = "scale=out_color_matrix=bt709:out_range=tv";
+    if (width % 2 || height % 2) filter = "pad=ceil(iw/2)*2:ceil(ih/2)*2," + filter;
+    args.insert(args.end(), {"-vf", filter, "-color_primaries", "bt709", "-color_trc", "bt709",
+                             "-colorspace", "bt709", "-color_range", "tv"});
     // One encoder thread: a movie is a few frames per wall second, and more threads would only
     // take the simulation's core.
     args.insert(args.end(), {"-c:v", "libx264", "-preset", "veryfast", "-threads", "1", "-pix_fmt", "yuv420p"});

@@ -100,7 +100,9 @@ TEST(Scene, OnsetValues) {
   EXPECT_DOUBLE_EQ(s.wind.lift, 0);
   EXPECT_DOUBLE_EQ(s.measure.start, 2.0);
   EXPECT_TRUE(s.render.enabled);
-  EXPECT_DOUBLE_EQ(s.render.fps, 30);
+  EXPECT_DOUBLE_EQ(s.render.fps, 1000);  // sampled for 33x slow motion
+  EXPECT_DOUBLE_EQ(s.render.playback_fps, 30);
+  EXPECT_DOUBLE_EQ(s.render.t_end, 1.0);
   EXPECT_EQ(s.render.width, 1920);
   EXPECT_EQ(s.render.height, 576);
   EXPECT_EQ(s.render.color_by, "speed");

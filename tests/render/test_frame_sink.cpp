@@ -31,6 +31,21 @@ std::string read_file(const fs::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+/// Frame i of the small scene with its grains in flight taken out (nothing moves under the
+/// header) and the rest moving (1 + 2.25 i) times as fast: the run's largest u* is 0.5 m/s.
+Snapshot speeding_bed(int i) {
+  const Snapshot s = small_scene(i);
+  Snapshot kept = s;
+  kept.x.clear(), kept.y.clear(), kept.vx.clear(), kept.vy.clear(), kept.d.clear();
+  kept.fixed.clear();
+  for (std::size_t k = 0; k < s.x.size(); ++k)
+    if (s.y[k] < s.h0 + 1.5 * s.d_mean)
+      testing::add_grain(kept, s.x[k], s.y[k], s.vx[k] * (1 + 2.25 * i), s.vy[k], s.d[k],
+                         s.fixed[k]);
+  kept.u_star_max = 0.5;
+  return kept;
+}
+
 /// Pushes frames 0 .. n-1 of the small scene through a sink into `out`.
 void run_sink(const RenderSection& render, const fs::path& out, int n,
               FrameSinkOptions options = {}) {
@@ -160,6 +175,66 @@ TEST(FrameSink, MovieHasOneFramePerSnapshot) {
       nlohmann::json::parse(read_file(out.path() / "frames" / "manifest.json"));
   EXPECT_EQ(manifest["movie"], "run.mp4");
   EXPECT_EQ(manifest["movie_written"], true);
+}
+
+TEST(FrameSink, MoviePlaysAtThePlaybackRateWithItsColoursTagged) {
+  if (MovieWriter::find_ffmpeg().empty() || command_output("command -v ffprobe").empty())
+    GTEST_SKIP() << "ffmpeg or ffprobe is not on PATH";
+  ScratchDir out("slow_motion");
+  RenderSection render = small_section({"wind", "h0"});
+  render.movie = "run.mp4";
+  render.fps = 300;  // sampled at 300 frames per simulated second, played at 25: 12x slow
+  render.playback_fps = 25;
+  run_sink(render, out.path(), 10);
+  const std::string probed = command_output(
+      "ffprobe -v error -select_streams v:0 -show_entries "
+      "stream=r_frame_rate,pix_fmt,color_space,color_primaries,color_transfer,color_range "
+      "-of default=noprint_wrappers=1 '" +
+      (out.path() / "run.mp4").string() + "'");
+  EXPECT_NE(probed.find("r_frame_rate=25/1"), std::string::npos) << probed;
+  EXPECT_NE(probed.find("pix_fmt=yuv420p"), std::string::npos) << probed;
+  EXPECT_NE(probed.find("color_space=bt709"), std::string::npos) << probed;
+  EXPECT_NE(probed.find("color_primaries=bt709"), std::string::npos) << probed;
+  EXPECT_NE(probed.find("color_transfer=bt709"), std::string::npos) << probed;
+  EXPECT_NE(probed.find("color_range=tv"), std::string::npos) << probed;
+  const nlohmann::json manifest =
+      nlohmann::json::parse(read_file(out.path() / "frames" / "manifest.json"));
+  EXPECT_EQ(manifest["playback_fps"], 25);
+  EXPECT_EQ(manifest["slow_motion"], 12);
+}
+
+TEST(FrameSink, OneColourRangeForEveryFrameRecordedInTheManifest) {
+  ScratchDir out("colour_range");
+  const RenderSection render = small_section({"wind"});
+  // Frames whose grains speed up tenfold: a per-frame scale would change the bar's labels.
+  constexpr int kFrames = 5;
+  {
+    FrameSink sink(render, out.str());
+    for (int i = 0; i < kFrames; ++i) sink.consume(speeding_bed(i));  // 4 u* = 2 m/s
+    sink.finish();
+  }
+  const nlohmann::json manifest =
+      nlohmann::json::parse(read_file(out.path() / "frames" / "manifest.json"));
+  EXPECT_EQ(manifest["color_range"], nlohmann::json::array({0, 2}));
+  // The colour bar and its labels, pixel for pixel the same in every frame.
+  Renderer probe(render);
+  probe.draw(speeding_bed(0));
+  const Box bar = probe.layout().color_bar;
+  const int top = static_cast<int>(bar.top) - 2;
+  const int bottom = static_cast<int>(bar.bottom) + 2 + probe.layout().text.back().bottom -
+                     probe.layout().text.back().top;
+  const Image frame0 = read_png((out.path() / "frames" / "frame_000000.png").string());
+  for (int i = 1; i < kFrames; ++i) {
+    const Image frame = read_png((out.path() / "frames" /
+                                  ("frame_00000" + std::to_string(i) + ".png")).string());
+    int differing = 0;
+    for (int y = top; y < std::min(bottom + 12, frame.height); ++y)
+      for (int x = static_cast<int>(bar.left) - 8; x < frame.width; ++x)
+        if (testing::difference(testing::pixel(frame.rgba, frame.width, x, y),
+                                testing::pixel(frame0.rgba, frame0.width, x, y)) > 0)
+          ++differing;
+    EXPECT_EQ(differing, 0) << "frame " << i;
+  }
 }
 
 TEST(FrameSink, FailingFfmpegIsAnErrorAtFinishButTheFramesAreWritten) {
