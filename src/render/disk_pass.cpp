@@ -87,7 +87,7 @@ void DiskPass::draw(const Snapshot& snapshot, const View& view, const ColorScale
     }
   }
   // A diverging map is pale at its middle: a dark rim keeps resting grains visible on white.
-  const float rim = &scale.map() == &Colormap::coolwarm() ? 1.0f : 0.0f;
+  const float rim = &scale.map() == &Colormap::coolwarm() ? 1.5f : 0.0f;
   points_.draw(points_batch_, view, rim);
   quads_.draw(quads_batch_, view, rim);
 }

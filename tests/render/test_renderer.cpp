@@ -134,6 +134,51 @@ TEST(Renderer, GrainAcrossThePeriodicBoundaryShowsOnBothSides) {
   EXPECT_EQ(pixel(frame, renderer.width(), renderer.width() - 3, row), grain);
 }
 
+TEST(Renderer, ViewWiderThanTheBoxShowsItsCopiesFadedAndItsEdges) {
+  LoneGrain scene;  // a 40 D box
+  scene.render.view_x = -40;  // three boxes side by side: a copy, the box, a copy
+  scene.render.view_width = 120;
+  Renderer renderer(scene.render);
+  const auto& frame = renderer.draw(scene.snapshot);
+  const View view(scene.render, scene.snapshot);
+  const int row = static_cast<int>(view.py(scene.snapshot.y[0]));
+  const double x = scene.snapshot.x[0], w = scene.snapshot.width;
+  const Rgba8 grain = Colormap::viridis().at(0.5);
+  const Rgba8 in_box = pixel(frame, renderer.width(), static_cast<int>(view.px(x)), row);
+  EXPECT_EQ(in_box, grain);
+  for (const double shift : {-w, w}) {
+    const Rgba8 copy = pixel(frame, renderer.width(), static_cast<int>(view.px(x + shift)), row);
+    EXPECT_NE(copy, grain) << "the copy at " << shift / w << " box widths is not faded";
+    EXPECT_GT(copy.r + copy.g + copy.b, grain.r + grain.g + grain.b + 150);  // towards white
+    EXPECT_LT(difference(copy, kBackground), 255) << "the copy is not drawn";
+  }
+  // The box's edges, dark lines at x = 0 and x = w, low in the frame (under the header).
+  const int low = renderer.height() - 3;
+  for (const double edge : {0.0, w})
+    EXPECT_GT(difference(pixel(frame, renderer.width(), static_cast<int>(view.px(edge)), low),
+                         kBackground),
+              60)
+        << "no edge at x = " << edge;
+}
+
+TEST(Renderer, DivergingMapGivesPaleGrainsADarkRim) {
+  LoneGrain scene;
+  scene.snapshot.vx[0] = 0, scene.snapshot.vy[0] = 0;  // the map's pale middle
+  scene.render.color_by = "vx";
+  scene.render.color_min = -1, scene.render.color_max = 1;
+  Renderer renderer(scene.render);
+  const auto& frame = renderer.draw(scene.snapshot);
+  const View view(scene.render, scene.snapshot);
+  const int cx = static_cast<int>(view.px(scene.snapshot.x[0]));
+  const int cy = static_cast<int>(view.py(scene.snapshot.y[0]));
+  const int r = static_cast<int>(0.5 * scene.snapshot.d[0] * view.scale());
+  const Rgba8 centre = pixel(frame, renderer.width(), cx, cy);
+  EXPECT_EQ(centre, Colormap::coolwarm().at(0.5));
+  // The outermost fully covered pixel (1.06 px inside the true edge) is clearly darker.
+  const Rgba8 rim = pixel(frame, renderer.width(), cx + r, cy);
+  EXPECT_LT(rim.g + 60, centre.g);
+}
+
 TEST(Renderer, WindOverlayPassesThroughTheProfileValues) {
   // Linear profiles, so the curve is straight between nodes and easy to predict anywhere.
   Snapshot s;
