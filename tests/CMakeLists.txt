@@ -1,4 +1,21 @@
 include(GoogleTest)
+
+# ctest labels: unit (no simulation: parsing, fits, colour maps, estimators), physics (simulates
+# and checks against values derived by hand), cli (runs the program), render (draws frames), and
+# slow (tens of seconds or more on a loaded 2-core machine, whatever their group).
+# `ctest -LE slow` is the quick check; `ctest -L unit` runs in seconds.
+set(SALTATION_SLOW "WholeRun.*:ReducedStudy.*:Sweep.TwoShards*:Sweep.ReducedPlan*:Sweep.KilledSweep*:HardCase.LargeBed*:Live.ScriptedSessionTheFlux*:View.DefaultMovie*")
+# Discovers the target's tests three times over: its unit suites, the slow ones, and the rest
+# under `label` (ctest writes one label per discovery here: a list would be split).
+function(saltation_discover target prefix label unit_suites)
+  gtest_discover_tests(${target} TEST_PREFIX ${prefix} DISCOVERY_TIMEOUT 60
+                       TEST_FILTER "${unit_suites}" PROPERTIES TIMEOUT 900 LABELS unit)
+  gtest_discover_tests(${target} TEST_PREFIX ${prefix} DISCOVERY_TIMEOUT 60
+                       TEST_FILTER "-${unit_suites}:${SALTATION_SLOW}"
+                       PROPERTIES TIMEOUT 900 LABELS ${label})
+  gtest_discover_tests(${target} TEST_PREFIX ${prefix} DISCOVERY_TIMEOUT 60
+                       TEST_FILTER "${SALTATION_SLOW}" PROPERTIES TIMEOUT 900 LABELS slow)
+endfunction()
 # Scenes the tests read live in assets/scenes; tests find them through this definition.
 set(SALTATION_TEST_DEFS SALTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -6,7 +23,8 @@ file(GLOB CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_executable(saltation_core_tests ${CORE_TESTS})
 target_link_libraries(saltation_core_tests PRIVATE saltation_core GTest::gtest_main)
 target_compile_definitions(saltation_core_tests PRIVATE ${SALTATION_TEST_DEFS})
-gtest_discover_tests(saltation_core_tests TEST_PREFIX core. DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+saltation_discover(saltation_core_tests core. physics
+                   "Scene.*:SceneError.*:ScenePreset.*:Model.*:Provenance.*")
 
 file(GLOB APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 if(APP_TESTS)
@@ -15,7 +33,8 @@ if(APP_TESTS)
   target_compile_definitions(saltation_app_tests PRIVATE ${SALTATION_TEST_DEFS}
                              SALTATION_EXE="$<TARGET_FILE:saltation>")
   add_dependencies(saltation_app_tests saltation)
-  gtest_discover_tests(saltation_app_tests TEST_PREFIX app. DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  saltation_discover(saltation_app_tests app. cli
+                     "Lifetime.*:Survival.*:PoolLive.*:LifetimeLaw.*:OnsetEstimator.*:Fit.*")
 endif()
 
 file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
@@ -24,5 +43,5 @@ if(TARGET saltation_render AND RENDER_TESTS)
   target_link_libraries(saltation_render_tests PRIVATE saltation_render saltation_core
                                                       GTest::gtest_main)
   target_compile_definitions(saltation_render_tests PRIVATE ${SALTATION_TEST_DEFS})
-  gtest_discover_tests(saltation_render_tests TEST_PREFIX render. DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  saltation_discover(saltation_render_tests render. render "Colormap.*:ColorScale.*:Png.*")
 endif()
