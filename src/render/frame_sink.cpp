@@ -218,8 +218,9 @@ class FrameSink::Pipeline {
       if (!error.empty() || failed_) continue;  // keep draining: the frames still go to PNG
       try {
         if (!movie)
+          // At the playback rate: fps / playback_fps is the slow motion the header announces.
           movie = std::make_unique<MovieWriter>(ffmpeg_, movie_path_, render_.width, render_.height,
-                                                render_.fps);
+                                                render_.playback_fps);
         movie->write((*frame)->rgba.data());
         ++frames;
       } catch (const std::exception& e) {
