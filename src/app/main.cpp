@@ -18,6 +18,7 @@
 #include "core/scene.h"
 #ifdef SALTATION_HAVE_RENDER
 #include "render/frame_sink.h"
+#include "render/movie_writer.h"
 #endif
 
 namespace fs = std::filesystem;
@@ -78,6 +79,11 @@ int run_command(const RunArgs& a) {
   try {
     scene = load_scene(a.scene, sets);
     if (a.no_render) scene.render.enabled = false;
+    // --frames is the quick way to see a run: without a movie named (no [render] table, or
+    // render.movie empty) it also makes <scene name>.mp4, so the frames need no ffmpeg by hand.
+    // Without ffmpeg on PATH the frame sink says so and writes the PNGs only.
+    if (a.frames && scene.render.enabled && scene.render.movie.empty())
+      scene.render.movie = scene.name + ".mp4";
     RunOptions opt;
     opt.bed_cache = a.no_bed_cache ? "" : a.bed_cache;
     if (!a.quiet) std::fprintf(stderr, "saltation: preparing %s (bed of %d grains)\n", scene.name.c_str(), scene.grains.count);
@@ -86,6 +92,15 @@ int run_command(const RunArgs& a) {
     std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
     return kExitBadInput;
   }
+#ifdef SALTATION_HAVE_RENDER
+  // A movie ffmpeg cannot be asked for is bad input, found before any folder is made.
+  if (scene.render.enabled && !scene.render.movie.empty() &&
+      !render::MovieWriter::supported(scene.render.movie)) {
+    std::fprintf(stderr, "saltation: render.movie: unsupported extension in '%s' (.mp4, .mkv, .mov or .gif)\n",
+                 scene.render.movie.c_str());
+    return kExitBadInput;
+  }
+#endif
   // The input is good: only now does the output folder appear.
   const fs::path out = a.out.empty() ? fs::path("out") / scene.name : fs::path(a.out);
   std::error_code ec;
@@ -137,6 +152,12 @@ int run_command(const RunArgs& a) {
     return 1;
   }
   if (tty) std::fputc('\n', stderr);
+#ifdef SALTATION_HAVE_RENDER
+  // Where the movie went (or why it did not), as `saltation render` says it.
+  if (!a.quiet && scene.render.enabled && !scene.render.movie.empty() && !sinks.empty())
+    if (const auto* frames = dynamic_cast<const render::FrameSink*>(sinks.front().get()))
+      std::fprintf(stderr, "saltation: %s\n", frames->movie_status().c_str());
+#endif
   if (run->failed()) {
     std::fprintf(stderr, "saltation: %s\nsaltation: outputs up to the failure are in %s\n",
                  summary["error"].get<std::string>().c_str(), out.c_str());
@@ -169,7 +190,9 @@ int main(int argc, char** argv) {
   run->add_option("--out", ra.out, "Output folder (default: out/<scene name>/)");
   run->add_option("--bed-cache", ra.bed_cache, "Folder of settled beds to reuse (default: $SALTATION_BED_CACHE or ~/.cache/saltation/beds)");
   run->add_flag("--no-bed-cache", ra.no_bed_cache, "Settle the bed anew and keep no copy");
-  run->add_flag("--frames", ra.frames, "Render frames even if the scene has no [render] table");
+  run->add_flag("--frames", ra.frames, "Render frames even if the scene has no [render] table; without a movie named "
+                 "(render.movie) also make <scene name>.mp4 in the output folder (needs ffmpeg "
+                 "on PATH)");
   run->add_flag("--no-render", ra.no_render, "Do not render, even if the scene has a [render] table");
   run->add_flag("-q,--quiet", ra.quiet, "Print only errors");
   run->add_option("--fps", ra.fps, "Frames per simulated second (render.fps)");

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -43,6 +44,10 @@ fs::path write_scene(const std::string& name, const std::string& text) {
   const fs::path p = temp(name + ".toml");
   std::ofstream(p) << text;
   return p;
+}
+
+bool have(const std::string& program) {
+  return std::system(("command -v " + program + " > /dev/null 2>&1").c_str()) == 0;
 }
 
 std::string first_line(const fs::path& p) {
@@ -218,4 +223,56 @@ TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrame
   }
   fs::remove_all(a);
   fs::remove_all(b);
+}
+
+TEST(Cli, FramesAlsoMakeAMovieNamedAfterTheScene) {
+  const Result help = saltation("run --help");
+  EXPECT_NE(help.output.find("<scene name>.mp4"), std::string::npos) << help.output;
+  const std::string args = "run " + scene("test_small_bed.toml") +
+                           " --frames --set run.duration=0.05 --set render.fps=100"
+                           " --set render.width=320 --set render.height=160 --out ";
+  // Without ffmpeg: the frames all the same, and a message saying why there is no movie.
+  const fs::path bare = temp("frames-no-ffmpeg");
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", "/nonexistent", 1);  // the binary is called by its full path
+  const Result r0 = saltation(args + bare.string());
+  ::setenv("PATH", path.c_str(), 1);
+  ASSERT_EQ(r0.status, 0) << r0.output;
+  EXPECT_TRUE(fs::exists(bare / "frames" / "frame_000004.png"));
+  EXPECT_FALSE(fs::exists(bare / "test_small_bed.mp4"));
+  EXPECT_NE(r0.output.find("ffmpeg not found"), std::string::npos) << r0.output;
+  fs::remove_all(bare);
+
+  if (!have("ffmpeg")) GTEST_SKIP() << "ffmpeg is not on PATH";
+  const fs::path out = temp("frames-movie");
+  const Result r = saltation(args + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const fs::path movie = out / "test_small_bed.mp4";
+  EXPECT_TRUE(fs::exists(movie)) << r.output;
+  EXPECT_GT(fs::file_size(movie), 0u);
+  EXPECT_NE(r.output.find(movie.string()), std::string::npos) << "says where the movie went: " << r.output;
+  EXPECT_TRUE(fs::exists(out / "frames" / "frame_000004.png"));
+  if (have("ffprobe")) {
+    const fs::path count = temp("frames-movie-count");
+    std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames "
+                 "-of csv=p=0 " + movie.string() + " > " + count.string()).c_str());
+    EXPECT_EQ(first_line(count), "5");
+    fs::remove(count);
+  }
+  // A movie named by the scene or --movie is kept as it is.
+  const fs::path named = temp("frames-named");
+  ASSERT_EQ(saltation(args + named.string() + " --movie mine.gif -q").status, 0);
+  EXPECT_TRUE(fs::exists(named / "mine.gif"));
+  EXPECT_FALSE(fs::exists(named / "test_small_bed.mp4"));
+  fs::remove_all(out);
+  fs::remove_all(named);
+}
+
+TEST(Cli, FramesWithABadMovieNameAreRefused) {
+  const fs::path out = temp("frames-bad-movie");
+  const Result r = saltation("run " + scene("test_small_bed.toml") +
+                             " --frames --set run.duration=0.01 --movie clip.avi --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("render.movie: unsupported extension in 'clip.avi'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
 }
