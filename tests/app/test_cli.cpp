@@ -276,3 +276,40 @@ TEST(Cli, FramesWithABadMovieNameAreRefused) {
   EXPECT_NE(r.output.find("render.movie: unsupported extension in 'clip.avi'"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
 }
+
+// The scene reader itself, for a check that must not run the scene. Included here, after every
+// call of the saltation() helper above: namespace saltation would make that name ambiguous.
+#include "core/scene.h"
+
+TEST(Cli, Fig2aRendersACaptionedSlowMotionMovieOfThePerturbations) {
+  // The scene only, not its 12 s run: what `saltation run assets/scenes/fig2a.toml` will draw.
+  const saltation::Scene s = saltation::load_scene(scene("fig2a.toml"));
+  const saltation::RenderSection& r = s.render;
+  ASSERT_TRUE(r.enabled) << "fig2a.toml needs a [render] table to make pictures";
+  EXPECT_FALSE(r.movie.empty());
+  EXPECT_TRUE(r.movie.ends_with(".mp4") || r.movie.ends_with(".gif")) << r.movie;
+  // Slow enough to follow the hops (at least 5x), and only a window of the run.
+  EXPECT_GE(r.fps / r.playback_fps, 5.0);
+  ASSERT_GE(r.t_end, r.t_start);
+  const double frames = (r.t_end - r.t_start) * r.fps;
+  EXPECT_GT(frames, 100);
+  EXPECT_LE(frames, 2000) << "a sensible cost: a window around the perturbations";
+  std::vector<double> perturbations;
+  for (const auto& e : s.events)
+    if (e.kind == saltation::EventKind::kPerturb) perturbations.push_back(e.t);
+  ASSERT_EQ(perturbations, (std::vector<double>{9.0, 10.0, 11.0}));
+  for (double t : perturbations) {
+    EXPECT_GE(t, r.t_start + 0.1) << "the window starts before the perturbation at " << t;
+    EXPECT_LE(t, r.t_end - 0.5) << "and shows what follows it";
+    // A caption names each perturbation while it acts (a frame later, and half a second on).
+    for (double dt : {1.0 / r.fps, 0.5}) {
+      const std::string caption = saltation::caption_at(s, t + dt);
+      EXPECT_NE(caption.find("perturbation"), std::string::npos) << "t = " << t + dt << ": " << caption;
+      EXPECT_NE(caption.find(std::to_string(static_cast<int>(t)) + " s"), std::string::npos)
+          << "t = " << t + dt << ": " << caption;
+    }
+  }
+  // Every rendered frame has a caption saying what is going on.
+  for (double t = r.t_start; t < r.t_end; t += 0.1)
+    EXPECT_FALSE(saltation::caption_at(s, t + 1e-6).empty()) << "t = " << t;
+}
