@@ -43,6 +43,7 @@
 #include "render/frame_sink.h"
 #include "render/gl.h"
 #include "render/gl_context.h"
+#include "render/movie_writer.h"
 #include "render/png_io.h"
 #include "render/renderer.h"
 #include "render/shape_pass.h"
@@ -575,26 +576,51 @@ class Session {
 #endif
   }
 
+  // Each recording is its own numbered sequence: DIR/recording_N/frames/frame_000000.png ...
+  // with its manifest, and DIR/recording_N/recording_N.mp4 through ffmpeg (render::MovieWriter,
+  // at render.playback_fps) when it stops or the session ends. N is the first number whose folder
+  // is not there yet, so a second session into the same folder adds to it instead of mixing.
   void set_recording(bool on) {
-    if (on == recording_) return;
+    if (on == recording()) return;
 #ifndef SALTATION_HAVE_RENDER
     if (on) {
       message("built without the renderer: no recording");
       return;
     }
-#endif
-    recording_ = on;
+#else
     log(std::string("record ") + (on ? "on" : "off"));
-    if (!on) write_manifest();
-    message(on ? "recording frames to " + (out_ / "frames").string() + " at " +
-                     format("%.3g", 1 / frame_dt_) + " frames per simulated s"
-               : "recording off (" + std::to_string(manifest_.size()) + " frames so far)");
+    if (on)
+      start_recording();
+    else
+      message(stop_recording());
+#endif
   }
   bool recording() const {
-    return recording_;
+#ifdef SALTATION_HAVE_RENDER
+    return recording_ != nullptr;
+#else
+    return false;
+#endif
   }
-  std::size_t frames_recorded() const {
-    return manifest_.size();
+  /// Frames of the recording under way (0 when none).
+  long frames_recorded() const {
+#ifdef SALTATION_HAVE_RENDER
+    return recording_ ? recording_->frames : 0;
+#else
+    return 0;
+#endif
+  }
+  /// The number N of the recording under way (recording_N), 0 when none.
+  int recording_number() const {
+#ifdef SALTATION_HAVE_RENDER
+    return recording_ ? recording_->number : 0;
+#else
+    return 0;
+#endif
+  }
+  /// One line per finished recording: where its frames and movie went.
+  const std::vector<std::string>& recording_reports() const {
+    return recording_reports_;
   }
 
   // The rule between the two sources of captions: a change of the scene's caption in force
@@ -669,7 +695,9 @@ class Session {
         warnings_.push_back(e.what());
       }
     }
-    if (!manifest_.empty()) write_manifest();
+#ifdef SALTATION_HAVE_RENDER
+    if (recording_) stop_recording();  // the session ends: the recording's movie is made now
+#endif
     write_timeseries((out_ / "timeseries.csv").string(), samples_);
     write_profiles((out_ / "profiles.csv").string(), recorder_->profiles());
     json doc = summary(reason, detail, mode);
@@ -749,46 +777,128 @@ class Session {
       while (t + eps >= static_cast<double>(next_frame_ + 1) * frame_dt_) ++next_frame_;
       const RenderSection& rs = scene_.render;
       const bool in_window = t + eps >= rs.t_start && (rs.t_end < 0 || t - eps <= rs.t_end);
-      if (in_window && (trajectory_ || recording_)) {
+      if (in_window && (trajectory_ || recording())) {
         Snapshot s = snapshot();
-        if (recording_) record_frame(s);
+        if (recording()) record_frame(s);
         if (trajectory_) trajectory_->consume(std::move(s));
       }
       ++next_frame_;
     }
   }
 
-  void record_frame(const Snapshot& s) {
 #ifdef SALTATION_HAVE_RENDER
+  struct Recording {
+    int number = 0;
+    fs::path dir;                                 // DIR/recording_N
+    std::string ffmpeg, movie_path;               // "" when ffmpeg is not on PATH
+    std::unique_ptr<render::MovieWriter> movie;   // started at the first frame
+    std::string movie_error;
+    long frames = 0;
+    double t_start = 0, t_end = 0;
+    nlohmann::ordered_json manifest = nlohmann::ordered_json::array();
+  };
+
+  void start_recording() {
+    auto r = std::make_unique<Recording>();
+    int n = recordings_started_;
     std::error_code ec;
-    fs::create_directories(out_ / "frames", ec);
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%06ld.png", s.frame);
-    std::vector<std::uint8_t> rgba = draw_full(s);
-    render::write_png((out_ / "frames" / name).string(), rgba, view_.width, view_.height);
-    manifest_.push_back({{"index", s.frame},
-                         {"t", s.t},
-                         {"q_tilde", s.q_tilde},
-                         {"theta", s.theta},
-                         {"file", name},
-                         {"color_by", view_.color_by},
-                         {"caption", caption_}});
-#else
-    (void)s;
-#endif
+    do r->dir = out_ / ("recording_" + std::to_string(++n));
+    while (fs::exists(r->dir, ec));
+    recordings_started_ = n;
+    r->number = n;
+    fs::create_directories(r->dir / "frames", ec);
+    if (ec) {
+      message("cannot record: cannot create " + (r->dir / "frames").string() + ": " + ec.message());
+      return;
+    }
+    r->t_start = r->t_end = now();
+    r->ffmpeg = render::MovieWriter::find_ffmpeg();
+    if (!r->ffmpeg.empty())
+      r->movie_path = (r->dir / ("recording_" + std::to_string(n) + ".mp4")).string();
+    message("recording " + std::to_string(n) + " to " + r->dir.string() + "/ at " +
+            format("%.3g", 1 / frame_dt_) + " frames per simulated s" +
+            (r->ffmpeg.empty() ? " (ffmpeg not on PATH: frames only)"
+                               : "; the movie is made when it stops"));
+    recording_ = std::move(r);
   }
 
-  void write_manifest() const {
-    if (manifest_.empty()) return;
-    nlohmann::ordered_json m = {{"width", view_.width},
-                                {"height", view_.height},
-                                {"fps", 1 / frame_dt_},
-                                {"frames", manifest_}};
-    std::error_code ec;
-    fs::create_directories(out_ / "frames", ec);
-    std::ofstream out(out_ / "frames" / "manifest.json");
-    out << m.dump(2) << "\n";
+  /// Ends the recording: its manifest, its movie; returns (and keeps) where they went.
+  std::string stop_recording() {
+    std::unique_ptr<Recording> r = std::move(recording_);
+    if (!r) return "";
+    std::string movie_note;
+    bool movie_written = false;
+    if (r->movie && r->movie_error.empty()) {
+      try {
+        r->movie->close();
+        movie_written = true;
+      } catch (const std::exception& e) {
+        r->movie_error = e.what();
+      }
+    }
+    if (movie_written)
+      movie_note = "movie " + r->movie_path;
+    else if (!r->movie_error.empty())
+      movie_note = "movie failed: " + r->movie_error;
+    else if (r->ffmpeg.empty())
+      movie_note = "no movie (ffmpeg not on PATH)";
+    else
+      movie_note = "no movie (no frames)";
+    const nlohmann::ordered_json manifest = {
+        {"width", view_.width},
+        {"height", view_.height},
+        {"fps", 1 / frame_dt_},
+        {"playback_fps", scene_.render.playback_fps},
+        {"movie", movie_written ? nlohmann::ordered_json(fs::path(r->movie_path).filename().string())
+                                : nlohmann::ordered_json()},
+        {"movie_written", movie_written},
+        {"frames", r->manifest}};
+    std::ofstream(r->dir / "frames" / "manifest.json") << manifest.dump(2) << "\n";
+    recordings_.push_back({{"folder", r->dir.string()},
+                           {"frames", r->frames},
+                           {"t_start", r->t_start},
+                           {"t_end", r->t_end},
+                           {"movie", movie_written ? json(r->movie_path) : json(nullptr)},
+                           {"movie_status", movie_note}});
+    frames_recorded_ += r->frames;
+    std::string report = "recording " + std::to_string(r->number) + ": " +
+                         std::to_string(r->frames) + " frames in " +
+                         (r->dir / "frames").string() + "/, " + movie_note;
+    recording_reports_.push_back(report);
+    return report;
   }
+
+  void record_frame(const Snapshot& s) {
+    Recording& r = *recording_;
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06ld.png", r.frames);
+    std::vector<std::uint8_t> rgba = draw_full(s);
+    render::write_png((r.dir / "frames" / name).string(), rgba, view_.width, view_.height);
+    // The movie gets the same pixels; a failing ffmpeg costs the movie, not the frames.
+    if (!r.movie_path.empty() && r.movie_error.empty()) {
+      try {
+        if (!r.movie)
+          r.movie = std::make_unique<render::MovieWriter>(r.ffmpeg, r.movie_path, view_.width,
+                                                          view_.height, scene_.render.playback_fps);
+        r.movie->write(rgba.data());
+      } catch (const std::exception& e) {
+        r.movie_error = e.what();
+        message("recording " + std::to_string(r.number) + ": movie failed: " + e.what());
+      }
+    }
+    r.manifest.push_back({{"index", r.frames},
+                          {"t", s.t},
+                          {"q_tilde", s.q_tilde},
+                          {"theta", s.theta},
+                          {"file", name},
+                          {"color_by", view_.color_by},
+                          {"caption", caption_}});
+    ++r.frames;
+    r.t_end = s.t;
+  }
+#else
+  void record_frame(const Snapshot&) {}
+#endif
 
   /// A new World from the current scene around the current grains (see the top of the file).
   void rebuild(const std::string& why) {
@@ -908,7 +1018,8 @@ class Session {
                     {"ended", ended},
                     {"actions", actions_},
                     {"world_rebuilds", rebuilds_},
-                    {"frames_recorded", manifest_.size()},
+                    {"frames_recorded", frames_recorded_},
+                    {"recordings", recordings_},
                     {"snapshots", snapshots_},
                     {"trajectory", trajectory_ ? json(args_.trajectory) : json(nullptr)},
                     {"final",
@@ -936,8 +1047,10 @@ class Session {
   long next_sample_ = 0, next_profile_ = 0, next_frame_ = 0;
   double frame_dt_ = 1.0 / 30;
   double lift_on_ = kLiftOn, perturb_on_ = kPerturbOn;
-  bool recording_ = false;
-  json manifest_ = json::array();
+  long frames_recorded_ = 0;      // by the recordings that have stopped
+  int recordings_started_ = 0;    // the last recording_N used
+  json recordings_ = json::array();
+  std::vector<std::string> recording_reports_;
   json snapshots_ = json::array();
   json actions_ = json::array();
   int snapshot_count_ = 0;
@@ -952,6 +1065,7 @@ class Session {
 #ifdef SALTATION_HAVE_RENDER
   RendererSlot full_, display_;
   CaptionPainter captions_;
+  std::unique_ptr<Recording> recording_;  // the one under way
 #endif
 };
 
@@ -1054,7 +1168,7 @@ std::vector<std::string> help_lines(double frame_dt) {
       "z Z 0           zoom in, zoom out, whole domain",
       "Left Right [ ]  pan sideways (zoomed in)",
       "PgUp PgDn { }   pan up and down (zoomed in)",
-      "r               record frames on/off (DIR/frames)",
+      "r               record on/off (each to DIR/recording_N/: frames, movie)",
       "s               snapshot PNG (DIR)",
       "? Esc           this help",
       "q Ctrl-C        quit (writes summary.json, timeseries.csv, ...)",
@@ -1258,7 +1372,9 @@ class LiveView {
       line += "PAUSED";
     else
       line += rate_ >= 0 ? format("%.3g", rate_) + " sim-s/s" : std::string("- sim-s/s");
-    if (s_.recording()) line += "  REC " + std::to_string(s_.frames_recorded());
+    if (s_.recording())
+      line += "  REC #" + std::to_string(s_.recording_number()) + " " +
+              std::to_string(s_.frames_recorded());
     return line;
   }
 
@@ -1486,6 +1602,10 @@ int live_command(const LiveArgs& a) {
     std::fprintf(stderr, "saltation live: cannot write the outputs: %s\n", e.what());
     return 1;
   }
+  // After the terminal is restored: the live view only had the status line to say it.
+  if (!a.quiet)
+    for (const std::string& report : session->recording_reports())
+      std::fprintf(stderr, "saltation live: %s\n", report.c_str());
   // A closed terminal shows up either as SIGHUP or, when the session notices first, as a failed
   // read or write on it: both are a hang-up (reported and exited as SIGHUP).
   if (reason == EndReason::kHangup)

@@ -41,7 +41,8 @@ SessionCommands add_session_commands(CLI::App& app);
 ///   perturb [C]       lift surface grains now (probability C; default the periodic one or 0.2)
 ///   run SECONDS       simulate that long
 ///   snapshot FILE     a PNG of the current state (relative to the output folder)
-///   record on|off     frames to DIR/frames at render.fps (simulated time)
+///   record on|off     a recording: DIR/recording_N/frames/ at render.fps (simulated time),
+///                     and its movie DIR/recording_N/recording_N.mp4 when it stops
 ///   print             one status line on stdout: t, theta, u*, q~, airborne
 ///   caption [TEXT]    caption on the frames from now on (none without text)
 ///   quit              end here
