@@ -220,20 +220,28 @@ namespace {
 
 #ifdef SALTATION_HAVE_RENDER
 /// A renderer for one render table, remade when the table changes (colour, overlays, view, size).
+/// The colour-range lock (key k) is the session's, not the table's: it carries over to a remade
+/// renderer.
 class RendererSlot {
  public:
   render::Renderer& get(const RenderSection& section) {
     if (!renderer_ || render_to_json(section) != render_to_json(section_)) {
       renderer_.reset();
       renderer_ = std::make_unique<render::Renderer>(section);
+      renderer_->lock_color_range(locked_);
       section_ = section;
     }
     return *renderer_;
+  }
+  void lock_color_range(bool locked) {
+    locked_ = locked;
+    if (renderer_) renderer_->lock_color_range(locked);
   }
 
  private:
   RenderSection section_;
   std::unique_ptr<render::Renderer> renderer_;
+  bool locked_ = true;  // the renderer's default
 };
 
 /// A caption across the top of a frame: drawn by its own GL context into a transparent layer
@@ -621,6 +629,21 @@ class Session {
   /// One line per finished recording: where its frames and movie went.
   const std::vector<std::string>& recording_reports() const {
     return recording_reports_;
+  }
+
+  // Key k: one colour range for the run (locked, the default) or each frame its own.
+  void toggle_color_lock() {
+    color_locked_ = !color_locked_;
+#ifdef SALTATION_HAVE_RENDER
+    full_.lock_color_range(color_locked_);
+    display_.lock_color_range(color_locked_);
+#endif
+    log(color_locked_ ? "colour range locked" : "colour range unlocked");
+    message(color_locked_ ? "colour range locked: one range from now on (k: each frame its own)"
+                          : "colour range unlocked: each frame takes its own (k locks it)");
+  }
+  bool color_locked() const {
+    return color_locked_;
   }
 
   // The rule between the two sources of captions: a change of the scene's caption in force
@@ -1020,6 +1043,7 @@ class Session {
                     {"world_rebuilds", rebuilds_},
                     {"frames_recorded", frames_recorded_},
                     {"recordings", recordings_},
+                    {"color_range_locked", color_locked_},
                     {"snapshots", snapshots_},
                     {"trajectory", trajectory_ ? json(args_.trajectory) : json(nullptr)},
                     {"final",
@@ -1051,6 +1075,7 @@ class Session {
   int recordings_started_ = 0;    // the last recording_N used
   json recordings_ = json::array();
   std::vector<std::string> recording_reports_;
+  bool color_locked_ = true;
   json snapshots_ = json::array();
   json actions_ = json::array();
   int snapshot_count_ = 0;
@@ -1150,7 +1175,8 @@ Layout layout_for(const term::Size& size) {
   return l;
 }
 
-std::vector<std::string> help_lines(double frame_dt) {
+/// color_locked: the live view's state of key k, shown in its help (none in --help).
+std::vector<std::string> help_lines(double frame_dt, std::optional<bool> color_locked = {}) {
   return {
       "saltation live: keys",
       "",
@@ -1164,6 +1190,8 @@ std::vector<std::string> help_lines(double frame_dt) {
       "n               one frame interval (1/render.fps = " + format("%.3g", frame_dt) +
           " s) while paused",
       "c               colour by: speed, vx, vy, height",
+      std::string("k               colour range: locked (one for the run) / per frame") +
+          (!color_locked ? "" : *color_locked ? "; now locked" : "; now per frame"),
       "o               overlays: none, wind, wind+h0, conc., momentum, all",
       "z Z 0           zoom in, zoom out, whole domain",
       "Left Right [ ]  pan sideways (zoomed in)",
@@ -1313,6 +1341,8 @@ class LiveView {
       s_.cycle_color();
     } else if (c == 'o') {
       s_.cycle_overlays();
+    } else if (c == 'k') {
+      s_.toggle_color_lock();
     } else if (c == 'z') {
       s_.zoom(1.5, aspect());
     } else if (c == 'Z') {
@@ -1372,6 +1402,7 @@ class LiveView {
       line += "PAUSED";
     else
       line += rate_ >= 0 ? format("%.3g", rate_) + " sim-s/s" : std::string("- sim-s/s");
+    line += s_.color_locked() ? "  range locked" : "  range per frame";
     if (s_.recording())
       line += "  REC #" + std::to_string(s_.recording_number()) + " " +
               std::to_string(s_.frames_recorded());
@@ -1395,7 +1426,7 @@ class LiveView {
     const int cols = layout_.cols, frame_rows = layout_.frame_rows;
 #ifdef SALTATION_HAVE_RENDER
     if (help_) {
-      const auto lines = help_lines(s_.frame_dt());
+      const auto lines = help_lines(s_.frame_dt(), s_.color_locked());
       int width = 0;
       for (const auto& l : lines) width = std::max(width, term::display_width(l));
       width = std::min(width + 4, cols);
@@ -1438,7 +1469,7 @@ class LiveView {
     if (third.empty() && !lesson_status_.empty()) third = lesson_status_;
     const std::string keys =
         "q quit  ? help  +/- wind  p perturb  l lift  f feedback  b periodic  space pause  n step  "
-        "c colour  o overlays  z/Z zoom  [ ] pan  r record  s snapshot";
+        "c colour  k range lock  o overlays  z/Z zoom  [ ] pan  r record  s snapshot";
     out += std::string(term::kReset);
     out += term::move_to(frame_rows + 1) + "\x1b[1m" + term::fit(status_line(), cols) +
            std::string(term::kReset) + std::string(term::kClearLine);

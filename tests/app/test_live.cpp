@@ -391,6 +391,46 @@ TEST(Live, TmuxSessionShowsTheFrameAndTheKeysWork) {
   fs::remove(rc);
 }
 
+TEST(Live, TmuxKeyKLocksAndUnlocksTheColourRange) {
+  if (!Tmux::available()) GTEST_SKIP() << "tmux is not installed";
+  const fs::path out = temp("range"), rc = temp("range-rc");
+  Tmux tmux;
+  // Wide enough for the whole status line, where the range's state is at the end.
+  tmux.start(std::string(SALTATION_EXE) + " live " + scene("test_small_bed.toml") + " --out " +
+                 out.string() + " 2> /dev/null; echo $? > " + rc.string(),
+             160, 30);
+  std::string screen;
+  ASSERT_TRUE(wait_for([&] { return status_theta(screen = tmux.capture()).has_value(); }, 120))
+      << screen;
+  EXPECT_NE(screen.find("range locked"), std::string::npos) << "locked by default: " << screen;
+  EXPECT_NE(screen.find("k range lock"), std::string::npos) << "on the key line: " << screen;
+  tmux.keys("k");
+  EXPECT_TRUE(wait_for(
+      [&] { return (screen = tmux.capture()).find("range per frame") != std::string::npos; }, 20))
+      << screen;
+  EXPECT_NE(screen.find("colour range unlocked"), std::string::npos) << screen;
+  // The help names the key and the state it is in.
+  tmux.keys("?");
+  EXPECT_TRUE(wait_for(
+      [&] { return (screen = tmux.capture()).find("now per frame") != std::string::npos; }, 10))
+      << screen;
+  tmux.keys("?");
+  tmux.keys("k");
+  EXPECT_TRUE(wait_for(
+      [&] { return (screen = tmux.capture()).find("range locked") != std::string::npos; }, 20))
+      << screen;
+  tmux.keys("q");
+  ASSERT_TRUE(wait_for([&] { return fs::exists(rc) && !slurp(rc).empty(); }, 60));
+  EXPECT_EQ(slurp(rc), "0\n");
+  const auto s = read_json(out / "summary.json");
+  EXPECT_EQ(s["session"]["color_range_locked"], true);
+  const std::string actions = s["session"]["actions"].dump();
+  EXPECT_NE(actions.find("colour range unlocked"), std::string::npos) << actions;
+  EXPECT_LT(actions.find("colour range unlocked"), actions.find("colour range locked")) << actions;
+  fs::remove_all(out);
+  fs::remove(rc);
+}
+
 TEST(Live, TmuxTerminalTooSmallEndsCleanlyWithAMessage) {
   if (!Tmux::available()) GTEST_SKIP() << "tmux is not installed";
   const fs::path out = temp("small"), err = temp("small-err"), rc = temp("small-rc");
