@@ -115,7 +115,11 @@ TEST(Scene, Fig2aValues) {
   EXPECT_EQ(s.name, "fig2a");
   EXPECT_DOUBLE_EQ(s.run.duration, 14.0);
   EXPECT_DOUBLE_EQ(s.wind.shields, 0.006);  // below this code's onset
-  EXPECT_FALSE(s.render.enabled);
+  // A captioned movie of the perturbations only, in 10x slow motion.
+  EXPECT_TRUE(s.render.enabled);
+  EXPECT_DOUBLE_EQ(s.render.fps / s.render.playback_fps, 10);
+  EXPECT_DOUBLE_EQ(s.render.t_start, 8.8);
+  EXPECT_DOUBLE_EQ(s.render.t_end, 12.2);
   // Three perturbations at 9, 10 and 11 s, each with a caption that names it.
   std::vector<Event> perturbs;
   for (const Event& e : s.events)
@@ -125,11 +129,12 @@ TEST(Scene, Fig2aValues) {
     EXPECT_DOUBLE_EQ(perturbs[i].t, 9.0 + static_cast<double>(i));
     EXPECT_DOUBLE_EQ(perturbs[i].probability, 0.2);
   }
-  EXPECT_EQ(s.events.size(), 6u);
-  EXPECT_EQ(caption_at(s, 8.9), "");
-  EXPECT_EQ(caption_at(s, 9.5), "perturbation at t = 9 s");
-  EXPECT_EQ(caption_at(s, 11.0), "perturbation at t = 11 s");
-  EXPECT_EQ(caption_at(s, 13.0), "");
+  EXPECT_EQ(s.events.size(), 8u);
+  EXPECT_EQ(caption_at(s, 8.5), "");
+  EXPECT_NE(caption_at(s, 8.9).find("below the onset"), std::string::npos);
+  EXPECT_NE(caption_at(s, 9.5).find("t = 9 s: perturbation"), std::string::npos);
+  EXPECT_EQ(caption_at(s, 11.0), "t = 11 s: third perturbation");
+  EXPECT_NE(caption_at(s, 13.0), "");  // the last caption holds to the end
 }
 
 TEST(Scene, ExplicitGrainsAndEvents) {
