@@ -12,6 +12,9 @@ namespace fs = std::filesystem;
 nlohmann::json render_to_json(const RenderSection& r) {
   return {{"enabled", r.enabled},
           {"fps", r.fps},
+          {"playback_fps", r.playback_fps},
+          {"trails", r.trails},
+          {"title", r.title},
           {"width", r.width},
           {"height", r.height},
           {"color_by", r.color_by},
@@ -31,6 +34,10 @@ RenderSection render_from_json(const nlohmann::json& j) {
   RenderSection r;
   r.enabled = j.value("enabled", r.enabled);
   r.fps = j.value("fps", r.fps);
+  // Files written before these keys existed replay in real time, without trails or title.
+  r.playback_fps = j.value("playback_fps", r.fps);
+  r.trails = j.value("trails", r.trails);
+  r.title = j.value("title", r.title);
   r.width = j.value("width", r.width);
   r.height = j.value("height", r.height);
   r.color_by = j.value("color_by", r.color_by);

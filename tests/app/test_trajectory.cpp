@@ -196,3 +196,20 @@ TEST(Trajectory, LiveSessionsRecordToo) {
   fs::remove_all(out);
   fs::remove(traj);
 }
+
+// After the tests above: app/trajectory.h brings in namespace saltation, which would make the
+// file's saltation() helper ambiguous.
+#include "app/trajectory.h"
+
+TEST(Trajectory, RenderSettingsRoundTripThroughTheHeader) {
+  saltation::RenderSection r;
+  r.fps = 1000, r.playback_fps = 25, r.trails = 0.05, r.title = "Onset";
+  const saltation::RenderSection back = saltation::render_from_json(saltation::render_to_json(r));
+  EXPECT_EQ(back.playback_fps, 25);
+  EXPECT_EQ(back.trails, 0.05);
+  EXPECT_EQ(back.title, "Onset");
+  // A file from before playback_fps existed played in real time, and still does.
+  nlohmann::json old = saltation::render_to_json(r);
+  old.erase("playback_fps");
+  EXPECT_EQ(saltation::render_from_json(old).playback_fps, 1000);
+}
