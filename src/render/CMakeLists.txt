@@ -1,6 +1,7 @@
-# The offscreen renderer: GL context, disk/shape/text passes, colour maps, PNG and movie output,
-# and the frame sink. It uses only the header-only contracts of src/core (snapshot.h, sink.h,
-# scene.h) and does not link saltation_core.
+# The offscreen renderer: GL context, disk/trail/shape/text passes, colour maps, PNG and movie
+# output, and the frame sink (sources by glob: a new pass needs no line here). It uses only the
+# header-only contracts of src/core (snapshot.h, sink.h, scene.h) and does not link
+# saltation_core.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(PNG REQUIRED)
