@@ -6,6 +6,7 @@
 #include "render/disk_pass.h"
 #include "render/gl.h"
 #include "render/gl_context.h"
+#include "render/trail_pass.h"
 #include "render/view.h"
 
 namespace saltation::render {
@@ -16,6 +17,7 @@ Renderer::Renderer(const RenderSection& render) : render_(render) {
   pixels_.resize(static_cast<std::size_t>(render.width) * render.height * 4);
   context_ = make_gl_context(render.width, render.height, pixels_.data());
   disks_ = std::make_unique<DiskPass>();
+  if (render.trails > 0) trails_ = std::make_unique<TrailPass>(render.trails);
   overlays_ = std::make_unique<OverlayPass>(render.width, render.height, overlays);
 }
 
@@ -23,6 +25,7 @@ Renderer::~Renderer() {
   // The passes free GL objects: their context must be current while they go.
   if (context_) context_->bind(pixels_.data());
   overlays_.reset();
+  trails_.reset();
   disks_.reset();
 }
 
@@ -43,6 +46,7 @@ void Renderer::draw_into(const Snapshot& snapshot, std::uint8_t* rgba) {
   // Colour blends by coverage; alpha accumulates so the frame stays opaque.
   glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
 
+  if (trails_) trails_->draw(snapshot, view, scale);
   disks_->draw(snapshot, view, scale);
   layout_ = overlays_->draw(snapshot, view, scale);
 

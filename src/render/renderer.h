@@ -14,6 +14,7 @@ namespace saltation::render {
 
 class GlContext;
 class DiskPass;
+class TrailPass;
 
 class Renderer {
  public:
@@ -40,6 +41,7 @@ class Renderer {
   std::vector<std::uint8_t> pixels_;  // the frame of draw()
   std::unique_ptr<GlContext> context_;
   std::unique_ptr<DiskPass> disks_;
+  std::unique_ptr<TrailPass> trails_;  // only when render.trails > 0
   std::unique_ptr<OverlayPass> overlays_;
   FrameLayout layout_;
 };
