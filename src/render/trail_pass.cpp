@@ -91,18 +91,33 @@ void TrailPass::stroke(const Snapshot& snapshot, std::size_t i, const View& view
   points_.clear();
   ages_.clear();
   double length = 0;  // px along the trail
+  // A trail stops one domain width behind the grain: further back it would lie over itself, a
+  // line across the whole frame per lap that says nothing. A grain that fast fades out over the
+  // time it took to cross the domain instead of over the trail's length.
+  const double x_now = now.x[i];
+  double fade = seconds_;  // s: the age at which the trail is transparent
+  bool lapped = false;
+  double last_x = x_now, last_y = now.y[i], last_age = 0;  // m, m, s: the point added last
   auto add = [&](double x, double y, double age) {
+    if (period > 0 && std::abs(x - x_now) > period) {
+      const double w =
+          (period - std::abs(last_x - x_now)) / (std::abs(x - x_now) - std::abs(last_x - x_now));
+      x = last_x + w * (x - last_x), y = last_y + w * (y - last_y);
+      fade = age = last_age + w * (age - last_age);
+      lapped = true;
+    }
     const Point p{view.px(x), view.py(y)};
     if (!points_.empty()) length += std::hypot(p.x - points_.back().x, p.y - points_.back().y);
     points_.push_back(p);
     ages_.push_back(age);
+    last_x = x, last_y = y, last_age = age;
   };
   for (std::size_t k = last;; k -= std::min(stride, k - first)) {
     const Frame& frame = history_[k];
     add(world_x(frame), frame.y[i], t - frame.t);
-    if (k == first) break;
+    if (k == first || lapped) break;
   }
-  if (first == 1) {
+  if (first == 1 && !lapped) {
     const Frame& older = history_[0];
     const Frame& newer = history_[1];
     const double w = (seconds_ - (t - newer.t)) / (newer.t - older.t);  // 0 at newer, 1 at older
@@ -146,7 +161,7 @@ void TrailPass::stroke(const Snapshot& snapshot, std::size_t i, const View& view
   for (std::size_t k = 1; k < points_.size(); ++k) {
     // Opacity by age, taken at the segment's middle: the newest end kMaxAlpha, the oldest 0.
     const double age = 0.5 * (ages_[k - 1] + ages_[k]);
-    const long alpha = std::lround(255 * kMaxAlpha * std::clamp(1 - age / seconds_, 0.0, 1.0));
+    const long alpha = std::lround(255 * kMaxAlpha * std::clamp(1 - age / fade, 0.0, 1.0));
     if (alpha <= 0) continue;
     color.a = static_cast<std::uint8_t>(alpha);
     Point a = points_[k - 1], b = points_[k];

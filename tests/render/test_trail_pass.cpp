@@ -209,6 +209,32 @@ TEST(TrailPass, TrailAcrossThePeriodicBoundaryShowsOnBothSidesAndNotAcrossTheFra
   EXPECT_EQ(changed(frame, plain, cx + 8, kW - (length - cx) - 2, 0, kH), 0);
 }
 
+TEST(TrailPass, TrailOfAGrainFasterThanADomainWidthPerTrailEndsOneWidthBehindIt) {
+  Runner scene;
+  scene.speed = 0.24;             // m/s: 1.5 domain widths in 0.05 s, 6 D per frame
+  scene.render.color_max = 0.48;  // mid-scale again
+  const auto frame = scene.run(0.05, 15);
+  const Snapshot now = scene.at(15);
+  const View view(scene.render, now);
+  const double cx = view.px(now.x[0]), radius = 0.5 * now.d[0] * view.scale();
+  ASSERT_NEAR(cx, 160, 1e-3);
+  const int row = static_cast<int>(view.py(now.y[0]));
+  const Rgba8 color = pixel(frame, kW, static_cast<int>(cx), row);
+  // One stroke, once round the domain: from transparent just ahead of the grain (where it was a
+  // lap ago) back round to most opaque just behind it, never two laps over each other.
+  double previous = 0;
+  for (int k = static_cast<int>(cx + radius + 2); k <= static_cast<int>(cx - radius - 2) + kW;
+       ++k) {
+    const int x = k % kW;
+    const double alpha = opacity(pixel(frame, kW, x, row), color);
+    if (k == static_cast<int>(cx + radius + 2)) EXPECT_LT(alpha, 0.08);
+    EXPECT_GE(alpha, previous - 0.02) << "column " << x;
+    EXPECT_LE(alpha, TrailPass::kMaxAlpha + 0.02) << "column " << x;
+    previous = alpha;
+  }
+  EXPECT_GT(previous, 0.8 * TrailPass::kMaxAlpha);
+}
+
 TEST(TrailPass, HistoryStartsOverWhenTimeGoesBackwards) {
   const Runner scene;
   RenderSection render = scene.render;
