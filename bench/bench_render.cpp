@@ -1,12 +1,13 @@
-// Frames per second of the renderer at 1920 x 576 with every overlay, for 500 and 5000 grains:
-// drawing alone (Renderer::draw, read back included), and drawing plus PNG files through the
-// FrameSink, whose encoder threads overlap the render thread. Target: >= 100 frames/s with 500
-// grains including PNG writing on this 2-core machine.
+// Frames per second of the renderer at 1920 x 576 with every overlay, for 500 and 5000 grains,
+// without and with 0.05 s trails: drawing alone (Renderer::draw, read back included), and drawing
+// plus PNG files through the FrameSink, whose encoder threads overlap the render thread. Target:
+// >= 100 frames/s with 500 grains including PNG writing, trails on, on this 2-core machine.
 //   ./build-render/bench_render
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -20,52 +21,81 @@ namespace {
 using saltation::RenderSection;
 using saltation::Snapshot;
 
-RenderSection full_frame() {
+constexpr double kFps = 1000;  // frames per simulated second: a movie slowed down 33 times
+
+RenderSection full_frame(bool trails) {
   RenderSection render;
   render.enabled = true;
   render.width = 1920;
   render.height = 576;
   render.overlays = {"wind", "concentration", "momentum", "h0"};
+  render.fps = kFps;
+  render.trails = trails ? 0.05 : 0;
   return render;
 }
 
-/// A few distinct frames of the same scene (grains moved), cycled through by the benchmarks.
-std::vector<Snapshot> frames(int grains) {
-  std::vector<Snapshot> snapshots;
-  for (std::uint32_t seed = 1; seed <= 8; ++seed)
-    snapshots.push_back(saltation::render::testing::saltation_snapshot(grains, 250, 75, seed));
-  return snapshots;
-}
+/// Frames of one run of the synthetic scene, kFps apart: the grains in flight (above h0) go on at
+/// their vx, wrapped into the periodic domain, and the bed stays put, so consecutive frames are
+/// as far apart as a real run's and the trails have their real length.
+class Run {
+ public:
+  explicit Run(int grains) : start_(saltation::render::testing::saltation_snapshot(grains)) {}
+  Snapshot frame(long n) const {
+    Snapshot s = start_;
+    s.frame = n;
+    const double dt = n / kFps;
+    s.t += dt;
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (s.fixed[i] || s.y[i] <= s.h0) continue;
+      const double x = std::fmod(s.x[i] + s.vx[i] * dt, s.width);
+      s.x[i] = static_cast<float>(x < 0 ? x + s.width : x);
+    }
+    return s;
+  }
+
+ private:
+  Snapshot start_;
+};
 
 void BM_Render(benchmark::State& state) {
-  saltation::render::Renderer renderer(full_frame());
-  const std::vector<Snapshot> snapshots = frames(static_cast<int>(state.range(0)));
-  std::size_t n = 0;
+  saltation::render::Renderer renderer(full_frame(state.range(1) != 0));
+  const Run run(static_cast<int>(state.range(0)));
+  // Untimed frames first, so the trails are at their full length from the first timed one.
+  long n = 0;
+  for (; n < 100; ++n) renderer.draw(run.frame(n));
   for (auto _ : state) {
-    const auto& pixels = renderer.draw(snapshots[n++ % snapshots.size()]);
+    state.PauseTiming();
+    const Snapshot snapshot = run.frame(n++);
+    state.ResumeTiming();
+    const auto& pixels = renderer.draw(snapshot);
     benchmark::DoNotOptimize(pixels.data());
   }
   state.counters["frames/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 // Real time: llvmpipe rasterises on its own threads, which the CPU time of this one misses.
-BENCHMARK(BM_Render)->Arg(500)->Arg(5000)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Render)
+    ->ArgNames({"grains", "trails"})
+    ->ArgsProduct({{500, 5000}, {0, 1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_RenderAndWritePng(benchmark::State& state) {
   // One iteration is a whole run of kFrames frames, from the first consume() to the last file
-  // closed in finish(); making the sink (GL context, font atlas) is left out.
+  // closed in finish(); making the sink (GL context, font atlas) is left out. The trails grow to
+  // their full length over the first 50 frames.
   constexpr int kFrames = 120;
-  const std::vector<Snapshot> snapshots = frames(static_cast<int>(state.range(0)));
+  const Run run(static_cast<int>(state.range(0)));
+  std::vector<Snapshot> snapshots;
+  for (int i = 0; i < kFrames; ++i) snapshots.push_back(run.frame(i));
   const std::filesystem::path out = std::filesystem::temp_directory_path() /
                                     ("saltation_bench_render_" + std::to_string(::getpid()));
   for (auto _ : state) {
     std::filesystem::remove_all(out);
-    saltation::render::FrameSink sink(full_frame(), out.string());
+    saltation::render::FrameSink sink(full_frame(state.range(1) != 0), out.string());
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < kFrames; ++i) {
-      Snapshot snapshot = snapshots[static_cast<std::size_t>(i) % snapshots.size()];
-      snapshot.frame = i;
-      sink.consume(std::move(snapshot));
+      sink.consume(Snapshot(snapshots[static_cast<std::size_t>(i)]));
     }
     sink.finish();
     state.SetIterationTime(
@@ -76,8 +106,8 @@ void BM_RenderAndWritePng(benchmark::State& state) {
                                                   benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderAndWritePng)
-    ->Arg(500)
-    ->Arg(5000)
+    ->ArgNames({"grains", "trails"})
+    ->ArgsProduct({{500, 5000}, {0, 1}})
     ->UseManualTime()
     ->Iterations(3)
     ->Unit(benchmark::kMillisecond);
