@@ -29,9 +29,6 @@ class TrailPass {
   /// a snapshot at the time of the last one (a redraw) replaces it.
   void draw(const Snapshot& snapshot, const View& view, const ColorScale& scale);
 
-  /// Snapshots in the history, the current one included (for tests).
-  std::size_t frames() const { return history_.size(); }
-
   /// Most segments per trail, whatever the frame rate: the cost per grain stays bounded.
   static constexpr std::size_t kMaxSegments = 32;
   /// Opacity of the newest end of a trail; the oldest end is transparent.
