@@ -3,6 +3,7 @@
 // behind a grain at rest, from before a jump back in time).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -18,8 +19,8 @@ namespace {
 using testing::pixel;
 using testing::small_section;
 
-// One grain of 1 D (8 px at 320 x 96 for a 40 x 12 D domain) running right at constant speed
-// at 5 D, below the status line and colour bar; frames at `fps`.
+// One grain of 1 D in a 40 x 12 D domain running right at constant speed at 5 D, below the
+// status line and colour bar; frames at `fps`.
 struct Runner {
   double fps = 200;
   double speed = 0.04;  // m/s: 1 D per frame at 200 fps
@@ -57,7 +58,7 @@ struct Runner {
   }
 };
 
-constexpr int kW = 320, kH = 96;
+const int kW = small_section().width, kH = small_section().height;  // px
 
 /// Columns of row y where the two frames differ.
 std::vector<int> changed_columns(const std::vector<std::uint8_t>& a,
@@ -93,8 +94,8 @@ void expect_trail_behind(const Runner& scene, double seconds, int last) {
   const auto plain = scene.plain(now);
   const View view(scene.render, now);
   const double cx = view.px(now.x[0]), cy = view.py(now.y[0]);
-  const double radius = 0.5 * now.d[0] * view.scale();                          // 4 px
-  const double half_width = 0.5 * TrailPass::kWidth * now.d[0] * view.scale();  // 2.4 px
+  const double radius = 0.5 * now.d[0] * view.scale();
+  const double half_width = 0.5 * TrailPass::kWidth * now.d[0] * view.scale();
   // The oldest end is the grain's position `seconds` ago: speed * seconds behind it, in pixels.
   const double length = scene.speed * seconds * view.scale();
   ASSERT_GT(cx - length, 8);  // the whole trail is in the frame
@@ -114,9 +115,11 @@ void expect_trail_behind(const Runner& scene, double seconds, int last) {
 
   // The grain's colour, partly transparent: most opaque (~kMaxAlpha) next to the grain, fading
   // to nothing at the oldest end, never more opaque further back.
+  // (The grain's colour: its disk's centre, drawn as without trails; far enough from white in
+  // every channel for the opacities read below.)
   const Rgba8 color = pixel(frame, kW, static_cast<int>(cx), row);
-  const ColorScale scale(scene.render, now);
-  ASSERT_EQ(color, scale.color(scale.value(now, 0)));
+  ASSERT_EQ(color, pixel(plain, kW, static_cast<int>(cx), row));
+  ASSERT_GT(255 - std::max({color.r, color.g, color.b}), 100);
   // (Columns clear of the disk's antialiased edge, which blends the grain's colour over it.)
   double previous = 0;
   for (const int x : columns) {
@@ -136,16 +139,16 @@ void expect_trail_behind(const Runner& scene, double seconds, int last) {
 }
 
 TEST(TrailPass, MovingGrainLeavesAFadingTrailOfItsPathLength) {
-  expect_trail_behind(Runner{}, 0.05, 15);  // 10 frames of 1 D: 80 px
+  expect_trail_behind(Runner{}, 0.05, 15);  // 10 frames of 1 D
 }
 
 TEST(TrailPass, TrailEndsBetweenFramesWhenItsLengthIsNoWholeNumberOfFrames) {
-  expect_trail_behind(Runner{}, 0.047, 15);  // 9.4 frames: 75.2 px
+  expect_trail_behind(Runner{}, 0.047, 15);  // 9.4 frames
 }
 
 TEST(TrailPass, TrailKeepsItsLengthAtHighFrameRates) {
   Runner scene;
-  scene.fps = 2000;  // 100 frames in the trail, 0.8 px apart: strided and merged
+  scene.fps = 2000;  // 100 frames in the trail, 0.1 D apart: strided and merged
   expect_trail_behind(scene, 0.05, 150);
 }
 
@@ -163,10 +166,11 @@ TEST(TrailPass, RestingGrainLeavesNoTrail) {
   RenderSection render = scene.render;
   render.trails = 0.05;
   Renderer renderer(render);
+  const double pixel_size = 1 / View(render, scene.at(0)).scale();  // m
   Snapshot s;
   for (int k = 0; k <= 15; ++k) {
     s = scene.at(k);
-    s.x[0] += static_cast<float>((k % 2) * 0.05 / 40000);
+    s.x[0] += static_cast<float>((k % 2) * 0.05 * pixel_size);
     renderer.draw(s);
   }
   EXPECT_EQ(renderer.draw(s), scene.plain(s));
@@ -194,7 +198,8 @@ TEST(TrailPass, TrailAcrossThePeriodicBoundaryShowsOnBothSidesAndNotAcrossTheFra
   const auto plain = scene.plain(now);
   const View view(scene.render, now);
   const double cx = view.px(now.x[0]), length = scene.speed * 0.05 * view.scale();
-  ASSERT_NEAR(cx, 40, 1e-3);
+  const double radius = 0.5 * now.d[0] * view.scale();
+  ASSERT_NEAR(cx, 5 * now.d_mean * view.scale(), 1e-3);
   const std::vector<int> columns =
       changed_columns(frame, plain, static_cast<int>(view.py(now.y[0])));
   ASSERT_FALSE(columns.empty());
@@ -203,10 +208,10 @@ TEST(TrailPass, TrailAcrossThePeriodicBoundaryShowsOnBothSidesAndNotAcrossTheFra
   EXPECT_EQ(columns.back(), kW - 1);
   int left = 0, right = 0;
   for (const int x : columns) (x < kW / 2 ? left : right) += 1;
-  EXPECT_GT(left, cx - 0.5 * view.scale() * now.d[0] - 2);
+  EXPECT_GT(left, cx - radius - 2);
   EXPECT_NEAR(right, length - cx, 1.5);
   // No stroke joins the two ends across the frame: nothing changed in its middle.
-  EXPECT_EQ(changed(frame, plain, cx + 8, kW - (length - cx) - 2, 0, kH), 0);
+  EXPECT_EQ(changed(frame, plain, cx + radius + 2, kW - (length - cx) - 2, 0, kH), 0);
 }
 
 TEST(TrailPass, TrailOfAGrainFasterThanADomainWidthPerTrailEndsOneWidthBehindIt) {
@@ -217,7 +222,7 @@ TEST(TrailPass, TrailOfAGrainFasterThanADomainWidthPerTrailEndsOneWidthBehindIt)
   const Snapshot now = scene.at(15);
   const View view(scene.render, now);
   const double cx = view.px(now.x[0]), radius = 0.5 * now.d[0] * view.scale();
-  ASSERT_NEAR(cx, 160, 1e-3);
+  ASSERT_NEAR(cx, 20 * now.d_mean * view.scale(), 1e-3);
   const int row = static_cast<int>(view.py(now.y[0]));
   const Rgba8 color = pixel(frame, kW, static_cast<int>(cx), row);
   // One stroke, once round the domain: from transparent just ahead of the grain (where it was a
