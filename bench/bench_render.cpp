@@ -1,7 +1,8 @@
 // Frames per second of the renderer at 1920 x 576 with every overlay, for 500 and 5000 grains,
-// without and with 0.05 s trails: drawing alone (Renderer::draw, read back included), and drawing
-// plus PNG files through the FrameSink, whose encoder threads overlap the render thread. Target:
-// >= 100 frames/s with 500 grains including PNG writing, trails on, on this 2-core machine.
+// without and with 0.01 s trails (as assets/scenes/onset.toml): drawing alone (Renderer::draw,
+// read back included), and drawing plus PNG files through the FrameSink, whose encoder threads
+// overlap the render thread. Target: >= 100 frames/s with 500 grains including PNG writing,
+// trails on, on this 2-core machine.
 //   ./build-render/bench_render
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -30,7 +31,7 @@ RenderSection full_frame(bool trails) {
   render.height = 576;
   render.overlays = {"wind", "concentration", "momentum", "h0"};
   render.fps = kFps;
-  render.trails = trails ? 0.05 : 0;
+  render.trails = trails ? 0.01 : 0;
   return render;
 }
 

@@ -103,6 +103,7 @@ TEST(Scene, OnsetValues) {
   EXPECT_DOUBLE_EQ(s.render.fps, 1000);  // sampled for 33x slow motion
   EXPECT_DOUBLE_EQ(s.render.playback_fps, 30);
   EXPECT_DOUBLE_EQ(s.render.t_end, 1.0);
+  EXPECT_DOUBLE_EQ(s.render.trails, 0.01);
   EXPECT_EQ(s.render.width, 1920);
   EXPECT_EQ(s.render.height, 576);
   EXPECT_EQ(s.render.color_by, "speed");
