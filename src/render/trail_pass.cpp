@@ -124,7 +124,9 @@ void TrailPass::stroke(const Snapshot& snapshot, std::size_t i, const View& view
     add(world_x(newer) + w * (world_x(older) - world_x(newer)),
         newer.y[i] + w * (double{older.y[i]} - newer.y[i]), seconds_);
   }
-  if (length < 1) return;  // at rest, or as good as
+  // At rest, or creeping less than its own diameter: a bed of jiggling strokes would hide the
+  // hops, and cost as much to draw as the hops themselves.
+  if (length < std::max(1.0, snapshot.d[i] * view.scale())) return;
 
   const double width = std::max(1.0, kWidth * snapshot.d[i] * view.scale());
   const double half = 0.5 * width;

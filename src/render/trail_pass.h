@@ -1,7 +1,7 @@
 // Fading trails behind the moving grains (render.trails): each frame keeps the grains' positions
 // of the last `trails` seconds of frames and strokes a polyline through them under the disks,
 // transparent at the oldest end, so a hop reads as a path rather than as a jump between frames.
-// The resting bed draws nothing: a grain whose trail is shorter than a pixel is skipped. A trail
+// The resting bed draws nothing: a grain whose trail is shorter than its own diameter is skipped. A trail
 // ends a domain width behind its grain at most, so a fast grain's does not lie over itself.
 #pragma once
 
@@ -44,7 +44,7 @@ class TrailPass {
   };
   /// The current frame's history, with frames older than needed dropped.
   void remember(const Snapshot& snapshot);
-  /// Queues grain i's trail, when it is a pixel long or more, with every periodic copy of it
+  /// Queues grain i's trail, when it is as long as the grain is wide, with every periodic copy
   /// that reaches into the frame.
   void stroke(const Snapshot& snapshot, std::size_t i, const View& view, const ColorScale& scale);
 

@@ -176,6 +176,29 @@ TEST(TrailPass, RestingGrainLeavesNoTrail) {
   EXPECT_EQ(renderer.draw(s), scene.plain(s));
 }
 
+TEST(TrailPass, GrainCreepingLessThanItsDiameterLeavesNoTrail) {
+  Runner scene;
+  scene.speed = 0;
+  RenderSection render = scene.render;
+  render.trails = 0.05;
+  // Creeping along the bed: 0.8 of its own diameter over the trail's length (10 frames at
+  // 200 frames/s), then 1.2.
+  const double frames = render.trails * scene.fps;
+  for (const double fraction : {0.8, 1.2}) {
+    Renderer fresh(render);
+    Snapshot s;
+    for (int k = 0; k <= 15; ++k) {
+      s = scene.at(k);
+      s.x[0] += static_cast<float>(fraction * s.d[0] * k / frames);
+      fresh.draw(s);
+    }
+    if (fraction < 1)
+      EXPECT_EQ(fresh.draw(s), scene.plain(s)) << "a trail for a creeping grain";
+    else
+      EXPECT_NE(fresh.draw(s), scene.plain(s)) << "no trail for a grain that moved";
+  }
+}
+
 TEST(TrailPass, FloorGrainsLeaveNoTrail) {
   const Runner scene;
   RenderSection render = scene.render;
