@@ -254,6 +254,11 @@ Plan load_plan(const std::string& path) {
     }
   }
   if (!have_scene) throw PlanError{path + ": plan.scene: missing (the base scene file)"};
+  if (std::ifstream in(p.scene); in) {
+    std::ostringstream text;
+    text << in.rdbuf();
+    p.scene_text = text.str();
+  }
   if (!have_shields || p.shields.empty())
     throw PlanError{path + ": plan.shields: missing (the target Shields numbers)"};
   if (!have_duration)
@@ -287,10 +292,17 @@ nlohmann::json RunSpec::identity() const {
   return id;
 }
 
+/// The plan's base scene with overrides, from the text read with the plan (the file when the
+/// plan was made in code without it).
+Scene plan_scene(const Plan& plan, const std::vector<std::string>& sets) {
+  if (plan.scene_text.empty()) return load_scene(plan.scene, sets);
+  return parse_scene(plan.scene_text, plan.scene, sets);
+}
+
 std::vector<RunSpec> expand(const Plan& plan, const std::vector<std::string>& extra_sets) {
   std::vector<std::string> common = plan.sets;
   common.insert(common.end(), extra_sets.begin(), extra_sets.end());
-  const Scene base = load_scene(plan.scene, common);
+  const Scene base = plan_scene(plan, common);
   const double rel_start = plan.measure_start >= 0 ? plan.measure_start
                            : (base.measure.start >= 0 && base.measure.start < plan.duration)
                                ? base.measure.start
@@ -352,7 +364,7 @@ std::vector<RunSpec> expand(const Plan& plan, const std::vector<std::string>& ex
 }
 
 Scene scene_for(const Plan& plan, const RunSpec& run) {
-  Scene s = load_scene(plan.scene, run.sets);
+  Scene s = plan_scene(plan, run.sets);
   if (run.ramp) {
     Event e;
     e.kind = EventKind::kShields;

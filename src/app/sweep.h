@@ -46,6 +46,8 @@ struct Plan {
   std::string path;             // the plan file
   std::string name;             // [plan] name (default: the file's stem)
   std::string scene;            // base scene, resolved against the plan's folder
+  std::string scene_text;       // that file as read with the plan: every run parses this, so an
+                                // edit of the file while the sweep runs changes none of its runs
   std::vector<double> shields;  // target Shields numbers
   std::vector<std::uint64_t>
       seeds;                  // run.seed of each run (also the bed's, unless the scene fixes it)

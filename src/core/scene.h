@@ -179,7 +179,8 @@ struct SceneError {
 /// Reads a scene file and applies "key=value" overrides; throws SceneError on any bad input.
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
-/// Parses a scene from TOML text (for tests); `path` only names it in messages.
+/// Parses a scene from TOML text (tests; a sweep, from the text it read once); `path` only names
+/// it in messages.
 Scene parse_scene(const std::string& toml_text, const std::string& path,
                   const std::vector<std::string>& overrides = {});
 

@@ -327,6 +327,30 @@ TEST(Sweep, BadPlansAndShardsAreRefused) {
   fs::remove(plan);
 }
 
+// The runs of a sweep use the scene as it was when the plan was read: an edit of the file while
+// the sweep runs (a key that binary does not know, a changed value) touches none of them. It
+// once failed 39 of 44 runs of a 13-hour sweep.
+TEST(Sweep, RunsUseTheSceneAsReadWithThePlan) {
+  const fs::path scene = temp("frozen_scene.toml"), plan = temp("frozen_plan.toml");
+  fs::copy_file(source("assets/scenes/test_small_bed.toml"), scene,
+                fs::copy_options::overwrite_existing);
+  std::ofstream(plan) << "[plan]\nscene = \"" << scene.string()
+                      << "\"\nshields = [0.1]\nduration = 0.1\nbranches = [\"trigger\"]\n";
+  const saltation::sweep::Plan p = saltation::sweep::load_plan(plan.string());
+  const auto runs = saltation::sweep::expand(p, {});
+  ASSERT_FALSE(runs.empty());
+  const saltation::Scene before = saltation::sweep::scene_for(p, runs[0]);
+  std::ofstream(scene, std::ios::app) << "\n[render]\nno_such_key = 1\n";
+  const saltation::Scene after = saltation::sweep::scene_for(p, runs[0]);
+  EXPECT_EQ(after.grains.count, before.grains.count);
+  EXPECT_FALSE(after.render.enabled);
+  // A plan read now sees the edit, and says so.
+  EXPECT_THROW(saltation::sweep::scene_for(saltation::sweep::load_plan(plan.string()), runs[0]),
+               saltation::SceneError);
+  fs::remove(scene);
+  fs::remove(plan);
+}
+
 // Every committed plan (the ones docs/reproduction.md quotes) parses, and so do the scene and the
 // overrides of each of its runs: --list loads them all without running anything.
 TEST(Sweep, EveryCommittedPlanLists) {
