@@ -65,6 +65,8 @@ nlohmann::json trajectory_header(const Scene& scene, const Model& model,
   h["d_mean"] = model.d_mean;
   h["parameters"] = {{"theta", model.theta},
                      {"u_star", model.u_star},
+                     // The largest u* the scene's events reach: a replay's run-wide scales.
+                     {"u_star_max", model.wind_on ? model.shear_velocity(model.theta_max) : 0.0},
                      {"dt", model.dt},
                      {"t_c", model.t_contact},
                      {"rho_s", model.rho_s},
@@ -207,6 +209,7 @@ TrajectoryReader::TrajectoryReader(const std::string& path)
     width_ = header_.at("width").get<double>();
     height_ = header_.at("height").get<double>();
     d_mean_ = header_.at("d_mean").get<double>();
+    u_star_max_ = header_.value("parameters", nlohmann::json::object()).value("u_star_max", 0.0);
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(path + ": bad trajectory header: " + e.what());
   }
@@ -236,6 +239,7 @@ bool TrajectoryReader::next(Snapshot& s) {
     s.t = c.get<double>();
     s.theta = c.get<double>();
     s.u_star = c.get<double>();
+    s.u_star_max = std::max(s.u_star, u_star_max_);  // as the run's snapshots had it
     s.q_tilde = c.get<double>();
     s.h0 = c.get<double>();
     s.width = width_;

@@ -74,6 +74,7 @@ class TrajectoryReader {
   std::ifstream in_;
   nlohmann::json header_;
   double width_ = 0, height_ = 0, d_mean_ = 0;
+  double u_star_max_ = 0;  // m/s, from the header; 0 in files from before it was recorded
   bool truncated_ = false;
 };
 

@@ -100,6 +100,29 @@ const std::string kRender =
 
 }  // namespace
 
+// A lesson that raises the wind later: the run's colour range covers the largest u* from the
+// first frame, and the replay draws it the same.
+TEST(Trajectory, ReplayOfALessonKeepsTheRunsColourRange) {
+  const fs::path lesson = temp("lesson.toml"), run = temp("lesson_run"),
+                 replay = temp("lesson_replay"), traj = temp("lesson.traj");
+  std::ofstream(lesson) << slurp(scene("test_small_bed.toml"))
+                        << "\n[[event]]\nt = 0.03\nshields = 0.4\n";
+  Result r = saltation("run " + lesson.string() + " --set run.duration=0.04" + kRender +
+                       " --out " + run.string() + " --trajectory " + traj.string() + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = saltation("render " + traj.string() + " --out " + replay.string() + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  nlohmann::json a, b;
+  std::ifstream(run / "frames" / "manifest.json") >> a;
+  std::ifstream(replay / "frames" / "manifest.json") >> b;
+  EXPECT_EQ(a["color_range"], b["color_range"]);
+  EXPECT_EQ(slurp(run / "frames" / "frame_000000.png"),
+            slurp(replay / "frames" / "frame_000000.png"));
+  for (const auto& p : {run, replay}) fs::remove_all(p);
+  fs::remove(lesson);
+  fs::remove(traj);
+}
+
 TEST(Trajectory, ReplayedFramesEqualTheFramesOfTheRunByteForByte) {
   const fs::path run = temp("run"), replay = temp("replay"), traj = temp("run.traj");
   Result r =
