@@ -93,7 +93,8 @@ TEST_P(Layout, TextNeverOverlapsTextAndCurvesStayOutOfIt) {
 
 INSTANTIATE_TEST_SUITE_P(Sizes, Layout,
                          ::testing::Values(std::pair{1920, 576}, std::pair{1920, 1080},
-                                           std::pair{1024, 1024}),
+                                           std::pair{1024, 1024}, std::pair{1280, 720},
+                                           std::pair{800, 600}, std::pair{640, 360}),
                          [](const auto& info) {
                            return std::to_string(info.param.first) + "x" +
                                   std::to_string(info.param.second);
