@@ -58,7 +58,7 @@ struct Box {
 /// Text lives in a header band at the top; curves are drawn only below it (plot_top), so no
 /// curve crosses a label.
 struct FrameLayout {
-  ProfileAxis wind;           // m/s: the log law's u at plot_top for the run's largest u*,
+  ProfileAxis wind;           // m/s: the log law's u at the view's top for the run's largest u*,
                               // rounded up -> 40 % of the width; fixed for the run
   ProfileAxis concentration;  // solid fraction, logarithmic: 10^-4 .. 1 -> 15 % of the width
   ProfileAxis momentum;       // N/m^3: the largest so far, rounded up -> 15 % of the width
