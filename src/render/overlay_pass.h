@@ -1,6 +1,7 @@
-// Everything drawn over the grains: the switchable profile overlays (wind, concentration,
-// momentum transfer, h0) on the grains' own height axis, the colour bar, the status line and the
-// scene's caption.
+// Everything drawn over the grains: the switchable profile curves (wind, concentration, momentum
+// transfer, h0) on the grains' own height axis, clipped below a header band that holds all the
+// text (title, status line, axes, a legend naming each curve, scale bar, colour bar, caption),
+// laid out in rows and columns so that no text overlaps text and no curve crosses a label.
 #pragma once
 
 #include <algorithm>
