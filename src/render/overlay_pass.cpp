@@ -86,6 +86,18 @@ double snap(double p) {
 
 }  // namespace
 
+void ProfileAverage::add(double t, const std::vector<float>& values) {
+  const bool restart = average_.size() != values.size() || t < last_t_ || t - last_t_ > 10 * tau_;
+  const double w = restart ? 1.0 : 1.0 - std::exp(-(t - last_t_) / tau_);
+  if (restart) average_.assign(values.size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (!std::isfinite(values[k])) continue;
+    const double a = restart || !std::isfinite(average_[k]) ? values[k] : average_[k];
+    average_[k] = static_cast<float>(a + w * (values[k] - a));
+  }
+  last_t_ = t;
+}
+
 Overlays Overlays::parse(const std::vector<std::string>& names) {
   Overlays overlays;
   for (const std::string& name : names) {
@@ -155,10 +167,10 @@ FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const 
     profile(snapshot, view, snapshot.wind_u, layout_.wind, line_width_, kWindInk, 0, snapshot.h0);
   }
   if (overlays_.concentration && layout_.concentration.full_scale > 0)
-    profile(snapshot, view, snapshot.concentration, layout_.concentration, line_width_,
+    profile(snapshot, view, concentration_.values(), layout_.concentration, line_width_,
             kConcentrationInk);
   if (overlays_.momentum && layout_.momentum.full_scale > 0)
-    profile(snapshot, view, snapshot.momentum, layout_.momentum, line_width_, kMomentumInk);
+    profile(snapshot, view, momentum_.values(), layout_.momentum, line_width_, kMomentumInk);
   if (overlays_.h0) {
     // Two pixels on an even row pair: 4:2:0 movies keep its colour.
     const double y = 2 * std::floor(view.py(snapshot.h0) / 2) + 1;
@@ -194,8 +206,11 @@ void OverlayPass::fix_scales(const Snapshot& snapshot, const View& view) {
     if (!(full > 0)) full = max_abs(snapshot.wind_u);
     wind_full_ = round_up(full);
   }
-  // The momentum transfer has no scale known beforehand: the axis only ever grows.
-  momentum_full_ = std::max(momentum_full_, round_up(max_abs(snapshot.momentum)));
+  // The momentum transfer has no scale known beforehand, and a ratchet would stay pinned by the
+  // trigger grains' first pull: the axis follows the averaged profile, in round steps.
+  concentration_.add(snapshot.t, snapshot.concentration);
+  momentum_.add(snapshot.t, snapshot.momentum);
+  momentum_full_ = round_up(max_abs(momentum_.values()));
   if (overlays_.wind && wind_full_ > 0) layout_.wind = {margin_, 1, wind_full_, 0.4 * width_};
   if (overlays_.concentration)
     layout_.concentration = {width_ - margin_, -1, 1.0, 0.15 * width_, 4};
@@ -269,8 +284,9 @@ double OverlayPass::legend(const Snapshot& snapshot, const View& view, double x0
   }
   if (overlays_.h0) entries.push_back({kBedInk, 3 * line_width_, "h\u2080 bed height"});
   if (layout_.concentration.full_scale > 0)
-    entries.push_back({kConcentrationInk, 0, "concentration"});
-  if (layout_.momentum.full_scale > 0) entries.push_back({kMomentumInk, 0, "momentum transfer"});
+    entries.push_back({kConcentrationInk, 0, "concentration (0.05 s mean)"});
+  if (layout_.momentum.full_scale > 0)
+    entries.push_back({kMomentumInk, 0, "momentum transfer (0.05 s mean)"});
   // A scale bar: the round number of grain diameters closest to 3 line heights.
   const double per_d = snapshot.d_mean * view.scale();
   double diameters = 0;

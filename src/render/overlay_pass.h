@@ -44,6 +44,22 @@ struct ProfileAxis {
   }
 };
 
+/// A profile averaged over the last `tau` seconds of frames (an exponential moving average), so
+/// the instantaneous, spiky concentration and momentum profiles read as the profiles they are
+/// averages of. It starts over when the node count changes, time goes backwards or a gap is
+/// longer than ten averaging times (a replay, a seek).
+class ProfileAverage {
+ public:
+  explicit ProfileAverage(double tau) : tau_(tau) {}
+  /// Takes the profile at time t (s); NaN nodes hold their average.
+  void add(double t, const std::vector<float>& values);
+  const std::vector<float>& values() const { return average_; }
+
+ private:
+  double tau_, last_t_ = 0;
+  std::vector<float> average_;
+};
+
 /// An axis-aligned box in frame pixels (y down).
 struct Box {
   double left = 0, top = 0, right = 0, bottom = 0;
@@ -62,7 +78,8 @@ struct FrameLayout {
   ProfileAxis wind;           // m/s: the log law's u at the view's top for the run's largest u*,
                               // rounded up -> 40 % of the width; fixed for the run
   ProfileAxis concentration;  // solid fraction, logarithmic: 10^-4 .. 1 -> 15 % of the width
-  ProfileAxis momentum;       // N/m^3: the largest so far, rounded up -> 15 % of the width
+  ProfileAxis momentum;       // N/m^3: the averaged profile's largest, rounded up -> 15 % of
+                              // the width
   double plot_top = 0;        // px: the header band ends here
   Box color_bar;              // the bar's coloured pixels
   std::vector<Box> text;      // every label's glyphs
@@ -70,6 +87,9 @@ struct FrameLayout {
 
 /// Colours of the overlay strokes (tests look for them). Text is always kInk, so a saturated
 /// pixel in a text box could only be a curve.
+/// s over which the concentration and momentum curves are averaged.
+inline constexpr double kProfileAverage = 0.05;
+
 inline constexpr Rgba8 kInk{25, 25, 25, 255};  // text
 inline constexpr Rgba8 kWindInk{20, 90, 170, 255};
 inline constexpr Rgba8 kConcentrationInk{230, 85, 13, 255};
@@ -133,6 +153,7 @@ class OverlayPass {
   FrameLayout layout_;
   bool scales_fixed_ = false;
   double wind_full_ = 0, momentum_full_ = 0;
+  ProfileAverage concentration_{kProfileAverage}, momentum_{kProfileAverage};
 };
 
 }  // namespace saltation::render

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -106,15 +107,42 @@ TEST(Layout, ProfileScalesAreFixedForTheRun) {
   Snapshot s = testing::small_scene();
   renderer.draw(s);
   const FrameLayout first = renderer.layout();
-  // A gustier frame later in the run: the wind axis stays; the momentum axis only grows.
+  // A gustier frame later in the run: the wind axis stays; the momentum axis follows the
+  // averaged profile in round steps, down and up.
   for (float& u : s.wind_u_log) u *= 1.3f;
   for (float& m : s.momentum) m *= 0.5f;
+  s.t += 0.2;  // four averaging times of the momentum curve
   renderer.draw(s);
   EXPECT_EQ(renderer.layout().wind.full_scale, first.wind.full_scale);
-  EXPECT_EQ(renderer.layout().momentum.full_scale, first.momentum.full_scale);
+  EXPECT_LT(renderer.layout().momentum.full_scale, first.momentum.full_scale);
   for (float& m : s.momentum) m *= 10.0f;
+  s.t += 0.2;
   renderer.draw(s);
   EXPECT_GT(renderer.layout().momentum.full_scale, first.momentum.full_scale);
+}
+
+}  // namespace
+}  // namespace saltation::render
+
+namespace saltation::render {
+namespace {
+
+TEST(ProfileAverage, IsAnExponentialMeanOverItsTimeAndStartsOverOnASeek) {
+  ProfileAverage average(0.05);
+  average.add(1.0, {1.0f, 2.0f, NAN});
+  EXPECT_EQ(average.values()[0], 1.0f);  // the first frame as it is
+  EXPECT_TRUE(std::isnan(average.values()[2]));  // a gap stays a gap
+  // One averaging time later, e^-1 of the old value remains.
+  average.add(1.05, {3.0f, NAN, 4.0f});
+  const double keep = std::exp(-1.0);
+  EXPECT_NEAR(average.values()[0], keep * 1 + (1 - keep) * 3, 1e-6);
+  EXPECT_EQ(average.values()[1], 2.0f);  // a missing node holds its mean
+  EXPECT_EQ(average.values()[2], 4.0f);  // and a node's first value is taken as it is
+  // Back in time (a replay), or after a long gap: the mean starts over.
+  average.add(0.5, {7.0f, 7.0f, 7.0f});
+  EXPECT_EQ(average.values()[0], 7.0f);
+  average.add(0.5 + 10 * 0.05 + 0.01, {9.0f, 9.0f, 9.0f});
+  EXPECT_EQ(average.values()[0], 9.0f);
 }
 
 }  // namespace
