@@ -210,12 +210,12 @@ void OverlayPass::fix_scales(const Snapshot& snapshot, const View& view) {
   // trigger grains' first pull: the axis follows the averaged profile, in round steps.
   concentration_.add(snapshot.t, snapshot.concentration);
   momentum_.add(snapshot.t, snapshot.momentum);
-  momentum_full_ = round_up(max_abs(momentum_.values()));
+  const double momentum_full = round_up(max_abs(momentum_.values()));
   if (overlays_.wind && wind_full_ > 0) layout_.wind = {margin_, 1, wind_full_, 0.4 * width_};
   if (overlays_.concentration)
     layout_.concentration = {width_ - margin_, -1, 1.0, 0.15 * width_, 4};
-  if (overlays_.momentum && momentum_full_ > 0)
-    layout_.momentum = {width_ - margin_, -1, momentum_full_, 0.15 * width_};
+  if (overlays_.momentum && momentum_full > 0)
+    layout_.momentum = {width_ - margin_, -1, momentum_full, 0.15 * width_};
 }
 
 std::string OverlayPass::status(const Snapshot& snapshot) const {

@@ -136,7 +136,8 @@ class OverlayPass {
   void profile(const Snapshot& snapshot, const View& view, const std::vector<float>& values,
                const ProfileAxis& axis, double width, Rgba8 color, double dash = 0,
                double from_height = -std::numeric_limits<double>::infinity());
-  /// The run-wide profile scales, fixed at the first frame with profiles.
+  /// The profile scales of this frame: the wind axis fixed at the first frame with profiles for
+  /// the whole run; the running means taken in, and the momentum axis following them.
   void fix_scales(const Snapshot& snapshot, const View& view);
 
   int width_, height_;
@@ -152,7 +153,7 @@ class OverlayPass {
   double margin_, bar_height_, line_width_;  // px
   FrameLayout layout_;
   bool scales_fixed_ = false;
-  double wind_full_ = 0, momentum_full_ = 0;
+  double wind_full_ = 0;  // m/s, fixed at the first frame with profiles
   ProfileAverage concentration_{kProfileAverage}, momentum_{kProfileAverage};
 };
 

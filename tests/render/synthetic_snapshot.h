@@ -36,6 +36,18 @@ inline void add_grain(Snapshot& s, double x, double y, double vx, double vy, dou
   s.fixed.push_back(fixed ? 1 : 0);
 }
 
+/// The snapshot with only its grains whose centre lies below h0 + `above_h0` (m): the bed and
+/// floor, without the grains in flight (so nothing moves under a frame's header).
+inline Snapshot grains_below(const Snapshot& s, double above_h0) {
+  Snapshot kept = s;
+  kept.x.clear(), kept.y.clear(), kept.vx.clear(), kept.vy.clear(), kept.d.clear();
+  kept.fixed.clear();
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (s.y[i] < s.h0 + above_h0)
+      add_grain(kept, s.x[i], s.y[i], s.vx[i], s.vy[i], s.d[i], s.fixed[i]);
+  return kept;
+}
+
 /// Profiles on a grid of 0.25 D over the whole height: log law of u_star above h0 (roughness
 /// D/30), the wind in force slowed near the bed, and bed-peaked concentration and momentum.
 inline void add_profiles(Snapshot& s) {

@@ -35,13 +35,8 @@ std::string read_file(const fs::path& path) {
 /// header) and the rest moving (1 + 2.25 i) times as fast: the run's largest u* is 0.5 m/s.
 Snapshot speeding_bed(int i) {
   const Snapshot s = small_scene(i);
-  Snapshot kept = s;
-  kept.x.clear(), kept.y.clear(), kept.vx.clear(), kept.vy.clear(), kept.d.clear();
-  kept.fixed.clear();
-  for (std::size_t k = 0; k < s.x.size(); ++k)
-    if (s.y[k] < s.h0 + 1.5 * s.d_mean)
-      testing::add_grain(kept, s.x[k], s.y[k], s.vx[k] * (1 + 2.25 * i), s.vy[k], s.d[k],
-                         s.fixed[k]);
+  Snapshot kept = testing::grains_below(s, 1.5 * s.d_mean);
+  for (float& vx : kept.vx) vx *= static_cast<float>(1 + 2.25 * i);
   kept.u_star_max = 0.5;
   return kept;
 }

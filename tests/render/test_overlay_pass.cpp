@@ -20,13 +20,8 @@ using testing::pixel;
 /// The benchmark's scene with the grains in flight taken out, so that every saturated pixel
 /// in the header can only be a curve or the colour bar.
 Snapshot bed_only() {
-  Snapshot s = testing::saltation_snapshot(500, 250, 75, 3);
-  Snapshot kept = s;
-  kept.x.clear(), kept.y.clear(), kept.vx.clear(), kept.vy.clear(), kept.d.clear();
-  kept.fixed.clear();
-  for (std::size_t i = 0; i < s.x.size(); ++i)
-    if (s.y[i] < s.h0 + 2 * s.d_mean)
-      testing::add_grain(kept, s.x[i], s.y[i], s.vx[i], s.vy[i], s.d[i], s.fixed[i]);
+  const Snapshot s = testing::saltation_snapshot(500, 250, 75, 3);
+  Snapshot kept = testing::grains_below(s, 2 * s.d_mean);
   kept.caption = "The wind lifts the first grains";
   return kept;
 }

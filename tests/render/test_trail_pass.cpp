@@ -43,11 +43,15 @@ struct Runner {
     testing::add_grain(s, x, 5 * s.d_mean, speed, 0, s.d_mean, false);
     return s;
   }
-  /// Renders frames 0..last with trails of `seconds`; returns the last.
-  std::vector<std::uint8_t> run(double seconds, int last) const {
+  /// The section with trails of `seconds`.
+  RenderSection with_trails(double seconds) const {
     RenderSection r = render;
     r.trails = seconds;
-    Renderer renderer(r);
+    return r;
+  }
+  /// Renders frames 0..last with trails of `seconds`; returns the last.
+  std::vector<std::uint8_t> run(double seconds, int last) const {
+    Renderer renderer(with_trails(seconds));
     for (int k = 0; k < last; ++k) renderer.draw(at(k));
     return renderer.draw(at(last));
   }
@@ -163,8 +167,7 @@ TEST(TrailPass, RestingGrainLeavesNoTrail) {
   scene.speed = 0;
   EXPECT_EQ(scene.run(0.05, 15), scene.plain(scene.at(15)));
   // Jiggling by a twentieth of a pixel: less than a pixel of trail in all, drawn as none.
-  RenderSection render = scene.render;
-  render.trails = 0.05;
+  RenderSection render = scene.with_trails(0.05);
   Renderer renderer(render);
   const double pixel_size = 1 / View(render, scene.at(0)).scale();  // m
   Snapshot s;
@@ -179,8 +182,7 @@ TEST(TrailPass, RestingGrainLeavesNoTrail) {
 TEST(TrailPass, GrainCreepingLessThanItsDiameterLeavesNoTrail) {
   Runner scene;
   scene.speed = 0;
-  RenderSection render = scene.render;
-  render.trails = 0.05;
+  RenderSection render = scene.with_trails(0.05);
   // Creeping along the bed: 0.8 of its own diameter over the trail's length (10 frames at
   // 200 frames/s), then 1.2.
   const double frames = render.trails * scene.fps;
@@ -201,8 +203,7 @@ TEST(TrailPass, GrainCreepingLessThanItsDiameterLeavesNoTrail) {
 
 TEST(TrailPass, FloorGrainsLeaveNoTrail) {
   const Runner scene;
-  RenderSection render = scene.render;
-  render.trails = 0.05;
+  RenderSection render = scene.with_trails(0.05);
   Renderer renderer(render);
   Snapshot s;
   for (int k = 0; k <= 15; ++k) {
@@ -265,8 +266,7 @@ TEST(TrailPass, TrailOfAGrainFasterThanADomainWidthPerTrailEndsOneWidthBehindIt)
 
 TEST(TrailPass, HistoryStartsOverWhenTimeGoesBackwards) {
   const Runner scene;
-  RenderSection render = scene.render;
-  render.trails = 0.05;
+  RenderSection render = scene.with_trails(0.05);
   Renderer renderer(render);
   for (int k = 0; k <= 15; ++k) renderer.draw(scene.at(k));
   const Snapshot earlier = scene.at(4);  // a re-render from the start, a seek back
@@ -278,8 +278,7 @@ TEST(TrailPass, HistoryStartsOverWhenTimeGoesBackwards) {
 
 TEST(TrailPass, HistoryStartsOverAfterAGapLongerThanTheTrail) {
   const Runner scene;
-  RenderSection render = scene.render;
-  render.trails = 0.05;
+  RenderSection render = scene.with_trails(0.05);
   Renderer renderer(render);
   for (int k = 0; k <= 5; ++k) renderer.draw(scene.at(k));
   const Snapshot later = scene.at(17);  // 60 ms on: a seek forward
@@ -288,8 +287,7 @@ TEST(TrailPass, HistoryStartsOverAfterAGapLongerThanTheTrail) {
 
 TEST(TrailPass, HistoryStartsOverWhenTheGrainCountChanges) {
   const Runner scene;
-  RenderSection render = scene.render;
-  render.trails = 0.05;
+  RenderSection render = scene.with_trails(0.05);
   Renderer renderer(render);
   for (int k = 0; k <= 14; ++k) renderer.draw(scene.at(k));
   Snapshot s = scene.at(15);
@@ -299,8 +297,7 @@ TEST(TrailPass, HistoryStartsOverWhenTheGrainCountChanges) {
 
 TEST(TrailPass, RedrawingAFrameKeepsItsTrail) {
   const Runner scene;
-  RenderSection render = scene.render;
-  render.trails = 0.05;
+  RenderSection render = scene.with_trails(0.05);
   Renderer renderer(render);
   for (int k = 0; k < 15; ++k) renderer.draw(scene.at(k));
   const std::vector<std::uint8_t> first = renderer.draw(scene.at(15));
