@@ -18,7 +18,6 @@
 #include "core/scene.h"
 #ifdef SALTATION_HAVE_RENDER
 #include "render/frame_sink.h"
-#include "render/movie_writer.h"
 #endif
 
 namespace fs = std::filesystem;
@@ -92,15 +91,6 @@ int run_command(const RunArgs& a) {
     std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
     return kExitBadInput;
   }
-#ifdef SALTATION_HAVE_RENDER
-  // A movie ffmpeg cannot be asked for is bad input, found before any folder is made.
-  if (scene.render.enabled && !scene.render.movie.empty() &&
-      !render::MovieWriter::supported(scene.render.movie)) {
-    std::fprintf(stderr, "saltation: render.movie: unsupported extension in '%s' (.mp4, .mkv, .mov or .gif)\n",
-                 scene.render.movie.c_str());
-    return kExitBadInput;
-  }
-#endif
   // The input is good: only now does the output folder appear.
   const fs::path out = a.out.empty() ? fs::path("out") / scene.name : fs::path(a.out);
   std::error_code ec;

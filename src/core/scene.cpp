@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -751,6 +752,12 @@ void check_render_window(const Scene& s) {
                                       ")");
 }
 
+void check_render_movie(const Scene& s) {
+  if (!s.render.movie.empty() && !movie_format_supported(s.render.movie))
+    fail(s.where("render.movie"), "unsupported extension in '" + s.render.movie +
+                                      "' (.mp4, .mkv, .mov or .gif)");
+}
+
 void check_explicit_grains(const Scene& s) {
   const double width = s.domain.width * s.grains.d_mean;
   const double height = s.domain.height * s.grains.d_mean;
@@ -793,6 +800,7 @@ void resolve(Scene& s) {
   check_trigger_heights(s);
   check_exposure(s);
   check_render_window(s);
+  check_render_movie(s);
   check_explicit_grains(s);
 }
 
@@ -836,6 +844,12 @@ std::string caption_at(const Scene& scene, double t) {
     if (t < end) shown = e.caption;  // a later start overrides an earlier one still showing
   }
   return shown;
+}
+
+bool movie_format_supported(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".gif";
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {

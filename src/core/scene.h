@@ -189,4 +189,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& path,
 /// starts (or the run ends); where shown windows overlap, the one that started last wins.
 std::string caption_at(const Scene& scene, double t);
 
+/// Whether render.movie names a format the movie writer makes: .mp4, .mkv, .mov or .gif (any
+/// case). The scene reader refuses others, so a bad name never gets as far as ffmpeg.
+bool movie_format_supported(const std::string& file);
+
 }  // namespace saltation

@@ -37,6 +37,6 @@ add_library(saltation_render STATIC ${RENDER_SOURCES}
 target_include_directories(saltation_render PUBLIC ${PROJECT_SOURCE_DIR}/src
                                             PRIVATE ${EMBED_DIR})
 target_link_libraries(saltation_render
-  PUBLIC Threads::Threads
+  PUBLIC Threads::Threads saltation_core  # the scene types, and the movie formats a scene may name
   PRIVATE PkgConfig::OSMESA PNG::PNG Freetype::Freetype nlohmann_json::nlohmann_json)
 saltation_warnings(saltation_render)

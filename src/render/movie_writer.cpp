@@ -17,6 +17,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/scene.h"
+
 extern char** environ;
 
 namespace saltation::render {
@@ -74,8 +76,7 @@ std::string MovieWriter::find_ffmpeg() {
 }
 
 bool MovieWriter::supported(const std::string& path) {
-  const std::string ext = extension(path);
-  return ext == ".mp4" || ext == ".mkv" || ext == ".mov" || ext == ".gif";
+  return movie_format_supported(path);
 }
 
 MovieWriter::MovieWriter(const std::string& ffmpeg, const std::string& path, int width, int height,
