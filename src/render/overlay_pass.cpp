@@ -124,7 +124,8 @@ OverlayPass::OverlayPass(const RenderSection& render)
       // Enough decimals to tell consecutive frames apart: 2 at 30 frames/s, 3 at 1000.
       time_decimals_(std::clamp(static_cast<int>(std::ceil(std::log10(render.fps) - 1e-9)), 1, 6)),
       slow_motion_(render.fps / render.playback_fps),
-      text_(text_size(render.width, render.height)) {
+      text_(text_size(render.width, render.height)),
+      header_(render.width, render.height) {
   const int size = text_size(width_, height_);
   margin_ = std::max(3.0, std::round(0.6 * size));
   bar_height_ = std::max(4.0, std::round(0.6 * size));
@@ -184,14 +185,32 @@ FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const 
       curves_.polyline({{x, 0}, {x, double(height_)}}, 1, kInk, line_width_);
     }
 
+  const int header_rows = static_cast<int>(layout_.plot_top);
   glEnable(GL_SCISSOR_TEST);
-  glScissor(0, 0, width_, std::max(0, height_ - static_cast<int>(layout_.plot_top)));
+  glScissor(0, 0, width_, std::max(0, height_ - header_rows));
   shapes_.draw(curves_, width_, height_);
   glDisable(GL_SCISSOR_TEST);
-  shapes_.draw(band_, width_, height_);
+
+  // The header but its status line changes only with the axes, the legend or the caption: it is
+  // drawn again only then, and otherwise comes from the cache.
+  const std::span<const std::byte> no_caption;
+  if (header_.stale({band_.bytes(), batch_.bytes(), text_.queued(),
+                     caption_text_ ? caption_text_->queued() : no_caption})) {
+    header_.begin(header_rows);
+    shapes_.draw(band_, width_, height_);
+    shapes_.draw(batch_, width_, height_);
+    text_.draw(width_, height_);
+    if (caption_text_) caption_text_->draw(width_, height_);
+    header_.end();
+  }
+  text_.clear();
+  if (caption_text_) caption_text_->clear();
+  header_.draw(header_rows);
+  // The status line, new every frame, over the cached header (no other text is under it).
+  batch_.clear();
+  queue_label(status_, batch_);
   shapes_.draw(batch_, width_, height_);
   text_.draw(width_, height_);
-  if (caption_text_) caption_text_->draw(width_, height_);
   return layout_;
 }
 
@@ -243,7 +262,9 @@ double OverlayPass::left_column(const Snapshot& snapshot, const View& view, doub
     label(title_, margin_, y + text_.ascent());
     y += row;
   }
-  label(status(snapshot), margin_, y + text_.ascent());
+  // Queued after the header is drawn: it changes every frame, the rest of the header seldom.
+  status_ = place_label(status(snapshot), margin_, y + text_.ascent(), Align::kLeft);
+  layout_.text.push_back(status_.box);
   y += row;
   if (layout_.wind.full_scale > 0)
     y = axis(layout_.wind, y + axis_drop(), kWindInk, kWindName);
@@ -337,16 +358,27 @@ double OverlayPass::caption(const std::string& text, double y) {
   return baseline + t.descent() + pad;
 }
 
-void OverlayPass::label(std::string_view text, double x, double baseline, Align align) {
-  // A translucent white backing keeps labels legible over grains.
-  constexpr Rgba8 kHalo{255, 255, 255, 170};
+OverlayPass::Label OverlayPass::place_label(std::string text, double x, double baseline,
+                                            Align align) const {
   const double width = text_.measure(text);
   const double left = align == Align::kLeft ? x : x - width * (align == Align::kCenter ? 0.5 : 1);
   const Box box{std::round(left), std::round(baseline) - text_.ascent(),
                 std::round(left + width), std::round(baseline) + text_.descent()};
-  batch_.rect({box.left - 2, box.top - 1}, {box.right + 2, box.bottom + 1}, kHalo);
-  layout_.text.push_back(box);
-  text_.add(text, x, baseline, kInk, align);
+  return {std::move(text), x, baseline, align, box};
+}
+
+void OverlayPass::queue_label(const Label& label, ShapeBatch& halos) {
+  // A translucent white backing keeps labels legible over grains.
+  constexpr Rgba8 kHalo{255, 255, 255, 170};
+  const Box& box = label.box;
+  halos.rect({box.left - 2, box.top - 1}, {box.right + 2, box.bottom + 1}, kHalo);
+  text_.add(label.text, label.x, label.baseline, kInk, label.align);
+}
+
+void OverlayPass::label(std::string_view text, double x, double baseline, Align align) {
+  const Label placed = place_label(std::string(text), x, baseline, align);
+  layout_.text.push_back(placed.box);
+  queue_label(placed, batch_);
 }
 
 void OverlayPass::color_bar(const ColorScale& scale, double y) {

@@ -14,6 +14,7 @@
 
 #include "core/snapshot.h"
 #include "render/colormap.h"
+#include "render/layer_cache.h"
 #include "render/shape_pass.h"
 #include "render/text_pass.h"
 #include "render/view.h"
@@ -112,6 +113,16 @@ class OverlayPass {
   }
   /// From the row above to an axis line: room for its ticks and for its name beside it.
   double axis_drop() const { return std::max(0.5 * bar_height_, 0.65 * text_.ascent() + 1); }
+  /// A label placed: its text, anchor (as TextPass::add) and glyphs' box.
+  struct Label {
+    std::string text;
+    double x = 0, baseline = 0;
+    Align align = Align::kLeft;
+    Box box;
+  };
+  Label place_label(std::string text, double x, double baseline, Align align) const;
+  /// Queues the label's text, and its translucent white backing into `halos`.
+  void queue_label(const Label& label, ShapeBatch& halos);
   /// Queues text (as TextPass::add) over a translucent white backing; records its box.
   void label(std::string_view text, double x, double baseline, Align align = Align::kLeft);
   /// The header's left column from (x, y): title, status line, wind axis, legend; returns its
@@ -148,6 +159,8 @@ class OverlayPass {
   TextPass text_;
   ShapePass shapes_;
   ShapeBatch band_, curves_, batch_;  // drawn in this order
+  LayerCache header_;                 // band_, batch_ and the text but the status line
+  Label status_;                      // this frame's status line
   // The caption's own, larger text. Made at the first caption.
   std::unique_ptr<TextPass> caption_text_;
   double margin_, bar_height_, line_width_;  // px

@@ -2,6 +2,8 @@
 // (profiles, h0, axes, colour bar). A ShapeBatch collects them on the CPU, ShapePass draws them.
 #pragma once
 
+#include <cstddef>
+#include <span>
 #include <vector>
 
 #include "render/colormap.h"
@@ -29,6 +31,8 @@ class ShapeBatch {
     Rgba8 color;
   };
   const std::vector<Vertex>& vertices() const { return vertices_; }
+  /// The batch as bytes, to tell whether it changed since a frame drawn before.
+  std::span<const std::byte> bytes() const { return std::as_bytes(std::span(vertices_)); }
 
  private:
   std::vector<Vertex> vertices_;

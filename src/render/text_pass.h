@@ -2,7 +2,9 @@
 // row of textured quads, snapped to whole pixels so the text is crisp and identical every frame.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
@@ -32,6 +34,8 @@ class TextPass {
   int descent() const { return descent_; }
   int line_height() const { return line_height_; }
 
+  /// The queued text as bytes, to tell whether it changed since a frame drawn before.
+  std::span<const std::byte> queued() const { return std::as_bytes(std::span(vertices_)); }
   /// Empties the queue without drawing.
   void clear() { vertices_.clear(); }
   /// Draws the queued text and empties the queue.
