@@ -35,13 +35,15 @@ RenderSection full_frame(bool trails) {
   return render;
 }
 
-/// Frames of one run of the synthetic scene, kFps apart: the grains in flight (above h0) go on at
-/// their vx, wrapped into the periodic domain, and the bed stays put, so consecutive frames are
-/// as far apart as a real run's and the trails have their real length.
+/// Frames of one run of the synthetic scene, kFps apart: the grains in flight (above h0) hop
+/// ballistically at their vx, bouncing elastically half a diameter above h0 and wrapped into the
+/// periodic domain, and the bed stays put. Consecutive frames are as far apart as a real run's,
+/// and the trails are arcs with kinks, as long as real ones.
 class Run {
  public:
   explicit Run(int grains) : start_(saltation::render::testing::saltation_snapshot(grains)) {}
   Snapshot frame(long n) const {
+    constexpr double g = 9.81;
     Snapshot s = start_;
     s.frame = n;
     const double dt = n / kFps;
@@ -50,6 +52,14 @@ class Run {
       if (s.fixed[i] || s.y[i] <= s.h0) continue;
       const double x = std::fmod(s.x[i] + s.vx[i] * dt, s.width);
       s.x[i] = static_cast<float>(x < 0 ? x + s.width : x);
+      // Up from y at vy until the first bounce at t1, then hops of period 2 v1 / g.
+      const double floor = s.h0 + 0.5 * s.d[i], vy = s.vy[i];
+      const double v1 = std::sqrt(vy * vy + 2 * g * (s.y[i] - floor));
+      const double t1 = (vy + v1) / g;
+      const double tau = dt < t1 ? dt : std::fmod(dt - t1, 2 * v1 / g);
+      const double y0 = dt < t1 ? s.y[i] - floor : 0.0, v0 = dt < t1 ? vy : v1;
+      s.y[i] = static_cast<float>(floor + y0 + v0 * tau - 0.5 * g * tau * tau);
+      s.vy[i] = static_cast<float>(v0 - g * tau);
     }
     return s;
   }

@@ -9,14 +9,9 @@
 
 namespace saltation::render {
 
-namespace {
-
-/// Ramer-Douglas-Peucker: drops the points that lie within `tolerance` px of the line through
-/// their neighbours. A profile has a node every quarter grain, mostly a pixel or two apart, and
-/// llvmpipe pays about a microsecond per triangle; this keeps the curve and loses the cost.
-std::vector<Point> simplify(const std::vector<Point>& points, double tolerance) {
-  if (points.size() < 3) return points;
-  std::vector<bool> keep(points.size(), false);
+std::vector<bool> simplified(const std::vector<Point>& points, double tolerance) {
+  std::vector<bool> keep(points.size(), points.size() < 3);
+  if (points.size() < 3) return keep;
   keep.front() = keep.back() = true;
   std::vector<std::pair<std::size_t, std::size_t>> spans = {{0, points.size() - 1}};
   while (!spans.empty()) {
@@ -38,15 +33,14 @@ std::vector<Point> simplify(const std::vector<Point>& points, double tolerance) 
       spans.push_back({split, last});
     }
   }
-  std::vector<Point> kept;
-  for (std::size_t k = 0; k < points.size(); ++k)
-    if (keep[k]) kept.push_back(points[k]);
-  return kept;
+  return keep;
 }
 
-}  // namespace
-
 void ShapeBatch::line(Point a, Point b, double width, Rgba8 color) {
+  line(a, b, width, color, color);
+}
+
+void ShapeBatch::line(Point a, Point b, double width, Rgba8 color_a, Rgba8 color_b) {
   const double dx = b.x - a.x, dy = b.y - a.y;
   const double length = std::hypot(dx, dy);
   if (!(length > 0)) return;
@@ -57,21 +51,24 @@ void ShapeBatch::line(Point a, Point b, double width, Rgba8 color) {
   const double nx = -uy * reach, ny = ux * reach;   // across
   const double ax = a.x - ux * half, ay = a.y - uy * half;
   const double bx = b.x + ux * half, by = b.y + uy * half;
-  auto vertex = [&](double x, double y, double across) {
+  auto vertex = [&](double x, double y, double across, Rgba8 color) {
     vertices_.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(across),
                          static_cast<float>(half), color});
   };
-  vertex(ax + nx, ay + ny, reach);
-  vertex(ax - nx, ay - ny, -reach);
-  vertex(bx + nx, by + ny, reach);
-  vertex(bx + nx, by + ny, reach);
-  vertex(ax - nx, ay - ny, -reach);
-  vertex(bx - nx, by - ny, -reach);
+  vertex(ax + nx, ay + ny, reach, color_a);
+  vertex(ax - nx, ay - ny, -reach, color_a);
+  vertex(bx + nx, by + ny, reach, color_b);
+  vertex(bx + nx, by + ny, reach, color_b);
+  vertex(ax - nx, ay - ny, -reach, color_a);
+  vertex(bx - nx, by - ny, -reach, color_b);
 }
 
 void ShapeBatch::polyline(const std::vector<Point>& all_points, double width, Rgba8 color,
                           double dash) {
-  const std::vector<Point> points = simplify(all_points, 0.2);
+  const std::vector<bool> keep = simplified(all_points, 0.2);
+  std::vector<Point> points;
+  for (std::size_t k = 0; k < all_points.size(); ++k)
+    if (keep[k]) points.push_back(all_points[k]);
   if (dash <= 0) {
     for (std::size_t i = 1; i < points.size(); ++i) line(points[i - 1], points[i], width, color);
     return;

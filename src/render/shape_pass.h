@@ -15,10 +15,18 @@ struct Point {
   double x = 0, y = 0;  // px, y down
 };
 
+/// Which points a polyline keeps (Ramer-Douglas-Peucker): those further than `tolerance` px
+/// from the line through the kept ones around them, and both ends. A profile has a node every
+/// quarter grain, mostly a pixel or two apart, and llvmpipe pays about a microsecond per
+/// triangle: this keeps the curve and loses the cost.
+std::vector<bool> simplified(const std::vector<Point>& points, double tolerance);
+
 class ShapeBatch {
  public:
   /// A straight stroke of the given width (px), its ends squared off by half the width.
   void line(Point a, Point b, double width, Rgba8 color);
+  /// The same, its colour (and opacity) going over linearly from color_a at a to color_b at b.
+  void line(Point a, Point b, double width, Rgba8 color_a, Rgba8 color_b);
   /// Consecutive points joined by strokes; dash > 0 draws dash px, skips dash px, and so on.
   void polyline(const std::vector<Point>& points, double width, Rgba8 color, double dash = 0);
   /// A filled axis-aligned rectangle from corner a to corner b.

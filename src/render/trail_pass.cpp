@@ -130,10 +130,15 @@ void TrailPass::stroke(const Snapshot& snapshot, std::size_t i, const View& view
 
   const double width = std::max(1.0, kWidth * snapshot.d[i] * view.scale());
   const double half = 0.5 * width;
+  // A flight is a smooth arc: joints within a quarter pixel of the line through their
+  // neighbours go (llvmpipe pays per triangle, not per pixel), and the opacity goes on smoothly
+  // along each segment from the age at one joint to the age at the other.
+  const std::vector<bool> bends = simplified(points_, 0.25);
   // Joints a stroke width apart at least, so the strokes can meet end to end: overlapping ends
   // would blend twice and bead the trail. The oldest point stays, so the trail keeps its length.
   std::size_t kept = 1;
   for (std::size_t k = 1; k < points_.size(); ++k) {
+    if (!bends[k]) continue;
     const Point a = points_[kept - 1], b = points_[k];
     const bool oldest = k + 1 == points_.size();
     if (std::hypot(b.x - a.x, b.y - a.y) >= width || oldest) {
@@ -159,13 +164,17 @@ void TrailPass::stroke(const Snapshot& snapshot, std::size_t i, const View& view
   };
   const double lap = period * view.scale();  // px: the domain is periodic in x
   const double reach = width + 1;            // px a stroke reaches beyond its ends' span
-  Rgba8 color = scale.color(scale.value(snapshot, i));
+  const Rgba8 color = scale.color(scale.value(snapshot, i));
+  // Opacity by age: the newest end kMaxAlpha, the oldest 0.
+  auto aged = [&](double age) {
+    Rgba8 c = color;
+    c.a = static_cast<std::uint8_t>(
+        std::lround(255 * kMaxAlpha * std::clamp(1 - age / fade, 0.0, 1.0)));
+    return c;
+  };
   for (std::size_t k = 1; k < points_.size(); ++k) {
-    // Opacity by age, taken at the segment's middle: the newest end kMaxAlpha, the oldest 0.
-    const double age = 0.5 * (ages_[k - 1] + ages_[k]);
-    const long alpha = std::lround(255 * kMaxAlpha * std::clamp(1 - age / fade, 0.0, 1.0));
-    if (alpha <= 0) continue;
-    color.a = static_cast<std::uint8_t>(alpha);
+    const Rgba8 newer = aged(ages_[k - 1]), older = aged(ages_[k]);
+    if (newer.a == 0 && older.a == 0) continue;
     Point a = points_[k - 1], b = points_[k];
     if (std::max(a.y, b.y) + reach < 0 || std::min(a.y, b.y) - reach > view.height()) continue;
     // The copies of this segment, a domain width apart, that reach into the frame: both sides
@@ -188,7 +197,7 @@ void TrailPass::stroke(const Snapshot& snapshot, std::size_t i, const View& view
     }
     for (long copy = from; copy <= to; ++copy) {
       const double shift = static_cast<double>(copy) * lap;
-      batch_.line({a.x + shift, a.y}, {b.x + shift, b.y}, width, color);
+      batch_.line({a.x + shift, a.y}, {b.x + shift, b.y}, width, newer, older);
     }
   }
 }
