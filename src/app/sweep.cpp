@@ -764,8 +764,8 @@ std::string run_line(const RunSpec& r, const nlohmann::json& s) {
     what = "kept going";
   std::snprintf(buf, sizeof buf, "%s theta=%s seed=%llu: q~ = %.4g +- %.2g, %s (%.1f s)",
                 r.branch.c_str(), shortest(r.theta).c_str(),
-                static_cast<unsigned long long>(r.seed), sat["q_tilde"].get<double>(),
-                sat["error"].get<double>(), what.c_str(), s["wall_seconds"].get<double>());
+                static_cast<unsigned long long>(r.seed), num(sat, "q_tilde"), num(sat, "error"),
+                what.c_str(), num(s, "wall_seconds"));
   return buf;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace saltation {
 
@@ -47,6 +48,16 @@ void Recorder::sample(World& world) {
   s.airborne = world.airborne();
   s.h0 = world.h0();
   s.kinetic_energy = world.kinetic_energy();
+  // Every grain's state is finite (World::check), but a derived number can still be NaN: q~
+  // with q_unit = 0, say. A time series with NaN in it is a failed run, not a result.
+  for (const double v : {s.q, s.q_tilde, s.q_tilde_air, s.h0, s.kinetic_energy}) {
+    if (std::isfinite(v)) continue;
+    std::ostringstream cause;
+    cause << "a measured quantity is not a number (q = " << s.q << " kg/(m s), q_unit = "
+          << model_.q_unit << " kg/(m s), q~ = " << s.q_tilde << ", h0 = " << s.h0
+          << " m, kinetic energy = " << s.kinetic_energy << " J)";
+    throw NumericalError(world.steps(), s.t, -1, cause.str());
+  }
   samples_.push_back(s);
 }
 

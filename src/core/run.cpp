@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "core/output.h"
 #include "core/provenance.h"
@@ -146,6 +147,18 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
   return doc;
 }
 
+std::string Run::window_warning(const SaturatedFlux& sat) const {
+  std::ostringstream s;
+  s << "the measurement window [measure.start = " << scene_.measure.start << " s, t_end = "
+    << world_->time() << " s] holds " << sat.samples << " flux sample"
+    << (sat.samples == 1 ? "" : "s");
+  if (sat.samples == 0)
+    s << ": no saturated flux is measured (q_tilde is null); set measure.start before the end";
+  else
+    s << " in " << sat.blocks << " block: the saturated flux has no error bar (error is null)";
+  return s.str();
+}
+
 nlohmann::json Run::summary(double wall_seconds, const std::string& error) const {
   using nlohmann::json;
   const World& w = *world_;
@@ -185,9 +198,15 @@ nlohmann::json Run::summary(double wall_seconds, const std::string& error) const
   j["warnings"] = warnings_;
   j["bed"] = {{"from_cache", bed_.from_cache}, {"cache_file", bed_.cache_file},
               {"settle_time", bed_.settle_time}, {"settle_steps", bed_.settle_steps}};
-  j["saturated_flux"] = {{"q_tilde", sat.mean},  {"error", sat.error},
+  // No samples after measure.start: no saturated flux (not 0 +- 0). Fewer than two blocks: a
+  // mean without an error bar.
+  const char* window = sat.samples == 0 ? "empty" : sat.blocks < 2 ? "too short" : "ok";
+  j["saturated_flux"] = {{"q_tilde", sat.samples > 0 ? json(sat.mean) : json(nullptr)},
+                         {"error", sat.blocks >= 2 ? json(sat.error) : json(nullptr)},
                          {"t_start", sat.t_start}, {"t_end", sat.t_end},
-                         {"samples", sat.samples}, {"blocks", sat.blocks}};
+                         {"samples", sat.samples}, {"blocks", sat.blocks},
+                         {"window", window}};
+  if (sat.blocks < 2) j["warnings"].push_back(window_warning(sat));
   j["settled"] = ts.has_value();
   j["settling_time"] = ts ? json(*ts) : json(nullptr);
   j["perturbations"] = w.perturbations();

@@ -55,6 +55,8 @@ class Run {
 
  private:
   nlohmann::json summary(double wall_seconds, const std::string& error) const;
+  /// What summary.json and stderr say of a window with no samples or fewer than two blocks.
+  std::string window_warning(const SaturatedFlux& sat) const;
 
   Scene scene_;
   Model model_;

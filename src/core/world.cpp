@@ -22,8 +22,9 @@ double wrap_periodic(double x, double w) {
 
 std::string describe(long step, double t, long grain, const std::string& cause) {
   std::ostringstream s;
-  s << "numerical failure at step " << step << " (t = " << t << " s), grain " << grain << ": "
-    << cause;
+  s << "numerical failure at step " << step << " (t = " << t << " s)";
+  if (grain >= 0) s << ", grain " << grain;  // some failures are of the whole run, not a grain's
+  s << ": " << cause;
   return s.str();
 }
 }  // namespace

@@ -19,7 +19,8 @@
 
 namespace saltation {
 
-/// A run that went bad: names the step, the grain and the cause.
+/// A run that went bad: names the step, the grain (-1 for a failure of the whole run, such as
+/// a measured flux that is not a number) and the cause.
 struct NumericalError : std::runtime_error {
   NumericalError(long step_, double t_, long grain_, const std::string& cause_);
   long step;

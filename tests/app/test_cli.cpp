@@ -142,6 +142,69 @@ TEST(Cli, NumericalBlowUpStopsWithExitThreeAndKeepsTheOutputs) {
   fs::remove(bad);
 }
 
+TEST(Cli, NumericalFailureWhileTheBedSettlesExitsThreeAndMakesNoFolder) {
+  // Gravity 10^8 times too strong throws the bed through the floor in its first settling step.
+  const fs::path out = temp("settle-blowup");
+  const Result r = saltation("run " + scene("test_small_bed.toml") +
+                             " --set run.gravity=1e9 --set run.duration=0.01 --no-render"
+                             " --no-bed-cache --out " + out.string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("while the bed settled"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("grain "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, AFluxThatIsNotANumberIsANumericalFailure) {
+  // Subnormal gravity: q_unit = rho_p sqrt((s - 1) g D^3) is 0 and q~ = 0 / 0. One grain and
+  // no bed, which would take long to settle under no gravity.
+  const fs::path nan_scene = write_scene("nan-flux",
+                                         "[run]\nduration = 0.01\ngravity = 5e-324\n[grains]\n"
+                                         "count = 0\n[trigger]\ncount = 0\n"
+                                         "[[grain]]\nx = 0.01\ny = 0.005\n");
+  const fs::path out = temp("nan-flux");
+  const Result r = saltation("run " + nan_scene.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("not a number"), std::string::npos) << r.output;
+  nlohmann::json s;
+  std::ifstream(out / "summary.json") >> s;
+  EXPECT_EQ(s["status"], "failed");
+  std::ifstream series(out / "timeseries.csv");
+  const std::string text((std::istreambuf_iterator<char>(series)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.find("nan"), std::string::npos) << text;
+  fs::remove_all(out);
+  fs::remove(nan_scene);
+}
+
+TEST(Cli, AMeasurementWindowWithoutSamplesOrErrorBarIsSaidNotReportedAsZero) {
+  const fs::path out = temp("window");
+  // measure.start after the end: no sample at all.
+  Result r = saltation("run " + scene("test_small_bed.toml") +
+                       " --set measure.start=1 --set run.duration=0.02 --no-render -q --out " +
+                       out.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: the measurement window"), std::string::npos) << r.output;
+  nlohmann::json s;
+  std::ifstream(out / "summary.json") >> s;
+  EXPECT_EQ(s["saturated_flux"]["window"], "empty");
+  EXPECT_TRUE(s["saturated_flux"]["q_tilde"].is_null());
+  EXPECT_TRUE(s["saturated_flux"]["error"].is_null());
+  EXPECT_NE(s["warnings"].back().get<std::string>().find("measure.start = 1 s"), std::string::npos);
+  fs::remove_all(out);
+
+  // One sample (the last, at t = 0.02 s, output every 0.01 s): a mean but no error bar.
+  r = saltation("run " + scene("test_small_bed.toml") +
+                " --set measure.start=0.015 --set run.duration=0.02 --set run.output_interval=0.01"
+                " --no-render -q --out " + out.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::ifstream(out / "summary.json") >> s;
+  EXPECT_EQ(s["saturated_flux"]["window"], "too short");
+  EXPECT_EQ(s["saturated_flux"]["samples"], 1);
+  EXPECT_TRUE(s["saturated_flux"]["q_tilde"].is_number());
+  EXPECT_TRUE(s["saturated_flux"]["error"].is_null());
+  fs::remove_all(out);
+}
+
 TEST(Cli, RenderedRunDrawsTheScenesCaptionsAtTheirTimesAndNothingElseChanges) {
   std::ifstream base(scene("test_small_bed.toml"));
   std::stringstream text;
