@@ -25,6 +25,7 @@
 #include "core/bed.h"
 #include "core/model.h"
 #include "core/output.h"
+#include "core/provenance.h"
 #include "core/run.h"
 
 namespace fs = std::filesystem;
@@ -885,7 +886,8 @@ int SweepCommands::sweep() const {
   // Which runs are this shard's, and which of those are finished.
   std::vector<const RunSpec*> mine, todo;
   double planned = 0;
-  int skipped = 0;
+  int skipped = 0, unfingerprinted = 0;
+  const std::string scene_print = fingerprint_hex(plan.scene_text);
   for (const RunSpec& r : runs) {
     if (r.index % shard.count != shard.index) continue;
     mine.push_back(&r);
@@ -900,12 +902,31 @@ int SweepCommands::sweep() const {
             final_dir.c_str());
         return kExitBadInput;
       }
+      // The same plan over an edited base scene (a resumed sweep reads the scene anew): its
+      // runs would mix with the old ones without a word.
+      const std::string made_from = info->value("scene_fingerprint", "");
+      if (made_from.empty()) {
+        ++unfingerprinted;
+      } else if (made_from != scene_print) {
+        std::fprintf(stderr,
+                     "saltation sweep: %s was made from another text of the base scene %s "
+                     "(fingerprint %s, now %s): the scene changed since; restore it, use another "
+                     "--out, or remove the run\n",
+                     final_dir.c_str(), plan.scene.c_str(), made_from.c_str(), scene_print.c_str());
+        return kExitBadInput;
+      }
       ++skipped;
     } else {
       todo.push_back(&r);
       planned += r.duration;
     }
   }
+  if (unfingerprinted > 0 && !quiet_)
+    std::fprintf(stderr,
+                 "saltation sweep: warning: %d finished runs in %s carry no fingerprint of the "
+                 "base scene they were made from (made before it was recorded); they are reused "
+                 "as they are\n",
+                 unfingerprinted, dir.c_str());
   if (list_) {
     double total = 0;
     for (const RunSpec* r : mine) {
@@ -1006,6 +1027,7 @@ int SweepCommands::sweep() const {
                                {"t_target", r.t_target},
                                {"plan", plan.name},
                                {"scene", fs::absolute(plan.scene).lexically_normal().string()},
+                               {"scene_fingerprint", scene_print},
                                {"pid", ::getpid()}};
         for (const Sample& s : run->recorder().samples())
           if (s.t + 0.5 * run->model().dt >= r.t_target) {

@@ -8,18 +8,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/provenance.h"
 #include "core/rng.h"
 #include "core/world.h"
 
 namespace saltation {
 
 namespace {
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
-  return h;
-}
 
 double draw_diameter(Rng& rng, const GrainsSection& gs) {
   return gs.d_mean * std::clamp(1.0 + gs.d_sigma * rng.normal(), 0.5, 1.5);
@@ -148,7 +143,7 @@ Grains make_bed(const Scene& sc, const Model& m, const std::string& cache_dir, B
     const std::string key = bed_key(sc, m);
     if (!cache_dir.empty()) {
       char name[64];
-      std::snprintf(name, sizeof name, "bed-%016" PRIx64 ".txt", fnv1a(key));
+      std::snprintf(name, sizeof name, "bed-%s.txt", fingerprint_hex(key).c_str());
       info.cache_file = (std::filesystem::path(cache_dir) / name).string();
       info.from_cache = read_cache(info.cache_file, key, m.rho_s, g);
     }

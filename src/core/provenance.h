@@ -4,6 +4,7 @@
 // them.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace saltation {
@@ -15,5 +16,12 @@ struct Provenance {
 };
 
 const Provenance& provenance();
+
+/// A 64-bit FNV-1a fingerprint of a text: which input (a scene, a bed's recipe) a stored
+/// result was made from. Not cryptographic; it tells an edited input from the original.
+std::uint64_t fingerprint(const std::string& text);
+
+/// The fingerprint as 16 hex digits.
+std::string fingerprint_hex(const std::string& text);
 
 }  // namespace saltation

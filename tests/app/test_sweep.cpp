@@ -351,6 +351,31 @@ TEST(Sweep, RunsUseTheSceneAsReadWithThePlan) {
   fs::remove(plan);
 }
 
+// A sweep resumed over an edited base scene refuses to mix its runs with the old ones; one
+// resumed over the same text reuses them.
+TEST(Sweep, ResumedOverAnEditedSceneRefusesTheRunsMadeFromTheOldOne) {
+  const fs::path scene = temp("edited_scene.toml"), plan = temp("edited_plan.toml");
+  const fs::path out = temp("edited_out");
+  fs::copy_file(source("assets/scenes/test_small_bed.toml"), scene,
+                fs::copy_options::overwrite_existing);
+  std::ofstream(plan) << "[plan]\nscene = \"" << scene.string()
+                      << "\"\nshields = [0.1]\nseeds = [1]\nduration = 0.02\n"
+                         "branches = [\"trigger\"]\n";
+  const std::string sweep = "sweep " + plan.string() + " --jobs 1 --out " + out.string();
+  Result r = run_saltation(sweep);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_saltation(sweep);
+  EXPECT_EQ(r.status, 0) << r.output;  // the same text: the finished run is reused
+
+  std::ofstream(scene, std::ios::app) << "\n# an edit between sessions\n";
+  r = run_saltation(sweep);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("another text of the base scene"), std::string::npos) << r.output;
+  fs::remove_all(out);
+  fs::remove(scene);
+  fs::remove(plan);
+}
+
 // Every committed plan (the ones docs/reproduction.md quotes) parses, and so do the scene and the
 // overrides of each of its runs: --list loads them all without running anything.
 TEST(Sweep, EveryCommittedPlanLists) {

@@ -16,5 +16,13 @@ TEST(Provenance, NamesTheVersionACommitAndTheBuildType) {
   EXPECT_FALSE(p.build_type.empty());
 }
 
+TEST(Provenance, FingerprintIsFnv1a64) {
+  // The published FNV-1a 64-bit test vectors.
+  EXPECT_EQ(fingerprint(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(fingerprint("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(fingerprint("foobar"), 0x85944171f73967e8ULL);
+  EXPECT_EQ(fingerprint_hex("a"), "af63dc4c8601ec8c");
+}
+
 }  // namespace
 }  // namespace saltation
