@@ -160,13 +160,16 @@ int run_command(const RunArgs& a) {
   const auto& sat = summary["saturated_flux"];
   // A window too short to measure is said even with --quiet: the summary has no number to read.
   if (sat["window"] != "ok")
-    std::fprintf(stderr, "saltation: warning: %s\n", summary["warnings"].back().get<std::string>().c_str());
+    std::fprintf(stderr, "saltation: warning: %s\n",
+                 summary["warnings"].back().get<std::string>().c_str());
   if (!a.quiet) {
     std::fprintf(stderr, "saltation: done in %.1f s (%.3g particle-steps/s)",
-                 summary["wall_seconds"].get<double>(), summary["particle_steps_per_second"].get<double>());
+                 summary["wall_seconds"].get<double>(),
+                 summary["particle_steps_per_second"].get<double>());
     if (sat["error"].is_number())
-      std::fprintf(stderr, "; saturated q~ = %.4g +- %.2g over [%.2f, %.2f] s", sat["q_tilde"].get<double>(),
-                   sat["error"].get<double>(), sat["t_start"].get<double>(), sat["t_end"].get<double>());
+      std::fprintf(stderr, "; saturated q~ = %.4g +- %.2g over [%.2f, %.2f] s",
+                   sat["q_tilde"].get<double>(), sat["error"].get<double>(),
+                   sat["t_start"].get<double>(), sat["t_end"].get<double>());
     if (summary["settled"].get<bool>())
       std::fprintf(stderr, "; flux stopped at t = %.3f s", summary["settling_time"].get<double>());
     std::fprintf(stderr, "\nsaltation: outputs in %s/\n", out.c_str());

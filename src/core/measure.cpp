@@ -53,9 +53,9 @@ void Recorder::sample(World& world) {
   for (const double v : {s.q, s.q_tilde, s.q_tilde_air, s.h0, s.kinetic_energy}) {
     if (std::isfinite(v)) continue;
     std::ostringstream cause;
-    cause << "a measured quantity is not a number (q = " << s.q << " kg/(m s), q_unit = "
-          << model_.q_unit << " kg/(m s), q~ = " << s.q_tilde << ", h0 = " << s.h0
-          << " m, kinetic energy = " << s.kinetic_energy << " J)";
+    cause << "a measured quantity is not a number (q = " << s.q
+          << " kg/(m s), q_unit = " << model_.q_unit << " kg/(m s), q~ = " << s.q_tilde
+          << ", h0 = " << s.h0 << " m, kinetic energy = " << s.kinetic_energy << " J)";
     throw NumericalError(world.steps(), s.t, -1, cause.str());
   }
   samples_.push_back(s);

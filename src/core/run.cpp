@@ -149,8 +149,8 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
 
 std::string Run::window_warning(const SaturatedFlux& sat) const {
   std::ostringstream s;
-  s << "the measurement window [measure.start = " << scene_.measure.start << " s, t_end = "
-    << world_->time() << " s] holds " << sat.samples << " flux sample"
+  s << "the measurement window [measure.start = " << scene_.measure.start
+    << " s, t_end = " << world_->time() << " s] holds " << sat.samples << " flux sample"
     << (sat.samples == 1 ? "" : "s");
   if (sat.samples == 0)
     s << ": no saturated flux is measured (q_tilde is null); set measure.start before the end";
@@ -203,8 +203,10 @@ nlohmann::json Run::summary(double wall_seconds, const std::string& error) const
   const char* window = sat.samples == 0 ? "empty" : sat.blocks < 2 ? "too short" : "ok";
   j["saturated_flux"] = {{"q_tilde", sat.samples > 0 ? json(sat.mean) : json(nullptr)},
                          {"error", sat.blocks >= 2 ? json(sat.error) : json(nullptr)},
-                         {"t_start", sat.t_start}, {"t_end", sat.t_end},
-                         {"samples", sat.samples}, {"blocks", sat.blocks},
+                         {"t_start", sat.t_start},
+                         {"t_end", sat.t_end},
+                         {"samples", sat.samples},
+                         {"blocks", sat.blocks},
                          {"window", window}};
   if (sat.blocks < 2) j["warnings"].push_back(window_warning(sat));
   j["settled"] = ts.has_value();

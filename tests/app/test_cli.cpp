@@ -147,7 +147,8 @@ TEST(Cli, NumericalFailureWhileTheBedSettlesExitsThreeAndMakesNoFolder) {
   const fs::path out = temp("settle-blowup");
   const Result r = saltation("run " + scene("test_small_bed.toml") +
                              " --set run.gravity=1e9 --set run.duration=0.01 --no-render"
-                             " --no-bed-cache --out " + out.string());
+                             " --no-bed-cache --out " +
+                             out.string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("while the bed settled"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("grain "), std::string::npos) << r.output;
@@ -170,7 +171,8 @@ TEST(Cli, AFluxThatIsNotANumberIsANumericalFailure) {
   std::ifstream(out / "summary.json") >> s;
   EXPECT_EQ(s["status"], "failed");
   std::ifstream series(out / "timeseries.csv");
-  const std::string text((std::istreambuf_iterator<char>(series)), std::istreambuf_iterator<char>());
+  const std::string text((std::istreambuf_iterator<char>(series)),
+                         std::istreambuf_iterator<char>());
   EXPECT_EQ(text.find("nan"), std::string::npos) << text;
   fs::remove_all(out);
   fs::remove(nan_scene);
@@ -195,7 +197,8 @@ TEST(Cli, AMeasurementWindowWithoutSamplesOrErrorBarIsSaidNotReportedAsZero) {
   // One sample (the last, at t = 0.02 s, output every 0.01 s): a mean but no error bar.
   r = saltation("run " + scene("test_small_bed.toml") +
                 " --set measure.start=0.015 --set run.duration=0.02 --set run.output_interval=0.01"
-                " --no-render -q --out " + out.string());
+                " --no-render -q --out " +
+                out.string());
   EXPECT_EQ(r.status, 0) << r.output;
   std::ifstream(out / "summary.json") >> s;
   EXPECT_EQ(s["saturated_flux"]["window"], "too short");

@@ -1,7 +1,5 @@
 // The header layer is drawn again exactly when what it is drawn from changes, and a header
 // taken from the cache is the header drawn afresh.
-#include "render/layer_cache.h"
-
 #include <gtest/gtest.h>
 
 #include <cstddef>
@@ -10,6 +8,7 @@
 #include <vector>
 
 #include "render/gl_context.h"
+#include "render/layer_cache.h"
 #include "render/renderer.h"
 #include "render_test_support.h"
 
