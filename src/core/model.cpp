@@ -38,6 +38,33 @@ double contact_restitution(const ContactLaw& law, double c) {
   return std::exp(-0.5 * c * law.gamma * contact_duration(law, c));
 }
 
+namespace {
+
+// Bounds that hold between keys: what the neighbour grid, the wind's cells and the profile bins
+// would allocate, said before anything is allocated (item by item, with the keys to change).
+void check_sizes(const Scene& sc) {
+  constexpr double kMaxArea = 1e7;   // D_mean^2: the neighbour grid has a cell or two per grain
+  constexpr double kMaxCells = 1e6;  // wind cells and profile bins over the height
+  const double area = sc.domain.width * sc.domain.height;
+  if (area > kMaxArea)
+    throw SceneError{
+        sc.where(sc.domain.height > sc.domain.width ? "domain.height" : "domain.width") +
+        ": the box of " + fmt(sc.domain.width) + " x " + fmt(sc.domain.height) +
+        " D_mean (domain.width x domain.height) is " + fmt(area) + " D_mean^2; at most " +
+        fmt(kMaxArea)};
+  auto cells = [&](const char* key, double size) {
+    if (sc.domain.height / size > kMaxCells)
+      throw SceneError{sc.where(key) + ": " + fmt(size) + " D_mean cuts the " +
+                       fmt(sc.domain.height) + " D_mean of domain.height into " +
+                       fmt(sc.domain.height / size) + " cells; at most " + fmt(kMaxCells) +
+                       " (at least " + fmt(sc.domain.height / kMaxCells) + " D_mean)"};
+  };
+  cells("wind.grid", sc.wind.grid);
+  cells("measure.profile_bin", sc.measure.profile_bin);
+}
+
+}  // namespace
+
 Model resolve_model(const Scene& sc) {
   Model m;
   m.d_mean = sc.grains.d_mean;
@@ -45,6 +72,7 @@ Model resolve_model(const Scene& sc) {
   m.width = sc.domain.width * m.d_mean;
   m.height = sc.domain.height * m.d_mean;
   m.area = m.width * m.d_mean;
+  check_sizes(sc);
   m.gravity = sc.run.gravity;
   m.g_scale = m.gravity > 0 ? m.gravity : kG0;
 
