@@ -1,5 +1,6 @@
 #include "app/trajectory.h"
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -191,6 +192,9 @@ class Cursor {
 TrajectoryReader::TrajectoryReader(const std::string& path)
     : path_(path), in_(path, std::ios::binary) {
   if (!in_) throw std::runtime_error(path + ": cannot open");
+  std::error_code ec;
+  file_size_ = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot open (" + ec.message() + ")");
   char magic[8];
   std::uint32_t version = 0, length = 0;
   in_.read(magic, sizeof magic);
@@ -201,6 +205,9 @@ TrajectoryReader::TrajectoryReader(const std::string& path)
   if (!in_ || version != kTrajectoryVersion)
     throw std::runtime_error(path + ": trajectory format version " + std::to_string(version) +
                              " (this build reads " + std::to_string(kTrajectoryVersion) + ")");
+  if (length > bytes_left())
+    throw std::runtime_error(path + ": header cut short (" + std::to_string(length) +
+                             " bytes announced, " + std::to_string(bytes_left()) + " in the file)");
   std::string text(length, '\0');
   in_.read(text.data(), length);
   if (!in_) throw std::runtime_error(path + ": header cut short");
@@ -209,10 +216,31 @@ TrajectoryReader::TrajectoryReader(const std::string& path)
     width_ = header_.at("width").get<double>();
     height_ = header_.at("height").get<double>();
     d_mean_ = header_.at("d_mean").get<double>();
+    // The keys the replay reads later, checked here, so a bad one is a bad file, not a crash.
+    for (const char* key : {"parameters", "render"})
+      if (header_.contains(key) && !header_[key].is_object())
+        throw std::runtime_error(std::string("\"") + key + "\" must be an object");
+    if (header_.contains("scene")) {
+      // The scene's name names the replay's outputs: it must not lead out of their folder.
+      const auto& scene = header_["scene"];
+      if (!scene.is_string() || scene.get<std::string>().empty() ||
+          scene.get<std::string>().find_first_of("/\\") != std::string::npos ||
+          scene.get<std::string>() == "." || scene.get<std::string>() == "..")
+        throw std::runtime_error("\"scene\" must be a name without / or \\ (got " + scene.dump() +
+                                 ")");
+    }
     u_star_max_ = header_.value("parameters", nlohmann::json::object()).value("u_star_max", 0.0);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": bad trajectory header: " + e.what());
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(path + ": bad trajectory header: " + e.what());
   }
+}
+
+std::uint64_t TrajectoryReader::bytes_left() {
+  const auto at = in_.tellg();
+  return at < 0 ? 0
+                : file_size_ - std::min<std::uint64_t>(file_size_, static_cast<std::uint64_t>(at));
 }
 
 bool TrajectoryReader::next(Snapshot& s) {
@@ -222,7 +250,8 @@ bool TrajectoryReader::next(Snapshot& s) {
   in_.read(tag, sizeof tag);
   if (in_.gcount() == 0) return false;  // the clean end
   in_.read(reinterpret_cast<char*>(&length), sizeof length);
-  if (!in_ || std::memcmp(tag, "FRAM", 4) != 0) {
+  // A length beyond the end of the file is a cut or damaged frame: not read, never allocated.
+  if (!in_ || std::memcmp(tag, "FRAM", 4) != 0 || length > bytes_left()) {
     truncated_ = true;
     return false;
   }

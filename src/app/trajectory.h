@@ -70,8 +70,12 @@ class TrajectoryReader {
   bool truncated() const { return truncated_; }
 
  private:
+  /// Bytes from the read position to the end of the file.
+  std::uint64_t bytes_left();
+
   std::string path_;
   std::ifstream in_;
+  std::uint64_t file_size_ = 0;
   nlohmann::json header_;
   double width_ = 0, height_ = 0, d_mean_ = 0;
   double u_star_max_ = 0;  // m/s, from the header; 0 in files from before it was recorded

@@ -64,6 +64,7 @@ std::string power_of_ten(int exponent) {
 
 /// Three significant digits, as printed: "0.35", "1.2×10⁴" rather than "1.2e+04".
 std::string number(double value) {
+  if (!std::isfinite(value)) return std::isnan(value) ? "NaN" : value > 0 ? "inf" : "\u2212inf";
   const double magnitude = std::abs(value);
   if (magnitude == 0 || (magnitude >= 1e-3 && magnitude < 1e3)) return format("%.3g", value);
   if (magnitude >= 1e3 && magnitude < 1e4) return format("%.0f", value);  // %.3g: "1e+03"

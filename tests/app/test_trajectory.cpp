@@ -203,6 +203,55 @@ TEST(Trajectory, AFileCutShortReplaysItsWholeFramesAndABadFileIsRefused) {
   fs::remove(traj);
 }
 
+/// The trajectory's bytes with its header replaced by `header` (the frames kept).
+std::string with_header(const std::string& bytes, const nlohmann::json& header) {
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, sizeof length);
+  const std::string text = header.dump();
+  std::string out = bytes.substr(0, 12);
+  const auto n = static_cast<std::uint32_t>(text.size());
+  out.append(reinterpret_cast<const char*>(&n), sizeof n);
+  return out + text + bytes.substr(16 + length);
+}
+
+// Item 13 and 15 of the robustness issue: a header of the wrong types, a scene name that leads
+// out of the output folder, or a frame length past the end of the file is a bad file (exit 2)
+// or a cut one, never a crash or a 4 GiB allocation.
+TEST(Trajectory, HostileHeadersAndLengthsAreRefusedNotCrashedOn) {
+  const fs::path run = temp("hostile-run"), traj = temp("hostile.traj");
+  const fs::path replay = temp("hostile-replay");
+  Result r = saltation("run " + scene("test_small_bed.toml") +
+                       " --set run.duration=0.02 --set render.fps=100 --out " + run.string() +
+                       " --trajectory " + traj.string() + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string bytes = slurp(traj);
+  const nlohmann::json header = parse(bytes).header;
+
+  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"scene", 5}, {"scene", "../../escape"}, {"render", "wide"}, {"parameters", 1}}) {
+    nlohmann::json bad = header;
+    bad[key] = value;
+    std::ofstream(traj, std::ios::binary | std::ios::trunc) << with_header(bytes, bad);
+    r = saltation("render " + traj.string() + " --out " + replay.string());
+    EXPECT_EQ(r.status, 2) << key << " = " << value << ": " << r.output;
+    EXPECT_NE(r.output.find("bad trajectory header"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(replay)) << key;
+  }
+
+  // The first frame's length (after its tag) says 4 GiB.
+  std::string huge = bytes;
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, sizeof length);
+  const std::uint32_t four_gib = 0xffffffffu;
+  std::memcpy(huge.data() + 16 + length + 4, &four_gib, sizeof four_gib);
+  std::ofstream(traj, std::ios::binary | std::ios::trunc) << huge;
+  r = saltation("export " + traj.string() + " --format xyz --out " + replay.string() + ".xyz");
+  EXPECT_NE(r.output.find("cut short"), std::string::npos) << r.output;
+  EXPECT_TRUE(r.status == 0 || r.status == 2) << r.output;
+  fs::remove_all(run), fs::remove_all(replay);
+  fs::remove(traj), fs::remove_all(replay.string() + ".xyz");
+}
+
 TEST(Trajectory, LiveSessionsRecordToo) {
   const fs::path out = temp("live"), traj = temp("live.traj");
   Result r = saltation("live " + scene("test_small_bed.toml") + " --set render.fps=100 --out " +

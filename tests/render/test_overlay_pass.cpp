@@ -1,14 +1,14 @@
 // The header holds at any size: with every overlay, a title and a caption, no text box overlaps
 // another, every label stays inside the frame, and no curve pixel falls inside a text box.
-#include "render/overlay_pass.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "render/overlay_pass.h"
 #include "render/renderer.h"
 #include "render_test_support.h"
 
@@ -138,6 +138,19 @@ TEST(ProfileAverage, IsAnExponentialMeanOverItsTimeAndStartsOverOnASeek) {
   EXPECT_EQ(average.values()[0], 7.0f);
   average.add(0.5 + 10 * 0.05 + 0.01, {9.0f, 9.0f, 9.0f});
   EXPECT_EQ(average.values()[0], 9.0f);
+}
+
+// A trajectory with infinite velocities (robustness issue, item 13) reached number() with inf,
+// which has no exponent to cut at, and the header died in std::string's constructor.
+TEST(OverlayPass, NumbersThatAreNotFiniteAreWrittenNotCrashedOn) {
+  RenderSection render = testing::small_section({"wind", "momentum"});
+  Renderer renderer(render);
+  Snapshot s = testing::small_scene();
+  s.q_tilde = std::numeric_limits<double>::infinity();
+  EXPECT_NO_THROW(renderer.draw(s));
+  s.q_tilde = std::numeric_limits<double>::quiet_NaN();
+  s.momentum.assign(s.momentum.size(), -std::numeric_limits<float>::infinity());
+  EXPECT_NO_THROW(renderer.draw(s));
 }
 
 }  // namespace
