@@ -72,14 +72,13 @@ void settle(const Scene& sc, const Model& m, Grains& g, BedInfo& info) {
   world.set_settling_damping(100.0);  // 1/s: terminal speed g/c = 0.1 m/s, decay time 10 ms
   const double v_stop = 0.01 * m.rest_speed;
   const long check_every = std::max(1L, static_cast<long>(1e-3 / m.dt));
-  const double t_max = 2.0;
   for (;;) {
     for (long k = 0; k < check_every; ++k) world.step();
     const Grains& w = world.grains();
     double v2 = 0;
     for (std::size_t i = w.n_fixed; i < w.size(); ++i)
       v2 = std::max(v2, w.vx[i] * w.vx[i] + w.vy[i] * w.vy[i]);
-    if ((world.time() > 0.02 && v2 < v_stop * v_stop) || world.time() > t_max) break;
+    if ((world.time() > 0.02 && v2 < v_stop * v_stop) || world.time() > kSettleTimeMax) break;
   }
   info.settle_time = world.time();
   info.settle_steps = world.steps();

@@ -63,6 +63,24 @@ void check_sizes(const Scene& sc) {
   cells("measure.profile_bin", sc.measure.profile_bin);
 }
 
+// A dt far below t_c's needs (run.dt = 1e-9, a tiny d_mean or a huge stiffness) makes a run, or
+// the bed's settling before it, of billions of steps: said at load, not found out by waiting.
+void check_step_count(const Scene& sc, const Model& m) {
+  const std::string key = sc.run.dt > 0 ? "run.dt" : "run.dt_fraction";
+  const std::string why = sc.run.dt > 0
+                              ? ""
+                              : " (dt = run.dt_fraction x t_c, t_c = " + fmt(m.t_contact) +
+                                    " s from contact.stiffness and grains.d_mean)";
+  auto steps = [&](const char* what, double seconds, double limit) {
+    if (seconds / m.dt > limit)
+      throw SceneError{sc.where(key) + ": dt = " + fmt(m.dt) + " s" + why + " makes " + what +
+                       " of " + fmt(seconds) + " s " + fmt(seconds / m.dt) + " steps; at most " +
+                       fmt(limit) + " (dt >= " + fmt(seconds / limit) + " s)"};
+  };
+  steps("the run", sc.run.duration, kMaxRunSteps);
+  if (sc.grains.count > 0) steps("the bed's settling", kSettleTimeMax, kMaxSettleSteps);
+}
+
 }  // namespace
 
 Model resolve_model(const Scene& sc) {
@@ -105,6 +123,7 @@ Model resolve_model(const Scene& sc) {
                      " t_c); use run.dt < " + fmt(m.dt_limit) + " (t_c = " + fmt(m.t_contact) +
                      " s)"};
   }
+  check_step_count(sc, m);
   m.skin = sc.run.skin * m.d_mean;
   m.dilute_speed = sc.run.dilute_steps > 0
                        ? m.skin / (2.0 * m.dt * sc.run.dilute_steps)

@@ -9,6 +9,12 @@
 
 namespace saltation {
 
+/// s: the bed's settling (make_bed) ends here at the latest, settled or not.
+inline constexpr double kSettleTimeMax = 2.0;
+/// Steps a run, and the bed's settling, may take; more is refused at load as a dt too small.
+inline constexpr double kMaxRunSteps = 1e9;
+inline constexpr double kMaxSettleSteps = 1e8;
+
 /// Contact law constants for one kind of contact (per-mass spring k and dashpot gamma).
 struct ContactLaw {
   double k = 0;      // s^-2, per-mass spring constant

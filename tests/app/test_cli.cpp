@@ -89,7 +89,9 @@ TEST(Cli, OutOfRangeValuesAndBadOverridesAreRefused) {
        {"grains.d_mean=-2e-4", "wind.shields=-1", "run.seed=\\\"x\\\"", "run.dt=1e-3", "nokey=1",
         "wind.drag=stokes",
         // sizes that would overflow or exhaust memory (issue 15)
-        "wind.grid=1e-8", "measure.profile_bin=1e-20", "domain.height=1e308", "domain.width=1e7"}) {
+        "wind.grid=1e-8", "measure.profile_bin=1e-20", "domain.height=1e308", "domain.width=1e7",
+        // dt so small that the bed's settling or the run would never end
+        "run.dt=1e-9", "run.dt_fraction=1e-9", "contact.stiffness=1e9", "grains.d_mean=200e-60"}) {
     const Result r = saltation("run " + scene("test_small_bed.toml") + " --set \"" + set +
                                "\" --out " + out.string());
     EXPECT_EQ(r.status, 2) << set << ": " << r.output;
