@@ -39,9 +39,10 @@ endif()
 
 file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)
 if(TARGET saltation_render AND RENDER_TESTS)
+  find_package(ZLIB REQUIRED)  # test_png_io inflates the written streams itself
   add_executable(saltation_render_tests ${RENDER_TESTS})
   target_link_libraries(saltation_render_tests PRIVATE saltation_render saltation_core
-                                                      GTest::gtest_main)
+                                                      ZLIB::ZLIB GTest::gtest_main)
   target_compile_definitions(saltation_render_tests PRIVATE ${SALTATION_TEST_DEFS})
   saltation_discover(saltation_render_tests render. render "Colormap.*:ColorScale.*:Png.*")
 endif()

@@ -4,7 +4,8 @@
 # saltation_core.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-find_package(PNG REQUIRED)
+find_package(PNG REQUIRED)   # reading PNG files
+find_package(ZLIB REQUIRED)  # CRC-32 of the PNG chunks the writer makes
 find_package(Freetype REQUIRED)
 
 # Shaders, font and colour maps are compiled in: frames never depend on the working directory.
@@ -38,5 +39,5 @@ target_include_directories(saltation_render PUBLIC ${PROJECT_SOURCE_DIR}/src
                                             PRIVATE ${EMBED_DIR})
 target_link_libraries(saltation_render
   PUBLIC Threads::Threads saltation_core  # the scene types, and the movie formats a scene may name
-  PRIVATE PkgConfig::OSMESA PNG::PNG Freetype::Freetype nlohmann_json::nlohmann_json)
+  PRIVATE PkgConfig::OSMESA PNG::PNG ZLIB::ZLIB Freetype::Freetype nlohmann_json::nlohmann_json)
 saltation_warnings(saltation_render)
