@@ -528,11 +528,13 @@ std::size_t deflate_rows(const Frame& frame, std::uint8_t* out) {
 bool write_chunk(std::FILE* file, const char* type, const std::uint8_t* data, std::size_t size) {
   std::uint8_t length[4], crc[4];
   store_be32(length, static_cast<std::uint32_t>(size));
+  // IEND has no data, and neither crc32_z (it would start afresh) nor fwrite take a null buffer.
+  const bool empty = size == 0;
   uLong sum = crc32(0, reinterpret_cast<const Bytef*>(type), 4);
-  if (size > 0) sum = crc32_z(sum, data, size);  // with no data, crc32_z would start afresh
+  if (!empty) sum = crc32_z(sum, data, size);
   store_be32(crc, static_cast<std::uint32_t>(sum));
   return std::fwrite(length, 1, 4, file) == 4 && std::fwrite(type, 1, 4, file) == 4 &&
-         std::fwrite(data, 1, size, file) == size && std::fwrite(crc, 1, 4, file) == 4;
+         (empty || std::fwrite(data, 1, size, file) == size) && std::fwrite(crc, 1, 4, file) == 4;
 }
 
 /// The PNG file: signature, header, the zlib stream in IDAT chunks (one but for huge images:
