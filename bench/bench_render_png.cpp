@@ -1,20 +1,21 @@
 // PNG writing of 1920 x 576 frames: write_png (src/render/png_io.cpp) against the libpng writer
 // it replaced (zlib level 1, no filter), on the same frames: the synthetic scene with 500 and
 // 5000 grains and every overlay, and any PNG files named on the command line (decoded, then
-// written again). CPU time, frames/s and bytes per frame; at the end the medians over the
-// repetitions side by side. The renderer needs >= 100 frames/s, PNG writing included, on 2 cores.
-//   ./build/bench_render_png --benchmark_repetitions=5 --benchmark_enable_random_interleaving \
-//       /work/pngframes/frame_000063.png
+// written again). Each iteration writes the frame with both, one after the other, so the two
+// see the same machine: a loaded one moves both but not much their ratio. Time is write_png's
+// CPU time per frame; the counters give frames/s and bytes per frame of both, and the ratios.
+// The renderer needs >= 100 frames/s, PNG writing included, on 2 cores.
+//   ./build/bench_render_png --benchmark_repetitions=5 --benchmark_counters_tabular=true \
+//       --benchmark_report_aggregates_only=true /work/pngframes/frame_000063.png
 #include <benchmark/benchmark.h>
 #include <png.h>
+#include <time.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <csetjmp>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
-#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -57,59 +58,39 @@ void write_png_libpng(const std::string& path, const std::uint8_t* rgba, int wid
   std::fclose(file);
 }
 
-using Writer = void (*)(const std::string&, const std::uint8_t*, int, int);
-constexpr const char* kOld = "libpng_level1";
-constexpr const char* kNew = "write_png";
-
-void BM_WritePng(benchmark::State& state, const Image* frame, Writer write) {
-  const fs::path path = fs::temp_directory_path() /
-                        ("saltation_bench_png_" + std::to_string(::getpid()) + ".png");
-  for (auto _ : state) write(path.string(), frame->rgba.data(), frame->width, frame->height);
-  state.counters["frames/s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["bytes/frame"] = static_cast<double>(fs::file_size(path));
-  fs::remove(path);
+double cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-/// The console table, then per frame the medians of the two writers and their ratios.
-class SideBySide : public benchmark::ConsoleReporter {
- public:
-  SideBySide() : ConsoleReporter(OO_Tabular) {}
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& run : runs) {
-      if (run.run_type != Run::RT_Iteration || run.error_occurred) continue;
-      const std::string name = run.run_name.function_name;  // WritePng/<frame>/<writer>
-      const std::size_t slash = name.rfind('/');
-      Samples& samples = frames_[name.substr(0, slash)][name.substr(slash + 1)];
-      samples.ms.push_back(run.GetAdjustedCPUTime());
-      samples.bytes = run.counters.at("bytes/frame");
-    }
+void BM_WritePng(benchmark::State& state, const Image* frame) {
+  const std::string stem =
+      (fs::temp_directory_path() / ("saltation_bench_png_" + std::to_string(::getpid()))).string();
+  const std::string old_path = stem + "_libpng.png", new_path = stem + ".png";
+  double old_seconds = 0, new_seconds = 0;
+  for (auto _ : state) {
+    const double start = cpu_seconds();
+    write_png_libpng(old_path, frame->rgba.data(), frame->width, frame->height);
+    const double middle = cpu_seconds();
+    saltation::render::write_png(new_path, frame->rgba, frame->width, frame->height);
+    const double end = cpu_seconds();
+    old_seconds += middle - start;
+    new_seconds += end - middle;
+    state.SetIterationTime(end - middle);
   }
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    std::printf("\n%-44s %22s %22s %9s %6s\n", "median CPU time per frame", kOld, kNew, "speed-up",
-                "size");
-    for (auto& [frame, writers] : frames_) {
-      if (!writers.count(kOld) || !writers.count(kNew)) continue;
-      Samples &old = writers[kOld], &now = writers[kNew];
-      std::printf("%-44s %8.2f ms %9.0f B %8.2f ms %9.0f B %8.2fx %5.2fx\n", frame.c_str(),
-                  median(old.ms), old.bytes, median(now.ms), now.bytes,
-                  median(old.ms) / median(now.ms), now.bytes / old.bytes);
-    }
-  }
-
- private:
-  struct Samples {
-    std::vector<double> ms;
-    double bytes = 0;
-  };
-  static double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
-  }
-  std::map<std::string, std::map<std::string, Samples>> frames_;
-};
+  const auto n = static_cast<double>(state.iterations());
+  const auto old_bytes = static_cast<double>(fs::file_size(old_path));
+  const auto new_bytes = static_cast<double>(fs::file_size(new_path));
+  state.counters["frames/s"] = n / new_seconds;
+  state.counters["libpng frames/s"] = n / old_seconds;
+  state.counters["speed-up"] = old_seconds / new_seconds;
+  state.counters["bytes"] = new_bytes;
+  state.counters["libpng bytes"] = old_bytes;
+  state.counters["size ratio"] = new_bytes / old_bytes;
+  fs::remove(old_path);
+  fs::remove(new_path);
+}
 
 }  // namespace
 
@@ -130,12 +111,9 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)  // what Initialize left: PNG files
     frames.emplace_back(fs::path(argv[i]).stem().string(), saltation::render::read_png(argv[i]));
   for (const auto& [name, image] : frames)
-    for (const auto& [label, writer] : {std::pair{kOld, &write_png_libpng},
-                                        std::pair{kNew, static_cast<Writer>(&saltation::render::write_png)}})
-      benchmark::RegisterBenchmark(("WritePng/" + name + "/" + label).c_str(), BM_WritePng,
-                                   &image, writer)
-          ->Unit(benchmark::kMillisecond);
-  SideBySide reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::RegisterBenchmark(("WritePng/" + name).c_str(), BM_WritePng, &image)
+        ->UseManualTime()
+        ->Unit(benchmark::kMillisecond);
+  benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
 }

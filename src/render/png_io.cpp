@@ -24,19 +24,18 @@ namespace {
 // is longer. Each block of rows gets Huffman codes made from its own symbol counts, or is stored
 // when that is smaller (noise).
 
-constexpr int kMaxRun = 86;                    // pixels: deflate's longest match, 258 bytes
-constexpr std::size_t kBlockBytes = 1 << 18;   // of stream per block: a code per image region
-constexpr std::size_t kStoredMax = 65535;      // bytes of one stored block
-constexpr std::size_t kWindow = 32768;         // deflate's farthest distance
+constexpr int kMaxRun = 86;                   // pixels: deflate's longest match, 258 bytes
+constexpr std::size_t kBlockBytes = 1 << 18;  // of stream per block: a code per image region
+constexpr std::size_t kStoredMax = 65535;     // bytes of one stored block
+constexpr std::size_t kWindow = 32768;        // deflate's farthest distance
 constexpr int kLitLenSymbols = 286, kDistanceSymbols = 30, kCodeLengthSymbols = 19;
 constexpr int kEndOfBlock = 256, kFirstLength = 257;
 constexpr unsigned kMaxCodeLength = 15, kMaxCodeLengthLength = 7;
-constexpr std::array<int, 29> kLengthBase = {3,  4,  5,  6,  7,  8,  9,  10,  11,  13,
-                                             15, 17, 19, 23, 27, 31, 35, 43,  51,  59,
+constexpr std::array<int, 29> kLengthBase = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
+                                             15, 17, 19, 23,  27,  31,  35,  43,  51, 59,
                                              67, 83, 99, 115, 131, 163, 195, 227, 258};
-constexpr std::array<unsigned, 29> kLengthExtraBits = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1,
-                                                       1, 1, 2, 2, 2, 2, 3, 3, 3, 3,
-                                                       4, 4, 4, 4, 5, 5, 5, 5, 0};
+constexpr std::array<unsigned, 29> kLengthExtraBits = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                                                       2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
 constexpr unsigned distance_extra_bits(int symbol) {
   return symbol < 4 ? 0 : static_cast<unsigned>(symbol / 2 - 1);
 }
@@ -84,7 +83,8 @@ int equal_pixels(const std::uint8_t* a, const std::uint8_t* b, int most) {
 
 /// Adler-32 continued over rows as the stream holds them: a filter byte 0, then RGB. Over a
 /// stretch of n pixels, s2 gains 3n times s1 and each byte times the number of bytes from it to
-/// the stretch's end; with t_i = r + g + b of pixel i, that is 3 (n sum t - sum i t) - sum (g + 2b):
+/// the stretch's end; with t_i = r + g + b of pixel i, that is
+///   3 (n sum t - sum i t) - sum (g + 2b),
 /// plain sums, which vectorise, where zlib's adler32 would need the RGB bytes copied out first.
 std::uint32_t adler32_rows(std::uint32_t adler, const std::uint8_t* rgba, int width, int rows) {
   constexpr std::uint64_t kBase = 65521;
@@ -154,8 +154,7 @@ struct Code {
 
 /// Lengths of an optimal prefix code for the counts with none longer than `max_length`:
 /// Huffman's construction, on counts halved (every used symbol kept) until the code fits.
-void code_lengths(const std::uint32_t* counts, int n, unsigned max_length,
-                  std::uint8_t* lengths) {
+void code_lengths(const std::uint32_t* counts, int n, unsigned max_length, std::uint8_t* lengths) {
   std::array<std::uint32_t, kLitLenSymbols> weight_of{};
   std::copy(counts, counts + n, weight_of.begin());
   // A decoder wants at least two codes.
@@ -276,8 +275,9 @@ struct SymbolCounts {
   std::array<std::uint32_t, kDistanceSymbols> distance{};
 };
 
-/// Tokens for rows [first, first + rows) and the counts of the symbols they make. Greedy: at each pixel the longer run, on a tie the one from the pixel
-/// before (no extra bits), none when neither covers a pixel.
+/// Tokens for rows [first, first + rows) and the counts of the symbols they make. Greedy: at each
+/// pixel the longer run, on a tie the one from the pixel before (no extra bits), none when neither
+/// covers a pixel.
 void scan(const Frame& frame, int first, int rows, Token* token, SymbolCounts* counts) {
   // Locals the compiler keeps in registers (stores through `token` could alias the frame's
   // ints), and a count table per channel: the three bytes of a grey pixel, counted in one table,
@@ -318,7 +318,8 @@ void scan(const Frame& frame, int first, int rows, Token* token, SymbolCounts* c
   }
   counts->lit_len[0] += static_cast<std::uint32_t>(rows);  // the filter bytes
   for (int s = 0; s < kLitLenSymbols; ++s)
-    counts->lit_len[s] += runs.lit_len[s] + (s < 256 ? channel[0][s] + channel[1][s] + channel[2][s] : 0);
+    counts->lit_len[s] +=
+        runs.lit_len[s] + (s < 256 ? channel[0][s] + channel[1][s] + channel[2][s] : 0);
   for (int s = 0; s < kDistanceSymbols; ++s) counts->distance[s] += runs.distance[s];
 }
 
@@ -408,7 +409,8 @@ class DynamicCodes {
     std::uint8_t symbol, repeat;
   };
   void add(int symbol, int repeat) {
-    header_[header_size_++] = {static_cast<std::uint8_t>(symbol), static_cast<std::uint8_t>(repeat)};
+    header_[header_size_++] = {static_cast<std::uint8_t>(symbol),
+                               static_cast<std::uint8_t>(repeat)};
   }
 
   std::size_t bits_;

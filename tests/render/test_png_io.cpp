@@ -31,7 +31,8 @@ struct Picture {
 };
 
 Picture filled(int width, int height, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
-  Picture image{width, height, std::vector<std::uint8_t>(static_cast<std::size_t>(width) * height * 4)};
+  Picture image{width, height,
+                std::vector<std::uint8_t>(static_cast<std::size_t>(width) * height * 4)};
   for (std::size_t i = 0; i < image.rgba.size(); i += 4) {
     image.rgba[i] = r, image.rgba[i + 1] = g, image.rgba[i + 2] = b, image.rgba[i + 3] = 255;
   }
@@ -147,7 +148,8 @@ class PngFile {
         EXPECT_EQ(std::vector<std::uint8_t>(file.begin() + at + 16, file.begin() + at + 21),
                   (std::vector<std::uint8_t>{8, 2, 0, 0, 0}));  // 8-bit RGB, no interlace
       }
-      if (type == "IDAT") idat.insert(idat.end(), file.begin() + at + 8, file.begin() + at + 8 + length);
+      if (type == "IDAT")
+        idat.insert(idat.end(), file.begin() + at + 8, file.begin() + at + 8 + length);
       at += 12 + length;
     }
     EXPECT_EQ(types.front(), "IHDR");
