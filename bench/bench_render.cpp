@@ -3,7 +3,11 @@
 // read back included), and drawing plus PNG files through the FrameSink, whose encoder threads
 // overlap the render thread. Target: >= 100 frames/s with 500 grains including PNG writing,
 // trails on, on this 2-core machine.
-//   ./build-render/bench_render
+// Every core is the renderer's, as in a replay (`saltation render`, FrameSinkOptions::replay()):
+// llvmpipe rasterises on one thread per core. Beside a simulation (`saltation run`) it keeps to
+// one rasteriser thread; LP_NUM_THREADS=1 gives that figure.
+//   build/bench_render                      # a replay's cores
+//   LP_NUM_THREADS=1 build/bench_render     # one rasteriser thread, as beside a simulation
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -69,7 +73,7 @@ class Run {
 };
 
 void BM_Render(benchmark::State& state) {
-  saltation::render::Renderer renderer(full_frame(state.range(1) != 0));
+  saltation::render::Renderer renderer(full_frame(state.range(1) != 0), /*raster_threads=*/0);
   const Run run(static_cast<int>(state.range(0)));
   // Untimed frames first, so the trails are at their full length from the first timed one.
   long n = 0;
@@ -103,7 +107,8 @@ void BM_RenderAndWritePng(benchmark::State& state) {
                                     ("saltation_bench_render_" + std::to_string(::getpid()));
   for (auto _ : state) {
     std::filesystem::remove_all(out);
-    saltation::render::FrameSink sink(full_frame(state.range(1) != 0), out.string());
+    saltation::render::FrameSink sink(full_frame(state.range(1) != 0), out.string(),
+                                      saltation::render::FrameSinkOptions::replay());
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < kFrames; ++i) {
       sink.consume(Snapshot(snapshots[static_cast<std::size_t>(i)]));

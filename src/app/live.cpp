@@ -1732,7 +1732,7 @@ int render_command(const ReplayArgs& a) {
   try {
     std::error_code ec;
     fs::create_directories(out, ec);
-    auto sink = make_frame_sink(render, out.string());
+    auto sink = make_frame_sink(render, out.string(), /*beside_simulation=*/false);
     Snapshot s;
     while (reader->next(s)) {
       sink->consume(std::move(s));

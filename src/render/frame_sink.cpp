@@ -86,6 +86,7 @@ class FrameSink::Pipeline {
       throw std::runtime_error("frame sink: cannot create " + frames_dir_.string() + ": " +
                                error.message());
     contact_sheet_ = options.contact_sheet;
+    raster_threads_ = options.raster_threads;
     prepare_movie();
 
     // The render thread makes the GL context; wait for it, so a missing context fails here.
@@ -168,7 +169,7 @@ class FrameSink::Pipeline {
   void render_loop(std::promise<void>& ready) {
     std::unique_ptr<Renderer> renderer;
     try {
-      renderer = std::make_unique<Renderer>(render_);
+      renderer = std::make_unique<Renderer>(render_, raster_threads_);
     } catch (...) {
       ready.set_exception(std::current_exception());
       return;
@@ -312,6 +313,7 @@ class FrameSink::Pipeline {
   double wind_axis_ = 0;  // m/s
   ContactSheet sheet_;
   bool contact_sheet_ = true;
+  int raster_threads_ = 1;
 
   bool movie_wanted_ = false;
   std::string ffmpeg_, movie_path_;
@@ -329,6 +331,22 @@ class FrameSink::Pipeline {
   std::vector<std::thread> encoders_;
   std::thread movie_thread_;
 };
+
+FrameSinkOptions FrameSinkOptions::beside_simulation() {
+  FrameSinkOptions options;
+  options.encoder_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency() - 1));
+  options.raster_threads = 1;
+  return options;
+}
+
+FrameSinkOptions FrameSinkOptions::replay() {
+  // Measured at 1920 x 576 with trails on 2 cores: 1 encoder 99, 2 encoders 89, 3 encoders 85
+  // frames/s (bench_render, medians of 3).
+  FrameSinkOptions options;
+  options.encoder_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency() / 2));
+  options.raster_threads = 0;
+  return options;
+}
 
 FrameSink::FrameSink(const RenderSection& render, const std::string& out_dir,
                      FrameSinkOptions options)
@@ -355,9 +373,9 @@ std::size_t FrameSink::frames_written() const {
 }  // namespace saltation::render
 
 std::unique_ptr<saltation::SnapshotSink> saltation::make_frame_sink(
-    const saltation::RenderSection& render, const std::string& out_dir) {
-  // The simulation keeps one core busy: leave it alone (one encoder fewer than the cores).
-  render::FrameSinkOptions options;
-  options.encoder_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency() - 1));
-  return std::make_unique<render::FrameSink>(render, out_dir, options);
+    const saltation::RenderSection& render, const std::string& out_dir, bool beside_simulation) {
+  return std::make_unique<render::FrameSink>(render, out_dir,
+                                             beside_simulation
+                                                 ? render::FrameSinkOptions::beside_simulation()
+                                                 : render::FrameSinkOptions::replay());
 }

@@ -17,7 +17,15 @@ namespace saltation::render {
 struct FrameSinkOptions {
   std::size_t queue_capacity = 4;  // snapshots waiting for the render thread
   int encoder_threads = 0;         // PNG encoders; 0: one per hardware thread
+  int raster_threads = 1;          // llvmpipe's (make_gl_context); 0: one per hardware thread
   bool contact_sheet = true;       // write <out>/contact_sheet.png
+
+  /// Beside a simulation, which keeps one core busy: one encoder fewer than the cores, one
+  /// rasteriser thread.
+  static FrameSinkOptions beside_simulation();
+  /// A replay has every core: llvmpipe rasterises on all of them, and one encoder per two cores
+  /// keeps up (a frame encodes in a third of its drawing time); more take cores from drawing.
+  static FrameSinkOptions replay();
 };
 
 class FrameSink final : public SnapshotSink {
@@ -55,8 +63,10 @@ class FrameSink final : public SnapshotSink {
 namespace saltation {
 
 /// The sink the app attaches when the scene has a [render] table: a render::FrameSink (cast to
-/// it for movie_written() and movie_status()).
+/// it for movie_written() and movie_status()). Beside a simulation, which keeps one core busy,
+/// it has one encoder fewer than the cores and one rasteriser thread; a replay has every core.
 std::unique_ptr<saltation::SnapshotSink> make_frame_sink(const saltation::RenderSection& render,
-                                                         const std::string& out_dir);
+                                                         const std::string& out_dir,
+                                                         bool beside_simulation = true);
 
 }  // namespace saltation

@@ -22,7 +22,10 @@ class GlContext {
 };
 
 /// A core-profile 3.3 context for width x height RGBA frames, bound to `target` on the calling
-/// thread; throws std::runtime_error when no context can be made.
-std::unique_ptr<GlContext> make_gl_context(int width, int height, std::uint8_t* target);
+/// thread; throws std::runtime_error when no context can be made. `raster_threads` is how many
+/// threads llvmpipe rasterises on (0: one per core). It is read once per process, at the first
+/// context, and LP_NUM_THREADS in the environment overrides it.
+std::unique_ptr<GlContext> make_gl_context(int width, int height, std::uint8_t* target,
+                                           int raster_threads = 1);
 
 }  // namespace saltation::render

@@ -1,11 +1,13 @@
 // GlContext on OSMesa (Mesa 22.3, llvmpipe). Measured on this machine: a core 3.3 or 4.5 context
 // works (4.6 fails), RGB buffers render corrupted so the buffer is RGBA, and the buffer is filled
 // at glFinish.
-#include <cstdlib>
 #include <GL/osmesa.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "render/gl_context.h"
 
@@ -14,7 +16,8 @@ namespace {
 
 class OsMesaContext final : public GlContext {
  public:
-  OsMesaContext(int width, int height, std::uint8_t* target) : width_(width), height_(height) {
+  OsMesaContext(int width, int height, std::uint8_t* target, int raster_threads)
+      : width_(width), height_(height) {
     if (width <= 0 || height <= 0)
       throw std::runtime_error("GL context: bad frame size " + std::to_string(width) + "x" +
                                std::to_string(height));
@@ -33,9 +36,12 @@ class OsMesaContext final : public GlContext {
                            OSMESA_CONTEXT_MINOR_VERSION,
                            3,
                            0};
-    // llvmpipe rasterizes on as many threads as there are cores; one keeps the simulation's core
-    // free (frames are small) unless the user asked otherwise.
-    setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
+    // llvmpipe rasterizes on as many threads as there are cores. Beside a simulation one keeps
+    // its core free; a replay has every core. The user's LP_NUM_THREADS wins.
+    const int threads = raster_threads > 0
+                            ? raster_threads
+                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), /*overwrite=*/0);
     context_ = OSMesaCreateContextAttribs(attribs, nullptr);
     if (!context_)
       throw std::runtime_error(
@@ -74,8 +80,9 @@ class OsMesaContext final : public GlContext {
 
 }  // namespace
 
-std::unique_ptr<GlContext> make_gl_context(int width, int height, std::uint8_t* target) {
-  return std::make_unique<OsMesaContext>(width, height, target);
+std::unique_ptr<GlContext> make_gl_context(int width, int height, std::uint8_t* target,
+                                           int raster_threads) {
+  return std::make_unique<OsMesaContext>(width, height, target, raster_threads);
 }
 
 }  // namespace saltation::render

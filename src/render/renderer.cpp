@@ -11,11 +11,11 @@
 
 namespace saltation::render {
 
-Renderer::Renderer(const RenderSection& render) : render_(render) {
+Renderer::Renderer(const RenderSection& render, int raster_threads) : render_(render) {
   ColorScale::parse(render.color_by);  // fail now, not at the first frame
   Overlays::parse(render.overlays);
   pixels_.resize(static_cast<std::size_t>(render.width) * render.height * 4);
-  context_ = make_gl_context(render.width, render.height, pixels_.data());
+  context_ = make_gl_context(render.width, render.height, pixels_.data(), raster_threads);
   disks_ = std::make_unique<DiskPass>();
   if (render.trails > 0) trails_ = std::make_unique<TrailPass>(render.trails);
   overlays_ = std::make_unique<OverlayPass>(render);

@@ -21,8 +21,8 @@ class Renderer {
  public:
   /// Makes the GL context (render.width x render.height) and the passes on the calling thread;
   /// throws std::runtime_error when there is no GL context or the section names an unknown
-  /// colour quantity or overlay.
-  explicit Renderer(const RenderSection& render);
+  /// colour quantity or overlay. llvmpipe rasterises on `raster_threads` (make_gl_context).
+  explicit Renderer(const RenderSection& render, int raster_threads = 1);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;

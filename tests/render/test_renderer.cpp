@@ -1,18 +1,19 @@
 // The Renderer draws what the snapshot says where the camera says: reference frame, grain
 // colour and size, overlay positions.
-#include "render/renderer.h"
-
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include "render/colormap.h"
 #include "render/png_io.h"
+#include "render/renderer.h"
 #include "render/view.h"
 #include "render_test_support.h"
 
@@ -322,6 +323,20 @@ TEST(Renderer, UnknownColourQuantityOrOverlayIsRefused) {
   EXPECT_THROW(Renderer{render}, std::runtime_error);
   render = small_section({"vorticity"});
   EXPECT_THROW(Renderer{render}, std::runtime_error);
+}
+
+// llvmpipe reads LP_NUM_THREADS when the process makes its first context: a replay asks for a
+// thread per core, a renderer beside a simulation for one, and the user's own setting wins.
+TEST(Renderer, RasterThreadsGoToLlvmpipeUnlessTheUserSetThem) {
+  const RenderSection render = small_section();
+  ::unsetenv("LP_NUM_THREADS");
+  { Renderer replay(render, /*raster_threads=*/0); }
+  ASSERT_NE(std::getenv("LP_NUM_THREADS"), nullptr);
+  EXPECT_EQ(std::string(std::getenv("LP_NUM_THREADS")),
+            std::to_string(std::max(1u, std::thread::hardware_concurrency())));
+  ::setenv("LP_NUM_THREADS", "3", 1);
+  { Renderer beside(render, /*raster_threads=*/1); }
+  EXPECT_EQ(std::string(std::getenv("LP_NUM_THREADS")), "3");
 }
 
 }  // namespace
