@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages saltation needs to build, test and render (only what is missing).
 set -euo pipefail
-packages=(cmake ninja-build g++ pkg-config libeigen3-dev libpng-dev libosmesa6-dev libgtest-dev
+packages=(cmake ninja-build g++ pkg-config libeigen3-dev libpng-dev zlib1g-dev libosmesa6-dev libgtest-dev
           libbenchmark-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfreetype-dev
           fonts-dejavu-core ffmpeg tmux)
 missing=()
