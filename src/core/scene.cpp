@@ -10,6 +10,7 @@
 #include <charconv>
 #include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -857,6 +858,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   if (!std::filesystem::exists(path, ec)) throw SceneError{path + ": no such scene file"};
   if (std::filesystem::is_directory(path, ec))
     throw SceneError{path + ": is a folder, not a scene file"};
+  // A device (/dev/zero) or a huge file would be read to its end before any check.
+  constexpr std::uintmax_t kMaxBytes = 1 << 20;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw SceneError{path + ": not a regular file (a scene is a TOML text file)"};
+  if (const std::uintmax_t bytes = std::filesystem::file_size(path, ec); !ec && bytes > kMaxBytes)
+    throw SceneError{path + ": " + std::to_string(bytes) + " bytes; a scene file is at most " +
+                     std::to_string(kMaxBytes) + " (1 MiB)"};
   std::ifstream in(path, std::ios::binary);
   if (!in.is_open()) throw SceneError{path + ": cannot open the scene file"};
   std::ostringstream text;

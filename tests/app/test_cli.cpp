@@ -99,6 +99,10 @@ TEST(Cli, OutOfRangeValuesAndBadOverridesAreRefused) {
   }
   const Result dt = saltation("run " + scene("test_small_bed.toml") + " --set run.dt=1e-3 --out " + out.string());
   EXPECT_NE(dt.output.find("stability limit"), std::string::npos) << dt.output;
+  // A device or a huge file is refused before it is read (it was read to a bad_alloc).
+  const Result device = saltation("run /dev/zero --out " + out.string());
+  EXPECT_EQ(device.status, 2) << device.output;
+  EXPECT_NE(device.output.find("not a regular file"), std::string::npos) << device.output;
   const Result missing = saltation("run /nonexistent/scene.toml --out " + out.string());
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.output.find("/nonexistent/scene.toml"), std::string::npos);
