@@ -1,13 +1,13 @@
 // saltation: the command line. `saltation run SCENE` simulates a scene and writes its outputs.
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
-
-#include <CLI/CLI.hpp>
+#include <optional>
 
 #include "app/compare.h"
 #include "app/live.h"
@@ -53,7 +53,7 @@ struct RunArgs {
   bool no_render = false;
   bool quiet = false;
   // Render shortcuts (each is the same as a --set render.KEY=VALUE).
-  double fps = 0;
+  std::optional<double> fps;
   std::string size, color_by, movie;
   std::string trajectory;  // --trajectory FILE: grain states at render.fps (src/app/trajectory.h)
 };
@@ -61,7 +61,13 @@ struct RunArgs {
 int run_command(const RunArgs& a) {
   std::vector<std::string> sets = a.sets;
   if (a.frames) sets.push_back("render.enabled=true");
-  if (a.fps > 0) sets.push_back("render.fps=" + std::to_string(a.fps));
+  // Every value goes to the scene reader, which checks it like the key (0, -1 and nan were
+  // ignored; std::to_string wrote 1e300 as 301 digits, which TOML does not read as a number).
+  if (a.fps) {
+    char fps[32];
+    std::snprintf(fps, sizeof fps, "%.17g", *a.fps);
+    sets.push_back(std::string("render.fps=") + fps);
+  }
   if (!a.color_by.empty()) sets.push_back("render.color_by=\"" + a.color_by + "\"");
   if (!a.movie.empty()) sets.push_back("render.movie=\"" + a.movie + "\"");
   if (!a.size.empty()) {

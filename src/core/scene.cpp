@@ -378,8 +378,9 @@ std::vector<Field> make_fields() {
       real(KEY(measure, stop_flux), Limits().ge(0)),
       boolean(KEY(output, grains)),
       boolean(KEY(render, enabled)),
-      real(KEY(render, fps), Limits("frames/s").gt(0)),
-      real(KEY(render, playback_fps), Limits("frames/s").gt(0)),
+      // A frame a microsecond at most: more frames than steps say nothing new.
+      real(KEY(render, fps), Limits("frames/s").gt(0).le(1e6)),
+      real(KEY(render, playback_fps), Limits("frames/s").gt(0).le(1000)),
       real(KEY(render, trails), Limits("s").ge(0).le(1)),
       text(KEY(render, title)),
       integer(KEY(render, width), pixels),

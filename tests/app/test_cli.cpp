@@ -99,6 +99,14 @@ TEST(Cli, OutOfRangeValuesAndBadOverridesAreRefused) {
   }
   const Result dt = saltation("run " + scene("test_small_bed.toml") + " --set run.dt=1e-3 --out " + out.string());
   EXPECT_NE(dt.output.find("stability limit"), std::string::npos) << dt.output;
+  // --fps goes through the scene's own check (0, -1 and nan were ignored, 1e300 misread).
+  for (const char* fps : {"0", "-1", "nan", "-inf", "1e300"}) {
+    const Result r = saltation("run " + scene("test_small_bed.toml") + " --fps " + fps + " --out " +
+                               out.string());
+    EXPECT_EQ(r.status, 2) << fps << ": " << r.output;
+    EXPECT_NE(r.output.find("render.fps"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out)) << fps;
+  }
   // A device or a huge file is refused before it is read (it was read to a bad_alloc).
   const Result device = saltation("run /dev/zero --out " + out.string());
   EXPECT_EQ(device.status, 2) << device.output;
