@@ -1729,6 +1729,7 @@ int render_command(const ReplayArgs& a) {
   const std::string scene_name = reader->header().value("scene", std::string("trajectory"));
   const fs::path out = a.out.empty() ? fs::path("out") / (scene_name + "-replay") : fs::path(a.out);
   long frames = 0;
+  bool movie_failed = false;
   try {
     std::error_code ec;
     fs::create_directories(out, ec);
@@ -1739,9 +1740,13 @@ int render_command(const ReplayArgs& a) {
       ++frames;
     }
     sink->finish();
+    // A failed movie costs the movie only (the frames are written), and the exit status says it.
     if (auto* fsink = dynamic_cast<render::FrameSink*>(sink.get());
-        fsink && !render.movie.empty() && !a.quiet)
-      std::fprintf(stderr, "saltation render: movie: %s\n", fsink->movie_status().c_str());
+        fsink && !render.movie.empty()) {
+      movie_failed = fsink->movie_status().rfind("movie failed", 0) == 0;
+      if (!a.quiet || movie_failed)
+        std::fprintf(stderr, "saltation render: movie: %s\n", fsink->movie_status().c_str());
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation render: %s\n", e.what());
     return 1;
@@ -1754,7 +1759,7 @@ int render_command(const ReplayArgs& a) {
   if (!a.quiet)
     std::fprintf(stderr, "saltation render: %ld snapshots of %s rendered into %s/frames/\n", frames,
                  a.trajectory.c_str(), out.c_str());
-  return 0;
+  return movie_failed ? 1 : 0;
 #endif
 }
 

@@ -153,10 +153,17 @@ int run_command(const RunArgs& a) {
   }
   if (tty) std::fputc('\n', stderr);
 #ifdef SALTATION_HAVE_RENDER
-  // Where the movie went (or why it did not), as `saltation render` says it.
-  if (!a.quiet && scene.render.enabled && !scene.render.movie.empty() && !sinks.empty())
-    if (const auto* frames = dynamic_cast<const render::FrameSink*>(sinks.front().get()))
-      std::fprintf(stderr, "saltation: %s\n", frames->movie_status().c_str());
+  // Where the movie went (or why it did not), as `saltation render` says it. A failed movie
+  // costs the movie only: every other output is written, and the exit status says it (1).
+  bool movie_failed = false;
+  if (scene.render.enabled && !scene.render.movie.empty() && !sinks.empty())
+    if (const auto* frames = dynamic_cast<const render::FrameSink*>(sinks.front().get())) {
+      const std::string status = frames->movie_status();
+      movie_failed = status.rfind("movie failed", 0) == 0;
+      if (!a.quiet || movie_failed) std::fprintf(stderr, "saltation: %s\n", status.c_str());
+    }
+#else
+  const bool movie_failed = false;
 #endif
   if (run->failed()) {
     std::fprintf(stderr, "saltation: %s\nsaltation: outputs up to the failure are in %s\n",
@@ -180,7 +187,7 @@ int run_command(const RunArgs& a) {
       std::fprintf(stderr, "; flux stopped at t = %.3f s", summary["settling_time"].get<double>());
     std::fprintf(stderr, "\nsaltation: outputs in %s/\n", out.c_str());
   }
-  return 0;
+  return movie_failed ? 1 : 0;
 }
 
 }  // namespace

@@ -129,7 +129,7 @@ class FrameSink::Pipeline {
     rethrow_if_failed();
     write_manifest();
     if (contact_sheet_) sheet_.write((fs::path(out_dir_) / "contact_sheet.png").string());
-    if (!movie_error_.empty()) throw std::runtime_error(movie_error_);
+    // A failed movie costs the movie, not the run: movie_written() and movie_status() say so.
   }
 
   bool movie_written() const { return movie_written_; }

@@ -43,8 +43,9 @@ class FrameSink final : public SnapshotSink {
   /// threads.
   void consume(Snapshot snapshot) override;
   /// Waits for every frame and the movie, then writes the manifest and contact sheet; rethrows
-  /// the first error of any thread (a failed ffmpeg after the manifest is written). Further calls
-  /// do nothing.
+  /// the first error of the render or encoder threads. A failed ffmpeg is not an error here:
+  /// the frames and the manifest are kept, and movie_written() is false. Further calls do
+  /// nothing.
   void finish() override;
 
   /// Whether finish() produced the movie; movie_status() says what happened either way.

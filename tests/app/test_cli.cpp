@@ -25,9 +25,11 @@ fs::path temp(const std::string& name) {
   return fs::temp_directory_path() / ("saltation-cli-" + name + "-" + std::to_string(::getpid()));
 }
 
-Result saltation(const std::string& args) {
+/// Runs the program with `args`; `env` (e.g. "PATH=...") goes in front of the command.
+Result saltation(const std::string& args, const std::string& env = "") {
   const fs::path log = temp("log");
-  const std::string cmd = std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1";
+  const std::string cmd =
+      env + std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1";
   const int raw = std::system(cmd.c_str());
   std::ifstream in(log);
   std::stringstream s;
@@ -223,6 +225,26 @@ TEST(Cli, AMeasurementWindowWithoutSamplesOrErrorBarIsSaidNotReportedAsZero) {
   EXPECT_TRUE(s["saturated_flux"]["q_tilde"].is_number());
   EXPECT_TRUE(s["saturated_flux"]["error"].is_null());
   fs::remove_all(out);
+}
+
+// Issue 15 item 1: an ffmpeg that quits after 1000 bytes cost the whole run (exit 1, no time
+// series, profiles or summary). Now it costs the movie: exit 1, everything else written.
+TEST(Cli, AFailingMovieEncoderCostsTheMovieNotTheRun) {
+  const fs::path bin = temp("fake-ffmpeg"), out = temp("fake-ffmpeg-out");
+  fs::create_directories(bin);
+  std::ofstream(bin / "ffmpeg") << "#!/bin/sh\nhead -c 1000 > /dev/null\nexit 1\n";
+  fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
+  const Result r = saltation(
+      "run " + scene("test_small_bed.toml") +
+          " --set run.duration=0.05 --frames --size 64x32 --movie m.mp4 --out " + out.string(),
+      "PATH=" + bin.string() + ":$PATH ");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("movie failed"), std::string::npos) << r.output;
+  for (const char* file : {"timeseries.csv", "profiles.csv", "summary.json"})
+    EXPECT_TRUE(fs::exists(out / file)) << file << "\n" << r.output;
+  EXPECT_TRUE(fs::exists(out / "frames" / "manifest.json"));
+  EXPECT_FALSE(fs::exists(out / "m.mp4")) << "a torn movie left behind";
+  fs::remove_all(out), fs::remove_all(bin);
 }
 
 TEST(Cli, RenderedRunDrawsTheScenesCaptionsAtTheirTimesAndNothingElseChanges) {

@@ -232,19 +232,16 @@ TEST(FrameSink, OneColourRangeForEveryFrameRecordedInTheManifest) {
   }
 }
 
-TEST(FrameSink, FailingFfmpegIsAnErrorAtFinishButTheFramesAreWritten) {
+TEST(FrameSink, FailingFfmpegCostsTheMovieButNotTheFrames) {
   if (MovieWriter::find_ffmpeg().empty()) GTEST_SKIP() << "ffmpeg is not on PATH";
   ScratchDir out("ffmpeg_fails");
   RenderSection render = small_section();
   render.movie = "no_such_folder/run.mp4";  // ffmpeg cannot open its output
   FrameSink sink(render, out.str());
   for (int i = 0; i < 4; ++i) sink.consume(small_scene(i));
-  try {
-    sink.finish();
-    FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("ffmpeg"), std::string::npos) << e.what();
-  }
+  EXPECT_NO_THROW(sink.finish());
+  EXPECT_NE(sink.movie_status().find("movie failed"), std::string::npos) << sink.movie_status();
+  EXPECT_NE(sink.movie_status().find("ffmpeg"), std::string::npos) << sink.movie_status();
   EXPECT_FALSE(sink.movie_written());
   EXPECT_EQ(sink.frames_written(), 4u);
   EXPECT_TRUE(fs::exists(out.path() / "frames" / "manifest.json"));
