@@ -1743,7 +1743,7 @@ int render_command(const ReplayArgs& a) {
     // A failed movie costs the movie only (the frames are written), and the exit status says it.
     if (auto* fsink = dynamic_cast<render::FrameSink*>(sink.get());
         fsink && !render.movie.empty()) {
-      movie_failed = fsink->movie_status().rfind("movie failed", 0) == 0;
+      movie_failed = fsink->movie_failed();
       if (!a.quiet || movie_failed)
         std::fprintf(stderr, "saltation render: movie: %s\n", fsink->movie_status().c_str());
     }

@@ -158,9 +158,9 @@ int run_command(const RunArgs& a) {
   bool movie_failed = false;
   if (scene.render.enabled && !scene.render.movie.empty() && !sinks.empty())
     if (const auto* frames = dynamic_cast<const render::FrameSink*>(sinks.front().get())) {
-      const std::string status = frames->movie_status();
-      movie_failed = status.rfind("movie failed", 0) == 0;
-      if (!a.quiet || movie_failed) std::fprintf(stderr, "saltation: %s\n", status.c_str());
+      movie_failed = frames->movie_failed();
+      if (!a.quiet || movie_failed)
+        std::fprintf(stderr, "saltation: %s\n", frames->movie_status().c_str());
     }
 #else
   const bool movie_failed = false;
@@ -174,7 +174,7 @@ int run_command(const RunArgs& a) {
   // A window too short to measure is said even with --quiet: the summary has no number to read.
   if (sat["window"] != "ok")
     std::fprintf(stderr, "saltation: warning: %s\n",
-                 summary["warnings"].back().get<std::string>().c_str());
+                 run->window_warning(run->recorder().saturated_flux()).c_str());
   if (!a.quiet) {
     std::fprintf(stderr, "saltation: done in %.1f s (%.3g particle-steps/s)",
                  summary["wall_seconds"].get<double>(),

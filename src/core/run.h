@@ -52,11 +52,11 @@ class Run {
   bool failed() const { return failed_; }
   /// Warnings about the scene (shown in the summary and on stderr).
   const std::vector<std::string>& warnings() const { return warnings_; }
+  /// What summary.json and stderr say of a window with no samples or fewer than two blocks.
+  std::string window_warning(const SaturatedFlux& sat) const;
 
  private:
   nlohmann::json summary(double wall_seconds, const std::string& error) const;
-  /// What summary.json and stderr say of a window with no samples or fewer than two blocks.
-  std::string window_warning(const SaturatedFlux& sat) const;
 
   Scene scene_;
   Model model_;

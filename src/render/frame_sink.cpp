@@ -133,6 +133,10 @@ class FrameSink::Pipeline {
   }
 
   bool movie_written() const { return movie_written_; }
+  bool movie_failed() const {
+    std::lock_guard lock(status_mutex_);
+    return !movie_error_.empty();
+  }
   std::string movie_status() const {
     std::lock_guard lock(status_mutex_);
     return movie_status_;
@@ -362,6 +366,9 @@ void FrameSink::finish() {
 }
 bool FrameSink::movie_written() const {
   return pipeline_->movie_written();
+}
+bool FrameSink::movie_failed() const {
+  return pipeline_->movie_failed();
 }
 std::string FrameSink::movie_status() const {
   return pipeline_->movie_status();

@@ -50,6 +50,8 @@ class FrameSink final : public SnapshotSink {
 
   /// Whether finish() produced the movie; movie_status() says what happened either way.
   bool movie_written() const;
+  /// Whether a movie was wanted and ffmpeg failed (not: no ffmpeg on PATH, no frames).
+  bool movie_failed() const;
   std::string movie_status() const;
   /// PNG frames written so far.
   std::size_t frames_written() const;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
-#include <utility>
 
 #include "render/embedded_shaders.h"
 
@@ -40,10 +39,17 @@ LayerCache::~LayerCache() {
 }
 
 bool LayerCache::stale(std::initializer_list<std::span<const std::byte>> parts) {
-  scratch_.clear();
-  for (const auto part : parts) scratch_.insert(scratch_.end(), part.begin(), part.end());
-  if (drawn_ && scratch_ == key_) return false;
-  std::swap(key_, scratch_);
+  // Compared where they lie; copied only when they differ (seldom).
+  std::size_t at = 0;
+  bool same = drawn_;
+  for (const auto part : parts) {
+    same = same && at + part.size() <= key_.size() &&
+           std::equal(part.begin(), part.end(), key_.begin() + static_cast<std::ptrdiff_t>(at));
+    at += part.size();
+  }
+  if (same && at == key_.size()) return false;
+  key_.clear();
+  for (const auto part : parts) key_.insert(key_.end(), part.begin(), part.end());
   drawn_ = true;
   return true;
 }

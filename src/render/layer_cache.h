@@ -35,7 +35,7 @@ class LayerCache {
 
  private:
   int width_, height_;
-  std::vector<std::byte> key_, scratch_;
+  std::vector<std::byte> key_;
   bool drawn_ = false;  // the layer holds something: key_ describes it
   GLuint texture_ = 0, framebuffer_ = 0, empty_vao_ = 0;
   GlProgram program_;
