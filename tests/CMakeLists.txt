@@ -44,5 +44,6 @@ if(TARGET saltation_render AND RENDER_TESTS)
   target_link_libraries(saltation_render_tests PRIVATE saltation_render saltation_core
                                                       ZLIB::ZLIB GTest::gtest_main)
   target_compile_definitions(saltation_render_tests PRIVATE ${SALTATION_TEST_DEFS})
-  saltation_discover(saltation_render_tests render. render "Colormap.*:ColorScale.*:Png.*")
+  saltation_discover(saltation_render_tests render. render
+                   "Colormap.*:ColorScale.*:Png.*:ContactSheet.*")
 endif()

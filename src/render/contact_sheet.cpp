@@ -19,13 +19,16 @@ ContactSheet::ContactSheet(int frame_width, int frame_height, int columns, int r
 }
 
 void ContactSheet::add(long n, const std::uint8_t* rgba) {
+  if (!wants(n)) return;
   // Box filter: add up `factor` frame rows (a loop the compiler vectorises), then the groups of
-  // `factor` pixels along that sum. It runs on the render thread, so it has to be cheap: hence
-  // locals and raw pointers, which byte stores cannot alias.
+  // `factor` pixels along that sum. Locals and raw pointers, which byte stores cannot alias.
   const int factor = factor_, width = thumb_width_, height = thumb_height_;
   const std::size_t frame_row = static_cast<std::size_t>(frame_width_) * 4;
   const std::size_t row_bytes = static_cast<std::size_t>(width) * factor * 4;
   const std::uint32_t area = static_cast<std::uint32_t>(factor * factor);
+  // The rounded mean as a multiply and shift: a division per byte cost more than all the sums.
+  // Exact while area < 4096 (factor < 64, frames under 30 000 px wide).
+  const std::uint64_t reciprocal = ((std::uint64_t{1} << 32) + area - 1) / area;
   Thumbnail thumb{n, std::vector<std::uint8_t>(static_cast<std::size_t>(width) * height * 4)};
   std::vector<std::uint32_t> column_sums(row_bytes);
   std::uint32_t* sums = column_sums.data();
@@ -36,25 +39,33 @@ void ContactSheet::add(long n, const std::uint8_t* rgba) {
       for (std::size_t i = 0; i < row_bytes; ++i) sums[i] += row[i];
     }
     std::uint8_t* out = thumb.rgba.data() + static_cast<std::size_t>(ty) * width * 4;
-    for (int tx = 0; tx < width; ++tx)
-      for (int c = 0; c < 4; ++c) {
-        std::uint32_t sum = 0;
-        for (int dx = 0; dx < factor; ++dx) sum += sums[(tx * factor + dx) * 4 + c];
-        out[tx * 4 + c] = static_cast<std::uint8_t>((sum + area / 2) / area);
-      }
+    const std::uint32_t* pixel = sums;
+    for (int tx = 0; tx < width; ++tx, out += 4) {
+      std::uint32_t sum[4] = {};  // one pixel's channels: a single vector add per pixel
+      for (int dx = 0; dx < factor; ++dx, pixel += 4)
+        for (int c = 0; c < 4; ++c) sum[c] += pixel[c];
+      for (int c = 0; c < 4; ++c)
+        out[c] = static_cast<std::uint8_t>(((sum[c] + area / 2) * reciprocal) >> 32);
+    }
   }
-  kept_.push_back(std::move(thumb));
 
+  std::lock_guard lock(mutex_);
+  if (!wants(n)) return;  // sparser since the thumbnail was begun
+  const auto at = std::upper_bound(kept_.begin(), kept_.end(), n,
+                                   [](long m, const Thumbnail& t) { return m < t.n; });
+  kept_.insert(at, std::move(thumb));
   // Never more than twice the sheet: past that keep every other sample and sample half as
   // often, so the kept ones always span the run so far evenly.
   const std::size_t capacity = 2 * static_cast<std::size_t>(columns_) * rows_;
   if (kept_.size() >= capacity) {
-    stride_ *= 2;
-    std::erase_if(kept_, [&](const Thumbnail& t) { return t.n % stride_ != 0; });
+    const long stride = 2 * stride_.load();
+    stride_.store(stride);
+    std::erase_if(kept_, [&](const Thumbnail& t) { return t.n % stride != 0; });
   }
 }
 
 void ContactSheet::write(const std::string& path) const {
+  std::lock_guard lock(mutex_);
   if (kept_.empty()) return;
   // Pick up to columns x rows thumbnails evenly from the kept ones, first and last included.
   const std::size_t slots = static_cast<std::size_t>(columns_) * rows_;

@@ -1,5 +1,7 @@
 #include "render/frame_sink.h"
 
+#include <pthread.h>
+
 #include <atomic>
 #include <cstdio>
 #include <exception>
@@ -28,6 +30,7 @@ namespace {
 /// One rendered frame on its way to the PNG encoders and the movie.
 struct Frame {
   long index = 0;
+  long sheet_n = -1;  // the frame's number for the contact sheet, -1: not sampled
   std::vector<std::uint8_t> rgba;
 };
 using FramePtr = std::shared_ptr<const Frame>;
@@ -55,6 +58,11 @@ class FramePool {
  private:
   BoundedQueue<std::unique_ptr<Frame>> free_;
 };
+
+/// Names the calling thread (as top -H and perf show it); at most 15 characters.
+void name_thread(const char* name) {
+  pthread_setname_np(pthread_self(), name);
+}
 
 std::string frame_file(long index) {
   char name[32];
@@ -171,6 +179,7 @@ class FrameSink::Pipeline {
   }
 
   void render_loop(std::promise<void>& ready) {
+    name_thread("saltation-draw");
     std::unique_ptr<Renderer> renderer;
     try {
       renderer = std::make_unique<Renderer>(render_, raster_threads_);
@@ -189,7 +198,8 @@ class FrameSink::Pipeline {
         renderer->draw_into(*snapshot, frame->rgba.data());
         manifest_.push_back(
             {snapshot->frame, snapshot->t, snapshot->q_tilde, snapshot->theta, snapshot->caption});
-        if (contact_sheet_ && sheet_.wants(n)) sheet_.add(n, frame->rgba.data());
+        // The encoder makes the thumbnail: a 4 MB box filter is off this thread's critical path.
+        frame->sheet_n = contact_sheet_ && sheet_.wants(n) ? n : -1;
         ++n;
         color_range_ = renderer->color_range();
         wind_axis_ = renderer->layout().wind.full_scale;
@@ -204,12 +214,14 @@ class FrameSink::Pipeline {
   }
 
   void encode_loop() {
+    name_thread("saltation-png");
     while (std::optional<FramePtr> frame = to_encode_.pop()) {
       if (failed_) continue;
       try {
         write_png((frames_dir_ / frame_file((*frame)->index)).string(), (*frame)->rgba,
                   render_.width, render_.height);
         ++frames_written_;
+        if ((*frame)->sheet_n >= 0) sheet_.add((*frame)->sheet_n, (*frame)->rgba.data());
       } catch (...) {
         fail(std::current_exception());
       }
@@ -217,6 +229,7 @@ class FrameSink::Pipeline {
   }
 
   void movie_loop() {
+    name_thread("saltation-movie");
     // ffmpeg starts with the first frame, so a run with no frames leaves no broken movie.
     std::unique_ptr<MovieWriter> movie;
     long frames = 0;
@@ -315,7 +328,7 @@ class FrameSink::Pipeline {
   std::vector<ManifestEntry> manifest_;
   std::optional<ColorRange> color_range_;
   double wind_axis_ = 0;  // m/s
-  ContactSheet sheet_;
+  ContactSheet sheet_;    // and the encoders, which add to it
   bool contact_sheet_ = true;
   int raster_threads_ = 1;
 
