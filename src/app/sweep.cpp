@@ -22,6 +22,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "core/bed.h"
 #include "core/model.h"
 #include "core/output.h"
@@ -511,10 +512,11 @@ std::vector<ResultRow> merge_runs(const std::vector<std::string>& dirs, const st
               l.live_q = r.live_q_tilde, l.live_error = r.live_error;
               l.live_seconds = r.live_seconds, l.airborne = r.airborne_mean;
               (*info)["lifetime"] = lifetime_json(l);
-              const fs::path path = s.path() / "run.json", tmp = path.string() + ".tmp-merge";
-              std::ofstream(tmp) << info->dump(2) << '\n';
-              std::error_code write_error;
-              fs::rename(tmp, path, write_error);
+              try {
+                write_file_atomically((s.path() / "run.json").string(), info->dump(2) + '\n');
+              } catch (const std::runtime_error& e) {  // a read-only copy still merges
+                std::fprintf(stderr, "saltation merge: warning: %s\n", e.what());
+              }
             }
           } catch (const std::exception& e) {
             std::fprintf(stderr, "saltation merge: %s: %s (skipped)\n", s.path().c_str(), e.what());
@@ -579,16 +581,6 @@ std::string duration_text(double s) {
   else
     std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
   return buf;
-}
-
-// Writes text to path through a temporary name, so no reader sees half a file.
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp);
-    out << text;
-  }
-  fs::rename(tmp, path);
 }
 
 // An exclusive lock on a bed of the cache, across threads and processes: the first run that needs
@@ -967,11 +959,11 @@ int SweepCommands::sweep() const {
     for (const Fig2Pick& p : plan.fig2)
       sj["fig2"].push_back({{"branch", p.branch}, {"theta", p.theta}, {"seed", p.seed}});
     if (std::isfinite(plan.zoom_min)) sj["zoom"] = {plan.zoom_min, plan.zoom_max};
-    write_atomically(dir / "sweep.json", sj.dump(2) + "\n");
+    write_file_atomically((dir / "sweep.json").string(), sj.dump(2) + "\n");
     std::ifstream in(plan.path);
     std::stringstream text;
     text << in.rdbuf();
-    write_atomically(dir / "plan.toml", text.str());
+    write_file_atomically((dir / "plan.toml").string(), text.str());
   }
 
   const int jobs = std::max(
@@ -1049,7 +1041,7 @@ int SweepCommands::sweep() const {
         // are a finished run (the time series need not be kept to merge it).
         info["lifetime"] = lifetime_json(
             run_lifetime(run->recorder().samples(), r.t_target, scene.measure.stop_flux));
-        write_atomically(tmp / "run.json", info.dump(2) + "\n");
+        write_file_atomically((tmp / "run.json").string(), info.dump(2) + "\n");
         std::error_code rename_error;
         fs::rename(tmp, final_dir, rename_error);
         if (rename_error) {

@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/provenance.h"
 #include "core/rng.h"
 #include "core/world.h"
@@ -89,36 +91,59 @@ void settle(const Scene& sc, const Model& m, Grains& g, BedInfo& info) {
   std::fill(g.ay_old.begin(), g.ay_old.end(), 0.0);
 }
 
-bool read_cache(const std::string& path, const std::string& key, double rho_s, Grains& g) {
+// A cache file: the recipe (bed_key), a line per grain, and a last line "end <grains>
+// <fingerprint of all lines before it>", so a file cut short or changed is never taken for a bed.
+
+/// The bed in the file, when the file is whole and made from this recipe; otherwise nothing,
+/// and `problem` says why when the file exists but cannot be used.
+std::optional<Grains> read_cache(const std::string& path, const std::string& key, double rho_s,
+                                 std::string& problem) {
   std::ifstream in(path);
+  if (!in) return std::nullopt;  // not made yet
   std::string header;
-  if (!in || !std::getline(in, header) || header != key) return false;
-  std::string line;
+  if (!std::getline(in, header) || header != key) {
+    problem = path + " holds another bed's recipe";
+    return std::nullopt;
+  }
+  std::string body = header + '\n', line;
   Grains out;
   while (std::getline(in, line)) {
+    if (line.starts_with("end ")) {
+      std::size_t count = 0;
+      char sum[17] = {};
+      if (std::sscanf(line.c_str(), "end %zu %16s", &count, sum) == 2 && count == out.size() &&
+          fingerprint_hex(body) == sum && !std::getline(in, line))
+        return out;
+      break;
+    }
     double x, y, d;
     int fixed;
-    if (std::sscanf(line.c_str(), "%la %la %la %d", &x, &y, &d, &fixed) != 4) return false;
+    if (std::sscanf(line.c_str(), "%la %la %la %d", &x, &y, &d, &fixed) != 4) break;
     out.add(x, y, 0, 0, d, rho_s, fixed != 0);
+    body += line + '\n';
   }
-  g = std::move(out);
-  return true;
+  problem =
+      in.eof()
+          ? path + " ends without its checksum line (cut short, or written by an older saltation)"
+          : path + " is damaged (cut short or changed)";
+  return std::nullopt;
 }
 
-void write_cache(const std::string& path, const std::string& key, const Grains& g) {
-  // Write to a temporary name and rename, so a reader never sees half a bed.
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << key << '\n';
-    char buf[128];
-    for (std::size_t i = 0; i < g.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%a %a %a %d\n", g.x[i], g.y[i], g.d[i], g.is_fixed(i) ? 1 : 0);
-      out << buf;
-    }
+/// Writes the bed (whole or not at all); returns why it could not, "" when written.
+std::string write_cache(const std::string& path, const std::string& key, const Grains& g) {
+  std::string text = key + '\n';
+  char buf[128];
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%a %a %a %d\n", g.x[i], g.y[i], g.d[i], g.is_fixed(i) ? 1 : 0);
+    text += buf;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
+  text += "end " + std::to_string(g.size()) + " " + fingerprint_hex(text) + "\n";
+  try {
+    write_file_atomically(path, text);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace
@@ -144,7 +169,11 @@ Grains make_bed(const Scene& sc, const Model& m, const std::string& cache_dir, B
       char name[64];
       std::snprintf(name, sizeof name, "bed-%s.txt", fingerprint_hex(key).c_str());
       info.cache_file = (std::filesystem::path(cache_dir) / name).string();
-      info.from_cache = read_cache(info.cache_file, key, m.rho_s, g);
+      if (std::optional<Grains> cached =
+              read_cache(info.cache_file, key, m.rho_s, info.cache_problem)) {
+        g = std::move(*cached);
+        info.from_cache = true;
+      }
     }
     if (!info.from_cache) {
       Rng rng(sc.grains.bed_seed.value_or(sc.run.seed));
@@ -154,7 +183,10 @@ Grains make_bed(const Scene& sc, const Model& m, const std::string& cache_dir, B
       if (!cache_dir.empty()) {
         std::error_code ec;
         std::filesystem::create_directories(cache_dir, ec);
-        if (!ec) write_cache(info.cache_file, key, g);
+        const std::string problem = ec ? "cannot create " + cache_dir + ": " + ec.message()
+                                       : write_cache(info.cache_file, key, g);
+        if (!problem.empty())
+          info.cache_problem += (info.cache_problem.empty() ? "" : "; ") + problem;
       }
     }
   }

@@ -16,6 +16,7 @@ struct BedInfo {
   std::string cache_file;    // where it was read or written ("" without a cache)
   double settle_time = 0;    // s of simulated settling (0 when read from the cache)
   long settle_steps = 0;
+  std::string cache_problem;  // why a cache file was not read or not written ("" if none)
 };
 
 /// The bed the scene describes, plus its explicit [[grain]] entries. cache_dir "" disables the

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/atomic_file.h"
+
 namespace saltation {
 
 namespace {
@@ -23,13 +25,14 @@ std::string num(double v) {
 }  // namespace
 
 void write_timeseries(const std::string& path, const std::vector<Sample>& samples) {
-  std::ofstream out = open_or_throw(path);
+  std::ostringstream out;
   out << "t,q,q_tilde,q_tilde_air,airborne,h0,kinetic_energy,theta\n";
   for (const Sample& s : samples) {
     out << num(s.t) << ',' << num(s.q) << ',' << num(s.q_tilde) << ',' << num(s.q_tilde_air) << ','
         << s.airborne << ',' << num(s.h0) << ',' << num(s.kinetic_energy) << ',' << num(s.theta)
         << '\n';
   }
+  write_file_atomically(path, out.str());
 }
 
 std::vector<Sample> read_timeseries(const std::string& path) {
@@ -83,18 +86,18 @@ std::vector<Sample> read_timeseries(const std::string& path) {
 }
 
 void write_profiles(const std::string& path, const Profiles& p) {
-  std::ofstream out = open_or_throw(path);
+  std::ostringstream out;
   out << "y,y_above_h0,u,u_log,u_tau,concentration,momentum_transfer\n";
   for (std::size_t b = 0; b < p.y.size(); ++b) {
     out << num(p.y[b]) << ',' << num(p.y[b] - p.h0_mean) << ',' << num(p.u[b]) << ','
         << num(p.u_log[b]) << ',' << num(p.u_tau[b]) << ',' << num(p.concentration[b]) << ','
         << num(p.momentum[b]) << '\n';
   }
+  write_file_atomically(path, out.str());
 }
 
 void write_json(const std::string& path, const nlohmann::json& doc) {
-  std::ofstream out = open_or_throw(path);
-  out << doc.dump(2) << '\n';
+  write_file_atomically(path, doc.dump(2) + '\n');
 }
 
 GrainsWriter::GrainsWriter(const std::string& path) : out_(open_or_throw(path)) {

@@ -72,6 +72,9 @@ Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene) {
         "the bed can slide under the wind and part of the flux is that sliding");
   }
   Grains grains = make_bed(scene_, model_, options.bed_cache, &bed_);
+  // The bed is right either way (settled afresh when the cache could not be read), but the user
+  // should know the cache is not doing its job.
+  if (!bed_.cache_problem.empty()) warnings_.push_back("bed cache: " + bed_.cache_problem);
   world_ = std::make_unique<World>(scene_, model_, std::move(grains));
   world_->release_triggers(scene_.trigger);
   recorder_ = std::make_unique<Recorder>(scene_, model_);

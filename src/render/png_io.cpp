@@ -14,6 +14,8 @@
 #include <new>
 #include <stdexcept>
 
+#include "core/atomic_file.h"
+
 namespace saltation::render {
 namespace {
 
@@ -620,16 +622,13 @@ void write_png(const std::string& path, const std::uint8_t* rgba, int width, int
     throw std::runtime_error("write_png " + path + ": out of memory");
   }
   const std::size_t size = deflate_rows(frame, zlib.get());
-  // Encoded before the file is opened, and the file removed again if it cannot all be written:
-  // no half-written frames.
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (!file)
-    throw std::runtime_error("write_png: cannot open " + path + ": " + std::strerror(errno));
-  const bool written = write_file(file, frame, zlib.get(), size);
-  if (std::fclose(file) != 0 || !written) {
-    const int error = errno;
-    std::remove(path.c_str());
-    throw std::runtime_error("write_png " + path + ": " + std::strerror(error));
+  // Encoded before the file is opened, and written under a temporary name: no half-written
+  // frame, even when the run is killed.
+  try {
+    write_file_atomically(
+        path, [&](std::FILE* file) { return write_file(file, frame, zlib.get(), size); });
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("write_png: ") + e.what());
   }
 }
 

@@ -1,12 +1,14 @@
 // The deposited bed: settled, disordered, on a rough floor, and reused from the cache.
-#include "core/bed.h"
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <unistd.h>
+#include <fstream>
+#include <string>
+#include <vector>
 
+#include "core/bed.h"
 #include "core/neighbors.h"
 
 using namespace saltation;
@@ -82,6 +84,63 @@ TEST(Bed, SameSceneReusesTheCachedBedAndAnotherSeedDoesNot) {
   make_bed(sc3, resolve_model(sc3), dir.string(), &windy);
   EXPECT_TRUE(windy.from_cache);
   fs::remove_all(dir);
+}
+
+/// The cache file's lines.
+std::vector<std::string> lines_of(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+void write_lines(const fs::path& p, const std::vector<std::string>& lines) {
+  std::ofstream out(p);
+  for (const std::string& line : lines) out << line << '\n';
+}
+
+// A cache cut at a line boundary once ran with 134 grains of 510, as a "cached bed": a file that
+// is not whole is never taken for a bed, the run says why, and the bed is settled and stored anew.
+TEST(Bed, DamagedCacheFileIsSettledAfreshAndSaidSo) {
+  const fs::path dir = fresh_dir("damaged_beds");
+  Scene sc = small();
+  Model m = resolve_model(sc);
+  BedInfo made;
+  const Grains bed = make_bed(sc, m, dir.string(), &made);
+  EXPECT_TRUE(made.cache_problem.empty()) << made.cache_problem;
+  const std::vector<std::string> whole = lines_of(made.cache_file);
+  ASSERT_EQ(whole.size(), bed.size() + 2);  // recipe, a line per grain, the checksum line
+  ASSERT_TRUE(whole.back().starts_with("end " + std::to_string(bed.size()) + " "));
+
+  std::vector<std::string> changed = whole;
+  changed[5][3] = changed[5][3] == '1' ? '2' : '1';  // one digit of a grain's x
+  const std::vector<std::vector<std::string>> damages = {
+      {whole.begin(), whole.begin() + 40},  // cut at a line boundary
+      {whole.begin(), whole.end() - 1},     // the checksum line lost
+      changed,
+  };
+  for (const auto& damaged : damages) {
+    write_lines(made.cache_file, damaged);
+    BedInfo info;
+    const Grains g = make_bed(sc, m, dir.string(), &info);
+    EXPECT_FALSE(info.from_cache);
+    EXPECT_NE(info.cache_problem.find(made.cache_file), std::string::npos) << info.cache_problem;
+    EXPECT_EQ(g.mobile(), bed.mobile());
+    EXPECT_EQ(g.x, bed.x);                        // settled afresh: the same bed
+    EXPECT_EQ(lines_of(made.cache_file), whole);  // and stored whole again
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Bed, CacheThatCannotBeWrittenIsSaidAndTheRunGoesOn) {
+  Scene sc = small();
+  Model m = resolve_model(sc);
+  BedInfo info;
+  const Grains g = make_bed(sc, m, "/proc/self/no-beds-here", &info);
+  EXPECT_EQ(g.mobile(), 120u);
+  EXPECT_FALSE(info.from_cache);
+  EXPECT_NE(info.cache_problem.find("/proc/self/no-beds-here"), std::string::npos)
+      << info.cache_problem;
 }
 
 TEST(Bed, TooManyGrainsForTheDomainIsABadScene) {

@@ -2,13 +2,13 @@
 // against two independent decoders: libpng (read_png, which checks every chunk's CRC) and zlib's
 // inflate on the IDAT stream (which checks the Adler-32), and its sizes against zlib level 1,
 // the old writer's compressor.
-#include "render/png_io.h"
-
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "render/png_io.h"
 #include "render/renderer.h"
 #include "render_test_support.h"
 
@@ -285,21 +286,29 @@ TEST(Png, MissingOrBrokenFilesThrow) {
 
 // A full disk: the error names the file and the cause, and no half-written file stays (here a
 // link to /dev/full, which takes any open and fails every write).
+// The disk refusing bytes (a 4 kB file-size limit, as `ulimit -f` sets, for a 12 kB frame of
+// noise): an error that names the file, and no frame, whole or torn, nor any temporary.
 TEST(Png, FailedWriteLeavesNoFile) {
-  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   testing::ScratchDir dir("png_full");
-  const std::filesystem::path link = dir.path() / "frame.png";
-  std::filesystem::create_symlink("/dev/full", link);
+  const std::filesystem::path path = dir.path() / "frame.png";
   const Picture image = noise(64, 64, 1);
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
+  rlimit small = saved;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string message;
   try {
-    write_png(link.string(), image.rgba, image.width, image.height);
-    ADD_FAILURE() << "no exception";
+    write_png(path.string(), image.rgba, image.width, image.height);
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(link.string()), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("No space"), std::string::npos) << e.what();
+    message = e.what();
   }
-  EXPECT_FALSE(std::filesystem::exists(std::filesystem::symlink_status(link)));
-  EXPECT_TRUE(std::filesystem::exists("/dev/full"));
+  ::setrlimit(RLIMIT_FSIZE, &saved);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("File too large"), std::string::npos) << message;
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
 // A frame as the renderer draws it, every overlay, 1920 x 576: exact, within 1.5 zlib level 1.
