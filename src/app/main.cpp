@@ -13,6 +13,7 @@
 #include "app/live.h"
 #include "app/study.h"
 #include "app/sweep.h"
+#include "app/terminal.h"
 #include "app/trajectory.h"
 #include "core/run.h"
 #include "core/scene.h"
@@ -92,7 +93,11 @@ int run_command(const RunArgs& a) {
     RunOptions opt;
     opt.bed_cache = a.no_bed_cache ? "" : a.bed_cache;
     if (!a.quiet) std::fprintf(stderr, "saltation: preparing %s (bed of %d grains)\n", scene.name.c_str(), scene.grains.count);
+    // Ctrl-C, SIGTERM or SIGHUP end the run where it is, with its outputs so far; a second one
+    // leaves at once.
+    term::install_signal_handlers();
     run = std::make_unique<Run>(scene, opt);
+    run->stop_when([] { return term::pending_signal() != 0; });
   } catch (const SceneError& e) {
     std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
     return kExitBadInput;
@@ -100,6 +105,11 @@ int run_command(const RunArgs& a) {
     // While the bed settled: nothing of the run is computed yet, so no folder is made.
     std::fprintf(stderr, "saltation: %s (while the bed settled)\n", e.what());
     return kExitNumerical;
+  }
+  if (const int signal = term::pending_signal()) {
+    std::fprintf(stderr, "saltation: %s while the bed settled: nothing written\n",
+                 term::signal_name(signal).c_str());
+    return 128 + signal;
   }
   // The input is good: only now does the output folder appear.
   const fs::path out = a.out.empty() ? fs::path("out") / scene.name : fs::path(a.out);
@@ -165,6 +175,13 @@ int run_command(const RunArgs& a) {
 #else
   const bool movie_failed = false;
 #endif
+  if (run->interrupted()) {
+    const int signal = term::pending_signal();
+    std::fprintf(stderr, "saltation: %s: %s\nsaltation: outputs up to there are in %s\n",
+                 term::signal_name(signal).c_str(),
+                 summary["interrupted"].get<std::string>().c_str(), out.c_str());
+    return 128 + signal;
+  }
   if (run->failed()) {
     std::fprintf(stderr, "saltation: %s\nsaltation: outputs up to the failure are in %s\n",
                  summary["error"].get<std::string>().c_str(), out.c_str());

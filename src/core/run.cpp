@@ -100,7 +100,7 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
   Recorder& rec = *recorder_;
   long next_out = 0, next_frame = 0, next_prof = 0;
   const double eps = 0.5 * model_.dt;  // a time is reached when within half a step
-  std::string error;
+  std::string error, interruption;
   auto last_progress = clock::now();
   try {
     for (;;) {
@@ -131,6 +131,14 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
       }
       if (w.time() + eps >= duration) break;
       w.step();
+      if ((w.steps() & 1023) == 0 && stop_requested_ && stop_requested_()) {
+        interrupted_ = true;
+        std::ostringstream what;
+        what << "interrupted at t = " << w.time() << " s (step " << w.steps() << ") of " << duration
+             << " s";
+        interruption = what.str();
+        break;
+      }
       if (progress && (w.steps() & 1023) == 0 && clock::now() - last_progress > std::chrono::milliseconds(500)) {
         last_progress = clock::now();
         const double wall = std::chrono::duration<double>(last_progress - start).count();
@@ -145,7 +153,7 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
   const double wall = std::chrono::duration<double>(clock::now() - start).count();
   write_timeseries((fs::path(out_dir) / "timeseries.csv").string(), rec.samples());
   write_profiles((fs::path(out_dir) / "profiles.csv").string(), rec.profiles());
-  nlohmann::json doc = summary(wall, error);
+  nlohmann::json doc = summary(wall, error, interruption);
   write_json((fs::path(out_dir) / "summary.json").string(), doc);
   return doc;
 }
@@ -162,7 +170,8 @@ std::string Run::window_warning(const SaturatedFlux& sat) const {
   return s.str();
 }
 
-nlohmann::json Run::summary(double wall_seconds, const std::string& error) const {
+nlohmann::json Run::summary(double wall_seconds, const std::string& error,
+                            const std::string& interruption) const {
   using nlohmann::json;
   const World& w = *world_;
   const Grains& g = w.grains();
@@ -175,8 +184,9 @@ nlohmann::json Run::summary(double wall_seconds, const std::string& error) const
   j["version"] = SALTATION_VERSION;
   j["commit"] = provenance().commit;
   j["build_type"] = provenance().build_type;
-  j["status"] = error.empty() ? "ok" : "failed";
+  j["status"] = !error.empty() ? "failed" : !interruption.empty() ? "interrupted" : "ok";
   if (!error.empty()) j["error"] = error;
+  if (!interruption.empty()) j["interrupted"] = interruption;  // t_end says how far it got
   j["parameters"] = {
       {"u_star", model_.u_star},          {"theta", model_.theta},
       {"theta_final", w.theta()},         {"dt", model_.dt},

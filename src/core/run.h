@@ -48,15 +48,22 @@ class Run {
   const Scene& scene() const { return scene_; }
   const Model& model() const { return model_; }
   const BedInfo& bed() const { return bed_; }
+  /// Asked every 1024 steps: when it says so, the run ends there as interrupted (a signal, a
+  /// user), finishing the sinks and writing everything computed so far, as at its end.
+  void stop_when(std::function<bool()> requested) { stop_requested_ = std::move(requested); }
+
   /// The run failed numerically (the summary says where and why; outputs so far are written).
   bool failed() const { return failed_; }
+  /// The run was stopped by stop_when() before its end (summary.json: status "interrupted").
+  bool interrupted() const { return interrupted_; }
   /// Warnings about the scene (shown in the summary and on stderr).
   const std::vector<std::string>& warnings() const { return warnings_; }
   /// What summary.json and stderr say of a window with no samples or fewer than two blocks.
   std::string window_warning(const SaturatedFlux& sat) const;
 
  private:
-  nlohmann::json summary(double wall_seconds, const std::string& error) const;
+  nlohmann::json summary(double wall_seconds, const std::string& error,
+                         const std::string& interruption) const;
 
   Scene scene_;
   Model model_;
@@ -64,7 +71,8 @@ class Run {
   std::unique_ptr<World> world_;
   std::unique_ptr<Recorder> recorder_;
   std::vector<std::string> warnings_;
-  bool failed_ = false;
+  bool failed_ = false, interrupted_ = false;
+  std::function<bool()> stop_requested_;
 };
 
 }  // namespace saltation

@@ -118,7 +118,15 @@ MovieWriter::MovieWriter(const std::string& ffmpeg, const std::string& path, int
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());
   argv.push_back(nullptr);
-  const int status = posix_spawn(&child_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
+  // In a process group of its own: Ctrl-C at the terminal reaches saltation, which ends the run
+  // and closes the movie with the frames so far, and not ffmpeg, which would leave it broken.
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attributes, 0);
+  const int status =
+      posix_spawn(&child_, ffmpeg.c_str(), &actions, &attributes, argv.data(), environ);
+  posix_spawnattr_destroy(&attributes);
   posix_spawn_file_actions_destroy(&actions);
   ::close(fds[0]);
   if (status != 0) {

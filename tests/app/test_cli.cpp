@@ -1,41 +1,36 @@
 // The command line as a user meets it: help, version, bad input (exit 2, nothing written), a
-// small run and its outputs, and a numerical failure (exit 3, outputs so far kept).
+// small run and its outputs, a numerical failure (exit 3, outputs so far kept), and an interrupted
+// run (exit 128 + the signal, outputs so far kept).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include "cli_harness.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together
-};
+using ::saltation::testing::cli::Result;
 
 fs::path temp(const std::string& name) {
-  return fs::temp_directory_path() / ("saltation-cli-" + name + "-" + std::to_string(::getpid()));
+  return ::saltation::testing::cli::temp("cli", name);
 }
 
 /// Runs the program with `args`; `env` (e.g. "PATH=...") goes in front of the command.
-Result saltation(const std::string& args, const std::string& env = "") {
-  const fs::path log = temp("log");
-  const std::string cmd =
-      env + std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int raw = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, s.str()};
+Result cli(const std::string& args, const std::string& env = "") {
+  return ::saltation::testing::cli::run(args, env);
 }
 
 std::string scene(const std::string& name) {
@@ -62,14 +57,14 @@ std::string first_line(const fs::path& p) {
 }  // namespace
 
 TEST(Cli, HelpAndVersion) {
-  const Result help = saltation("--help");
+  const Result help = cli("--help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.output.find("run"), std::string::npos);
-  const Result run_help = saltation("run --help");
+  const Result run_help = cli("run --help");
   EXPECT_EQ(run_help.status, 0);
   EXPECT_NE(run_help.output.find("--set"), std::string::npos);
   EXPECT_NE(run_help.output.find("--out"), std::string::npos);
-  const Result version = saltation("--version");
+  const Result version = cli("--version");
   EXPECT_EQ(version.status, 0);
   EXPECT_NE(version.output.find("saltation 0."), std::string::npos);
 }
@@ -77,7 +72,7 @@ TEST(Cli, HelpAndVersion) {
 TEST(Cli, UnknownKeyIsRefusedWithItsLineAndNoOutputFolder) {
   const fs::path bad = write_scene("typo", "[run]\nduration = 0.01\n[wind]\nshelds = 0.1\n");
   const fs::path out = temp("typo-out");
-  const Result r = saltation("run " + bad.string() + " --out " + out.string());
+  const Result r = cli("run " + bad.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find(bad.string() + ":4: wind.shelds"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("did you mean wind.shields"), std::string::npos) << r.output;
@@ -94,26 +89,27 @@ TEST(Cli, OutOfRangeValuesAndBadOverridesAreRefused) {
         "wind.grid=1e-8", "measure.profile_bin=1e-20", "domain.height=1e308", "domain.width=1e7",
         // dt so small that the bed's settling or the run would never end
         "run.dt=1e-9", "run.dt_fraction=1e-9", "contact.stiffness=1e9", "grains.d_mean=200e-60"}) {
-    const Result r = saltation("run " + scene("test_small_bed.toml") + " --set \"" + set +
-                               "\" --out " + out.string());
+    const Result r =
+        cli("run " + scene("test_small_bed.toml") + " --set \"" + set + "\" --out " + out.string());
     EXPECT_EQ(r.status, 2) << set << ": " << r.output;
     EXPECT_FALSE(fs::exists(out)) << set;
   }
-  const Result dt = saltation("run " + scene("test_small_bed.toml") + " --set run.dt=1e-3 --out " + out.string());
+  const Result dt =
+      cli("run " + scene("test_small_bed.toml") + " --set run.dt=1e-3 --out " + out.string());
   EXPECT_NE(dt.output.find("stability limit"), std::string::npos) << dt.output;
   // --fps goes through the scene's own check (0, -1 and nan were ignored, 1e300 misread).
   for (const char* fps : {"0", "-1", "nan", "-inf", "1e300"}) {
-    const Result r = saltation("run " + scene("test_small_bed.toml") + " --fps " + fps + " --out " +
-                               out.string());
+    const Result r =
+        cli("run " + scene("test_small_bed.toml") + " --fps " + fps + " --out " + out.string());
     EXPECT_EQ(r.status, 2) << fps << ": " << r.output;
     EXPECT_NE(r.output.find("render.fps"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out)) << fps;
   }
   // A device or a huge file is refused before it is read (it was read to a bad_alloc).
-  const Result device = saltation("run /dev/zero --out " + out.string());
+  const Result device = cli("run /dev/zero --out " + out.string());
   EXPECT_EQ(device.status, 2) << device.output;
   EXPECT_NE(device.output.find("not a regular file"), std::string::npos) << device.output;
-  const Result missing = saltation("run /nonexistent/scene.toml --out " + out.string());
+  const Result missing = cli("run /nonexistent/scene.toml --out " + out.string());
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.output.find("/nonexistent/scene.toml"), std::string::npos);
   EXPECT_FALSE(fs::exists(out));
@@ -121,8 +117,8 @@ TEST(Cli, OutOfRangeValuesAndBadOverridesAreRefused) {
 
 TEST(Cli, SmallRunWritesItsOutputs) {
   const fs::path out = temp("small-out");
-  const Result r = saltation("run " + scene("test_small_bed.toml") +
-                             " --set run.duration=0.03 --set output.grains=true --out " + out.string());
+  const Result r = cli("run " + scene("test_small_bed.toml") +
+                       " --set run.duration=0.03 --set output.grains=true --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(first_line(out / "timeseries.csv"), "t,q,q_tilde,q_tilde_air,airborne,h0,kinetic_energy,theta");
   EXPECT_EQ(first_line(out / "profiles.csv"), "y,y_above_h0,u,u_log,u_tau,concentration,momentum_transfer");
@@ -148,7 +144,7 @@ TEST(Cli, NumericalBlowUpStopsWithExitThreeAndKeepsTheOutputs) {
                                    "[trigger]\ncount = 0\n[contact]\nstiffness = 1\n"
                                    "[[grain]]\nx = 0.01\ny = 0.005\nvy = -50\n");
   const fs::path out = temp("blowup-out");
-  const Result r = saltation("run " + bad.string() + " --out " + out.string());
+  const Result r = cli("run " + bad.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("grain 0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("step"), std::string::npos) << r.output;
@@ -164,10 +160,10 @@ TEST(Cli, NumericalBlowUpStopsWithExitThreeAndKeepsTheOutputs) {
 TEST(Cli, NumericalFailureWhileTheBedSettlesExitsThreeAndMakesNoFolder) {
   // Gravity 10^8 times too strong throws the bed through the floor in its first settling step.
   const fs::path out = temp("settle-blowup");
-  const Result r = saltation("run " + scene("test_small_bed.toml") +
-                             " --set run.gravity=1e9 --set run.duration=0.01 --no-render"
-                             " --no-bed-cache --out " +
-                             out.string());
+  const Result r = cli("run " + scene("test_small_bed.toml") +
+                       " --set run.gravity=1e9 --set run.duration=0.01 --no-render"
+                       " --no-bed-cache --out " +
+                       out.string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("while the bed settled"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("grain "), std::string::npos) << r.output;
@@ -183,7 +179,7 @@ TEST(Cli, AFluxThatIsNotANumberIsANumericalFailure) {
                                          "count = 0\n[trigger]\ncount = 0\n"
                                          "[[grain]]\nx = 0.01\ny = 0.005\n");
   const fs::path out = temp("nan-flux");
-  const Result r = saltation("run " + nan_scene.string() + " --out " + out.string());
+  const Result r = cli("run " + nan_scene.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("not a number"), std::string::npos) << r.output;
   nlohmann::json s;
@@ -200,9 +196,9 @@ TEST(Cli, AFluxThatIsNotANumberIsANumericalFailure) {
 TEST(Cli, AMeasurementWindowWithoutSamplesOrErrorBarIsSaidNotReportedAsZero) {
   const fs::path out = temp("window");
   // measure.start after the end: no sample at all.
-  Result r = saltation("run " + scene("test_small_bed.toml") +
-                       " --set measure.start=1 --set run.duration=0.02 --no-render -q --out " +
-                       out.string());
+  Result r =
+      cli("run " + scene("test_small_bed.toml") +
+          " --set measure.start=1 --set run.duration=0.02 --no-render -q --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("warning: the measurement window"), std::string::npos) << r.output;
   nlohmann::json s;
@@ -214,10 +210,10 @@ TEST(Cli, AMeasurementWindowWithoutSamplesOrErrorBarIsSaidNotReportedAsZero) {
   fs::remove_all(out);
 
   // One sample (the last, at t = 0.02 s, output every 0.01 s): a mean but no error bar.
-  r = saltation("run " + scene("test_small_bed.toml") +
-                " --set measure.start=0.015 --set run.duration=0.02 --set run.output_interval=0.01"
-                " --no-render -q --out " +
-                out.string());
+  r = cli("run " + scene("test_small_bed.toml") +
+          " --set measure.start=0.015 --set run.duration=0.02 --set run.output_interval=0.01"
+          " --no-render -q --out " +
+          out.string());
   EXPECT_EQ(r.status, 0) << r.output;
   std::ifstream(out / "summary.json") >> s;
   EXPECT_EQ(s["saturated_flux"]["window"], "too short");
@@ -234,10 +230,10 @@ TEST(Cli, AFailingMovieEncoderCostsTheMovieNotTheRun) {
   fs::create_directories(bin);
   std::ofstream(bin / "ffmpeg") << "#!/bin/sh\nhead -c 1000 > /dev/null\nexit 1\n";
   fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
-  const Result r = saltation(
-      "run " + scene("test_small_bed.toml") +
-          " --set run.duration=0.05 --frames --size 64x32 --movie m.mp4 --out " + out.string(),
-      "PATH=" + bin.string() + ":$PATH ");
+  const Result r =
+      cli("run " + scene("test_small_bed.toml") +
+              " --set run.duration=0.05 --frames --size 64x32 --movie m.mp4 --out " + out.string(),
+          "PATH=" + bin.string() + ":$PATH ");
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("movie failed"), std::string::npos) << r.output;
   for (const char* file : {"timeseries.csv", "profiles.csv", "summary.json"})
@@ -245,6 +241,67 @@ TEST(Cli, AFailingMovieEncoderCostsTheMovieNotTheRun) {
   EXPECT_TRUE(fs::exists(out / "frames" / "manifest.json"));
   EXPECT_FALSE(fs::exists(out / "m.mp4")) << "a torn movie left behind";
   fs::remove_all(out), fs::remove_all(bin);
+}
+
+/// Whether a file is a whole PNG: the signature first and the IEND chunk last.
+bool whole_png(const fs::path& p) {
+  const std::string bytes = ::saltation::testing::cli::read_text(p);
+  return bytes.size() > 20 && bytes.compare(1, 3, "PNG") == 0 &&
+         bytes.compare(bytes.size() - 8, 4, "IEND") == 0;
+}
+
+// 18 of 18 kills once left no time series, profile, summary or manifest, and torn PNGs. Now INT
+// and TERM end the run where it is: everything computed so far is written, the summary says the
+// run was interrupted and where, every frame is whole, the movie is closed, and the exit status
+// is the shell's for the signal (128 + its number).
+TEST(Cli, InterruptedRunKeepsWhatItComputedAndSaysSo) {
+  for (const int signal : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(signal == SIGINT ? "SIGINT" : "SIGTERM");
+    const fs::path out = temp("interrupted"), log = temp("interrupted.log");
+    fs::remove_all(out);
+    const pid_t child = ::saltation::testing::cli::spawn(
+        {"run", scene("test_small_bed.toml"), "--set", "run.duration=100", "--frames", "--size",
+         "64x32", "--bed-cache", temp("interrupted-beds").string(), "--out", out.string()},
+        log);
+    // Signalled once it has drawn a few frames.
+    auto frames = [&] {
+      int n = 0;
+      std::error_code ec;
+      for (const auto& f : fs::directory_iterator(out / "frames", ec))
+        n += f.path().extension() == ".png";
+      return n;
+    };
+    for (int i = 0; i < 12000 && frames() < 5; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_GE(frames(), 5) << ::saltation::testing::cli::read_text(log);
+    ::kill(child, signal);
+    const int status = ::saltation::testing::cli::wait_for(child);
+    const std::string output = ::saltation::testing::cli::read_text(log);
+    EXPECT_EQ(status, 128 + signal) << output;
+    EXPECT_NE(output.find("outputs up to there are in"), std::string::npos) << output;
+
+    nlohmann::json s;
+    std::ifstream(out / "summary.json") >> s;
+    EXPECT_EQ(s["status"], "interrupted");
+    EXPECT_NE(s["interrupted"].get<std::string>().find("interrupted at t = "), std::string::npos);
+    const double t_end = s["t_end"].get<double>();
+    EXPECT_GT(t_end, 0.1);
+    EXPECT_LT(t_end, 100);
+    std::ifstream series(out / "timeseries.csv");
+    std::string line;
+    int rows = -1;  // the header
+    while (std::getline(series, line)) ++rows;
+    EXPECT_GT(rows, 10);
+    EXPECT_TRUE(fs::exists(out / "profiles.csv"));
+    EXPECT_TRUE(fs::exists(out / "frames" / "manifest.json"));
+    for (const auto& f : fs::directory_iterator(out / "frames")) {
+      EXPECT_EQ(f.path().string().find(".tmp-"), std::string::npos) << f.path();
+      if (f.path().extension() == ".png") EXPECT_TRUE(whole_png(f.path())) << f.path();
+    }
+    if (have("ffmpeg")) EXPECT_GT(fs::file_size(out / "test_small_bed.mp4"), 0u) << output;
+    fs::remove_all(out), fs::remove(log);
+  }
+  fs::remove_all(temp("interrupted-beds"));
 }
 
 TEST(Cli, RenderedRunDrawsTheScenesCaptionsAtTheirTimesAndNothingElseChanges) {
@@ -257,9 +314,9 @@ TEST(Cli, RenderedRunDrawsTheScenesCaptionsAtTheirTimesAndNothingElseChanges) {
   const fs::path a = temp("captions-a"), b = temp("captions-b");
   const std::string args = " --frames --set run.duration=0.04 --set render.fps=100"
                            " --set render.width=320 --set render.height=160 -q --out ";
-  const Result ra = saltation("run " + captioned.string() + args + a.string());
+  const Result ra = cli("run " + captioned.string() + args + a.string());
   ASSERT_EQ(ra.status, 0) << ra.output;
-  ASSERT_EQ(saltation("run " + scene("test_small_bed.toml") + args + b.string()).status, 0);
+  ASSERT_EQ(cli("run " + scene("test_small_bed.toml") + args + b.string()).status, 0);
   nlohmann::json manifest;
   std::ifstream(a / "frames" / "manifest.json") >> manifest;
   ASSERT_EQ(manifest["frames"].size(), 4u);
@@ -297,9 +354,9 @@ TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrame
                            " --set run.duration=0.05 --set render.fps=100 --set render.width=320"
                            " --set render.height=160 --set 'render.overlays=[\"wind\",\"h0\",\"concentration\"]'"
                            " --set render.movie=small.mp4 --out ";
-  const Result ra = saltation(args + a.string());
+  const Result ra = cli(args + a.string());
   ASSERT_EQ(ra.status, 0) << ra.output;
-  ASSERT_EQ(saltation(args + b.string()).status, 0);
+  ASSERT_EQ(cli(args + b.string()).status, 0);
   nlohmann::json manifest;
   std::ifstream(a / "frames" / "manifest.json") >> manifest;
   ASSERT_EQ(manifest["frames"].size(), 5u);  // 0.05 s x 100 frames/s
@@ -331,7 +388,7 @@ TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrame
 }
 
 TEST(Cli, FramesAlsoMakeAMovieNamedAfterTheScene) {
-  const Result help = saltation("run --help");
+  const Result help = cli("run --help");
   EXPECT_NE(help.output.find("<scene name>.mp4"), std::string::npos) << help.output;
   const std::string args = "run " + scene("test_small_bed.toml") +
                            " --frames --set run.duration=0.05 --set render.fps=100"
@@ -340,7 +397,7 @@ TEST(Cli, FramesAlsoMakeAMovieNamedAfterTheScene) {
   const fs::path bare = temp("frames-no-ffmpeg");
   const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
   ::setenv("PATH", "/nonexistent", 1);  // the binary is called by its full path
-  const Result r0 = saltation(args + bare.string());
+  const Result r0 = cli(args + bare.string());
   ::setenv("PATH", path.c_str(), 1);
   ASSERT_EQ(r0.status, 0) << r0.output;
   EXPECT_TRUE(fs::exists(bare / "frames" / "frame_000004.png"));
@@ -350,7 +407,7 @@ TEST(Cli, FramesAlsoMakeAMovieNamedAfterTheScene) {
 
   if (!have("ffmpeg")) GTEST_SKIP() << "ffmpeg is not on PATH";
   const fs::path out = temp("frames-movie");
-  const Result r = saltation(args + out.string());
+  const Result r = cli(args + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const fs::path movie = out / "test_small_bed.mp4";
   EXPECT_TRUE(fs::exists(movie)) << r.output;
@@ -366,7 +423,7 @@ TEST(Cli, FramesAlsoMakeAMovieNamedAfterTheScene) {
   }
   // A movie named by the scene or --movie is kept as it is.
   const fs::path named = temp("frames-named");
-  ASSERT_EQ(saltation(args + named.string() + " --movie mine.gif -q").status, 0);
+  ASSERT_EQ(cli(args + named.string() + " --movie mine.gif -q").status, 0);
   EXPECT_TRUE(fs::exists(named / "mine.gif"));
   EXPECT_FALSE(fs::exists(named / "test_small_bed.mp4"));
   fs::remove_all(out);
@@ -375,15 +432,15 @@ TEST(Cli, FramesAlsoMakeAMovieNamedAfterTheScene) {
 
 TEST(Cli, FramesWithABadMovieNameAreRefused) {
   const fs::path out = temp("frames-bad-movie");
-  const Result r = saltation("run " + scene("test_small_bed.toml") +
-                             " --frames --set run.duration=0.01 --movie clip.avi --out " + out.string());
+  const Result r = cli("run " + scene("test_small_bed.toml") +
+                       " --frames --set run.duration=0.01 --movie clip.avi --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("render.movie: unsupported extension in 'clip.avi'"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
 }
 
 // The scene reader itself, for a check that must not run the scene. Included here, after every
-// call of the saltation() helper above: namespace saltation would make that name ambiguous.
+// call of the cli() helper above: namespace saltation would make that name ambiguous.
 #include "core/scene.h"
 
 TEST(Cli, Fig2aRendersACaptionedSlowMotionMovieOfThePerturbations) {

@@ -21,6 +21,7 @@
 
 #include "app/figures.h"
 #include "app/sweep.h"
+#include "cli_harness.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::fit_flux;
@@ -31,7 +32,7 @@ using saltation::sweep::settling_law;
 namespace {
 
 fs::path temp(const std::string& name) {
-  return fs::temp_directory_path() / ("saltation-sweep-" + name + "-" + std::to_string(::getpid()));
+  return saltation::testing::cli::temp("sweep", name);
 }
 
 // One bed cache (and one sweep of the reduced plan) for the whole test binary, removed at the end.
@@ -47,55 +48,14 @@ std::string bed_cache() {
   return " --bed-cache " + temp("beds").string();
 }
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together
-};
+using saltation::testing::cli::read_text;
+using saltation::testing::cli::Result;
+using saltation::testing::cli::source;
+using saltation::testing::cli::spawn;
+using saltation::testing::cli::wait_for;
 
 Result run_saltation(const std::string& args) {
-  const fs::path log = temp("log");
-  const std::string cmd = std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int raw = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, s.str()};
-}
-
-// Starts the binary in a child process (output into log); returns its pid.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    std::vector<std::string> all = {SALTATION_EXE};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(SALTATION_EXE, argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-int wait_for(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string source(const std::string& rel) {
-  return std::string(SALTATION_SOURCE_DIR) + "/" + rel;
+  return saltation::testing::cli::run(args);
 }
 
 /// results.csv as rows of named cells, keyed by "branch theta seed".
