@@ -408,6 +408,44 @@ std::optional<nlohmann::json> read_json(const fs::path& p) {
   }
 }
 
+/// What a run's folder holds: nothing yet, a finished run (run.json and summary.json both whole),
+/// or something else (a record missing, cut short or changed), which is made again.
+struct RunRecord {
+  enum State { kAbsent, kFinished, kDamaged } state = kAbsent;
+  std::string why;                     // kDamaged: what is wrong
+  std::optional<nlohmann::json> info;  // kFinished: run.json
+};
+
+RunRecord read_record(const fs::path& final_dir) {
+  std::error_code ec;
+  if (!fs::exists(final_dir, ec)) return {};
+  auto info = read_json(final_dir / "run.json");
+  const auto summary = read_json(final_dir / "summary.json");
+  if (info && summary) return {RunRecord::kFinished, "", std::move(info)};
+  const char* file = !summary ? "summary.json" : "run.json";
+  return {RunRecord::kDamaged,
+          std::string(file) + (fs::exists(final_dir / file, ec) ? " is damaged" : " is missing"),
+          std::nullopt};
+}
+
+bool is_set_aside(const fs::path& p) {
+  return p.filename().string().find(".damaged-") != std::string::npos;
+}
+
+/// Moves a run folder that is not a finished run aside (<folder>.damaged-<n>), so that the run
+/// can be made again and nothing is deleted; returns where it went.
+fs::path set_aside(const fs::path& final_dir) {
+  for (int n = 1;; ++n) {
+    const fs::path aside = final_dir.string() + ".damaged-" + std::to_string(n);
+    std::error_code ec;
+    if (fs::exists(aside, ec)) continue;
+    fs::rename(final_dir, aside, ec);
+    if (ec)
+      throw std::runtime_error("cannot move " + final_dir.string() + " aside: " + ec.message());
+    return aside;
+  }
+}
+
 double num(const nlohmann::json& j, const char* key, double fallback = kNaN) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
 }
@@ -498,10 +536,17 @@ std::vector<ResultRow> merge_runs(const std::vector<std::string>& dirs, const st
     for (const auto& b : fs::directory_iterator(runs))
       for (const auto& t : fs::directory_iterator(b.path()))
         for (const auto& s : fs::directory_iterator(t.path())) {
-          if (!s.is_directory() || is_temporary(s.path())) continue;
+          if (!s.is_directory() || is_temporary(s.path()) || is_set_aside(s.path())) continue;
           auto info = read_json(s.path() / "run.json");
           const auto summary = read_json(s.path() / "summary.json");
-          if (!info || !summary) continue;
+          if (!info || !summary) {
+            const RunRecord record = read_record(s.path());
+            if (record.state == RunRecord::kDamaged && !is_set_aside(s.path()))
+              std::fprintf(stderr,
+                           "saltation merge: %s: %s (skipped; `saltation sweep` makes it again)\n",
+                           s.path().c_str(), record.why.c_str());
+            continue;
+          }
           ResultRow r;
           try {
             r = row_of(s.path(), *info, *summary, out);
@@ -590,12 +635,10 @@ class BedLock {
  public:
   BedLock(const std::string& cache, const Scene& scene) {
     if (cache.empty() || scene.grains.count == 0) return;
-    std::uint64_t h = 1469598103934665603ull;
-    for (unsigned char c : bed_key(scene, resolve_model(scene))) h = (h ^ c) * 1099511628211ull;
     std::error_code ec;
     fs::create_directories(cache, ec);
-    char name[64];
-    std::snprintf(name, sizeof name, "bed-%016llx.lock", static_cast<unsigned long long>(h));
+    const std::string name =
+        "bed-" + fingerprint_hex(bed_key(scene, resolve_model(scene))) + ".lock";
     fd_ = ::open((fs::path(cache) / name).c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
     if (fd_ >= 0) ::flock(fd_, LOCK_EX);
   }
@@ -607,6 +650,30 @@ class BedLock {
 
  private:
   int fd_ = -1;
+};
+
+// A run's claim, across processes: two sweeps into one folder share its runs instead of both
+// making every one. A lock (flock) on <run folder>.lock, held while the run is made; the kernel
+// lets it go when the process ends, however it ends.
+class RunClaim {
+ public:
+  explicit RunClaim(const fs::path& final_dir) {
+    std::error_code ec;
+    fs::create_directories(final_dir.parent_path(), ec);
+    fd_ = ::open((final_dir.string() + ".lock").c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    held_ = fd_ >= 0 && ::flock(fd_, LOCK_EX | LOCK_NB) == 0;
+  }
+  ~RunClaim() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  RunClaim(const RunClaim&) = delete;
+  RunClaim& operator=(const RunClaim&) = delete;
+  /// False: another process is making this run.
+  bool held() const { return held_; }
+
+ private:
+  int fd_ = -1;
+  bool held_ = false;
 };
 
 // The suffix of this process's temporary run folders: .tmp-<pid>@<host>.
@@ -700,11 +767,22 @@ class Board {
       print_locked();
     }
   }
+  /// The run was another process's (a second sweep into the same folder): not run here.
+  void left_to_another(int slot, const std::string& line) {
+    std::lock_guard lock(mutex_);
+    slots_[slot].busy = false;
+    ++others_;
+    if (!quiet_) {
+      if (tty_) std::fputs("\r\033[K", stderr);
+      std::fprintf(stderr, "  %s\n", line.c_str());
+    }
+  }
   void print() {
     std::lock_guard lock(mutex_);
     if (!quiet_) print_locked();
   }
   int done() const { return done_; }
+  int others() const { return others_; }
   int failed() const { return failed_; }
   bool tty() const { return tty_; }
 
@@ -721,7 +799,7 @@ class Board {
       wall += std::chrono::duration<double>(now - s.start).count();
       left += std::max(0.0, s.duration - s.t);
     }
-    const int to_go = total_ - skipped_ - done_ - running;
+    const int to_go = total_ - skipped_ - done_ - others_ - running;
     const double rate = sim > 0 ? wall / sim : kNaN;  // wall s per simulated s, per run
     const int lanes = std::max(1, std::min(jobs_, to_go + running));
     const double eta = running + to_go == 0 ? 0 : rate * left / lanes;
@@ -739,7 +817,7 @@ class Board {
   bool tty_, quiet_;
   std::chrono::steady_clock::time_point start_;
   std::vector<Slot> slots_;
-  int next_ = 0, done_ = 0, failed_ = 0;
+  int next_ = 0, done_ = 0, failed_ = 0, others_ = 0;
   double sim_done_ = 0, wall_done_ = 0, planned_left_ = 0;
 };
 
@@ -884,9 +962,13 @@ int SweepCommands::sweep() const {
     if (r.index % shard.count != shard.index) continue;
     mine.push_back(&r);
     const fs::path final_dir = dir / r.rel;
-    if (fs::exists(final_dir / "summary.json")) {
-      const auto info = read_json(final_dir / "run.json");
-      if (!info || !info->contains("identity") || (*info)["identity"] != r.identity()) {
+    const RunRecord record = read_record(final_dir);
+    if (record.state == RunRecord::kDamaged && !quiet_)
+      std::fprintf(stderr, "saltation sweep: %s: %s; it is made again (the folder is set aside)\n",
+                   final_dir.c_str(), record.why.c_str());
+    if (record.state == RunRecord::kFinished) {
+      const auto& info = record.info;
+      if (!info->contains("identity") || (*info)["identity"] != r.identity()) {
         std::fprintf(
             stderr,
             "saltation sweep: %s holds a finished run of another plan (its run.json differs); "
@@ -994,6 +1076,11 @@ int SweepCommands::sweep() const {
       const fs::path tmp = final_dir.string() + temporary_suffix();
       board.started(slot, r.duration);
       try {
+        const RunClaim claim(final_dir);
+        if (!claim.held() || read_record(final_dir).state == RunRecord::kFinished) {
+          board.left_to_another(slot, r.rel + ": made by another sweep into this folder");
+          continue;
+        }
         remove_stale(final_dir);
         fs::remove_all(tmp);
         fs::create_directories(tmp);
@@ -1042,12 +1129,19 @@ int SweepCommands::sweep() const {
         info["lifetime"] = lifetime_json(
             run_lifetime(run->recorder().samples(), r.t_target, scene.measure.stop_flux));
         write_file_atomically((tmp / "run.json").string(), info.dump(2) + "\n");
+        // What is in the way is no finished run (this process holds the claim, and found none):
+        // a damaged one, set aside rather than deleted.
+        if (std::error_code in_the_way; fs::exists(final_dir, in_the_way)) {
+          const fs::path aside = set_aside(final_dir);
+          if (!quiet_)
+            std::fprintf(stderr, "saltation sweep: %s set aside as %s\n", final_dir.c_str(),
+                         aside.filename().c_str());
+        }
         std::error_code rename_error;
         fs::rename(tmp, final_dir, rename_error);
-        if (rename_error) {
-          // Finished meanwhile by another process (the same shard twice): keep that one.
-          fs::remove_all(tmp, rename_error);
-        }
+        if (rename_error)
+          throw std::runtime_error("cannot move the finished run into " + final_dir.string() +
+                                   ": " + rename_error.message());
         board.finished(slot, run_line(r, summary), summary.value("t_end", 0.0),
                        summary.value("wall_seconds", 0.0), run->failed());
       } catch (const SceneError& e) {
@@ -1082,9 +1176,12 @@ int SweepCommands::sweep() const {
   ticker.join();
   if (tty) std::fputc('\n', stderr);
   if (!quiet_)
-    std::fprintf(stderr, "saltation sweep %s: ran %d run%s (%d failed), %d finished before\n",
+    std::fprintf(stderr, "saltation sweep %s: ran %d run%s (%d failed), %d finished before%s\n",
                  plan.name.c_str(), board.done(), board.done() == 1 ? "" : "s", board.failed(),
-                 skipped);
+                 skipped,
+                 board.others() > 0
+                     ? (", " + std::to_string(board.others()) + " made by another sweep").c_str()
+                     : "");
 
   // The whole plan finished (not just this shard's part): merge and draw.
   int finished = 0;

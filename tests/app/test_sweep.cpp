@@ -266,6 +266,100 @@ TEST(Sweep, TwoShardsCoverEveryRunOnceAndMergeToTheSameResults) {
   fs::remove(temp("s1.log"));
 }
 
+/// The tiny plan of the tests below: 4 runs of 0.25 s of the small bed.
+fs::path tiny_plan(const std::string& name) {
+  const fs::path plan = temp(name + ".toml");
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1, 0.08, 0.06, 0.04]\nseeds = [1]\nduration = "
+                         "0.25\nbranches = [\"trigger\"]\n";
+  return plan;
+}
+
+/// Run folders with a whole record, set-aside copies not counted.
+std::set<std::string> kept_runs(const fs::path& dir) {
+  std::set<std::string> out;
+  for (const std::string& run : finished_runs(dir))
+    if (run.find(".damaged-") == std::string::npos) out.insert(run);
+  return out;
+}
+
+void cut_in_half(const fs::path& file) {
+  const std::string text = read_text(file);
+  std::ofstream(file) << text.substr(0, text.size() / 2);
+}
+
+// A finished run whose record is damaged was once counted as finished but missing from
+// results.csv (summary.json cut short), rerun at every restart with its result dropped
+// (summary.json deleted), or called "a finished run of another plan" (run.json cut short). Each
+// is now said, made again, and the damaged folder set aside, not deleted.
+TEST(Sweep, DamagedRecordsAreMadeAgainAndSetAside) {
+  const fs::path plan = tiny_plan("damaged"), dir = temp("damaged");
+  fs::remove_all(dir);
+  const std::string sweep =
+      "sweep " + plan.string() + " --out " + dir.string() + " --jobs 2" + bed_cache();
+  const Result first = run_saltation(sweep);
+  ASSERT_EQ(first.status, 0) << first.output;
+  const std::set<std::string> runs = kept_runs(dir);
+  ASSERT_EQ(runs.size(), 4u);
+  auto run = runs.begin();
+  const fs::path cut_summary = dir / *run++, lost_summary = dir / *run++, cut_info = dir / *run++;
+  cut_in_half(cut_summary / "summary.json");
+  fs::remove(lost_summary / "summary.json");
+  cut_in_half(cut_info / "run.json");
+
+  const Result merged = run_saltation("merge " + dir.string() + " --no-figures");
+  EXPECT_EQ(merged.status, 0) << merged.output;
+  EXPECT_NE(merged.output.find(cut_summary.string() + ": summary.json is damaged"),
+            std::string::npos)
+      << merged.output;
+  EXPECT_EQ(results(dir / "results.csv").size(), 1u);
+
+  const Result again = run_saltation(sweep);
+  ASSERT_EQ(again.status, 0) << again.output;
+  for (const std::string& said : {cut_summary.string() + ": summary.json is damaged",
+                                  lost_summary.string() + ": summary.json is missing",
+                                  cut_info.string() + ": run.json is damaged",
+                                  std::string("ran 3 runs"), std::string("1 finished before")})
+    EXPECT_NE(again.output.find(said), std::string::npos) << said << "\n" << again.output;
+  EXPECT_EQ(kept_runs(dir), runs);
+  EXPECT_EQ(results(dir / "results.csv").size(), 4u);
+  for (const fs::path& damaged : {cut_summary, lost_summary, cut_info})
+    EXPECT_TRUE(fs::exists(damaged.string() + ".damaged-1")) << damaged;
+  fs::remove_all(dir);
+  fs::remove(plan);
+}
+
+// Two sweeps into one folder once both made every run. They now share the runs: each run is made
+// once, by one of them, and both end with the whole plan merged.
+TEST(Sweep, TwoSweepsIntoOneFolderShareTheRuns) {
+  const fs::path plan = tiny_plan("shared"), dir = temp("shared");
+  fs::remove_all(dir);
+  const std::vector<std::string> args = {
+      "sweep",  plan.string(), "--out",       dir.string(),
+      "--jobs", "1",           "--bed-cache", temp("beds").string()};
+  const fs::path log_a = temp("shared_a.log"), log_b = temp("shared_b.log");
+  const pid_t a = spawn(args, log_a), b = spawn(args, log_b);
+  const int status_a = wait_for(a), status_b = wait_for(b);
+  const std::string out_a = read_text(log_a), out_b = read_text(log_b);
+  ASSERT_EQ(status_a, 0) << out_a;
+  ASSERT_EQ(status_b, 0) << out_b;
+  auto ran = [](const std::string& log) {
+    const auto at = log.find(": ran ");
+    return at == std::string::npos ? -1 : std::stoi(log.substr(at + 6));
+  };
+  EXPECT_EQ(ran(out_a) + ran(out_b), 4) << out_a << "\n" << out_b;
+  EXPECT_EQ(kept_runs(dir).size(), 4u);
+  EXPECT_EQ(results(dir / "results.csv").size(), 4u);
+  for (const std::string& run : kept_runs(dir)) {
+    nlohmann::json info;
+    std::ifstream(dir / run / "run.json") >> info;
+    const long pid = info["pid"].get<long>();
+    EXPECT_TRUE(pid == a || pid == b) << run;
+  }
+  fs::remove_all(dir);
+  fs::remove(plan), fs::remove(log_a), fs::remove(log_b);
+}
+
 TEST(Sweep, BadPlansAndShardsAreRefused) {
   const fs::path plan = temp("bad.toml"), dir = temp("bad-out");
   std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
