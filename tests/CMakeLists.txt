@@ -45,5 +45,5 @@ if(TARGET saltation_render AND RENDER_TESTS)
                                                       ZLIB::ZLIB GTest::gtest_main)
   target_compile_definitions(saltation_render_tests PRIVATE ${SALTATION_TEST_DEFS})
   saltation_discover(saltation_render_tests render. render
-                   "Colormap.*:ColorScale.*:Png.*:ContactSheet.*")
+                     "Colormap.*:ColorScale.*:Png.*:ContactSheet.*:Ticks.*")
 endif()

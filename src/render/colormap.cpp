@@ -139,23 +139,6 @@ std::vector<double> ColorScale::ticks(int count) const {
   return round_ticks(min_, max_, count);
 }
 
-std::vector<double> round_ticks(double min, double max, int count) {
-  std::vector<double> values;
-  if (count < 2 || !(max > min)) return {min, max};
-  const double decade = std::pow(10.0, std::floor(std::log10(max - min)) - 1);
-  for (double factor = 1; factor < 1e3; factor *= 10)
-    for (double step : {1.0, 2.0, 2.5, 5.0}) {
-      const double s = step * factor * decade;
-      const long first = std::lround(std::ceil(min / s - 1e-9));
-      const long last = std::lround(std::floor(max / s + 1e-9));
-      if (last - first + 1 > count) continue;
-      // k * s rather than a running sum, so 0.3 prints as 0.3; + 0.0 turns -0 into 0.
-      for (long k = first; k <= last; ++k) values.push_back(static_cast<double>(k) * s + 0.0);
-      return values;
-    }
-  return {min, max};
-}
-
 double round_up(double v) {
   if (!(v > 0)) return 0;
   const double decade = std::pow(10.0, std::floor(std::log10(v)));

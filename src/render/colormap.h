@@ -11,6 +11,7 @@
 
 #include "core/scene.h"
 #include "core/snapshot.h"
+#include "render/ticks.h"
 
 namespace saltation::render {
 
@@ -87,10 +88,6 @@ class ColorScale {
   double min_ = 0, max_ = 1;
   std::string label_;
 };
-
-/// At most `count` round values in [min, max]: the multiples of the smallest 1, 2, 2.5 or 5 times
-/// a power of ten that keeps within the count ({min, max} when none does).
-std::vector<double> round_ticks(double min, double max, int count);
 
 /// The smallest 1, 1.5, 2, 2.5, 3, 4, 5, 6 or 8 times a power of ten at or above v (0 for v <= 0):
 /// range ends a reader takes in at a glance.

@@ -3,12 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <stdexcept>
 #include <utility>
 
 #include "render/gl.h"
+#include "render/ticks.h"
 
 namespace saltation::render {
 namespace {
@@ -49,35 +48,6 @@ double interpolate(const std::vector<float>& heights, const std::vector<float>& 
       return values[k - 1] + w * (values[k] - values[k - 1]);
     }
   return values.back();
-}
-
-/// "10⁻⁴", "1", "10", "10²": the labels of a logarithmic axis.
-std::string power_of_ten(int exponent) {
-  if (exponent == 0) return "1";
-  if (exponent == 1) return "10";
-  static const char* const digits[] = {"\u2070", "\u00b9", "\u00b2", "\u00b3", "\u2074",
-                                       "\u2075", "\u2076", "\u2077", "\u2078", "\u2079"};
-  std::string text = exponent < 0 ? "10\u207b" : "10";
-  for (char c : std::to_string(std::abs(exponent))) text += digits[c - '0'];
-  return text;
-}
-
-/// Three significant digits, as printed: "0.35", "1.2×10⁴" rather than "1.2e+04".
-std::string number(double value) {
-  if (!std::isfinite(value)) return std::isnan(value) ? "NaN" : value > 0 ? "inf" : "\u2212inf";
-  const double magnitude = std::abs(value);
-  if (magnitude == 0 || (magnitude >= 1e-3 && magnitude < 1e3)) return format("%.3g", value);
-  if (magnitude >= 1e3 && magnitude < 1e4) return format("%.0f", value);  // %.3g: "1e+03"
-  // printf rounds the mantissa and carries into the exponent; then drop the trailing zeros.
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.2e", magnitude);
-  std::string mantissa(buffer, std::strchr(buffer, 'e'));
-  const int exponent = std::atoi(std::strchr(buffer, 'e') + 1);
-  while (mantissa.back() == '0') mantissa.pop_back();
-  if (mantissa.back() == '.') mantissa.pop_back();
-  const std::string sign = value < 0 ? "\u2212" : "";
-  if (mantissa == "1") return sign + power_of_ten(exponent);
-  return sign + mantissa + "\u00d7" + power_of_ten(exponent);
 }
 
 /// Centre of the pixel row or column at p, so one-pixel strokes cover exactly one pixel.
@@ -243,8 +213,8 @@ std::string OverlayPass::status(const Snapshot& snapshot) const {
   std::string line = "t = " + format(t.c_str(), snapshot.t) +
                      " s    \u03b8 = " + format("%.3f", snapshot.theta) +
                      "    u* = " + format("%.3f", snapshot.u_star) +
-                     " m/s    q\u0303 = " + number(snapshot.q_tilde);
-  if (slow_motion_ > 1.05) line += "    slow motion " + number(slow_motion_) + "\u00d7";
+                     " m/s    q\u0303 = " + format_number(snapshot.q_tilde);
+  if (slow_motion_ > 1.05) line += "    slow motion " + format_number(slow_motion_) + "\u00d7";
   return line;
 }
 
@@ -317,8 +287,8 @@ double OverlayPass::legend(const Snapshot& snapshot, const View& view, double x0
       if (n * per_d <= 4 * text_.line_height()) diameters = n;
     if (diameters > 0)
       entries.push_back({kInk, -diameters * per_d,
-                         number(diameters) + " D = " + number(diameters * snapshot.d_mean * 1e3) +
-                             " mm"});
+                         format_number(diameters) +
+                             " D = " + format_number(diameters * snapshot.d_mean * 1e3) + " mm"});
   }
   const double row = row_height(), sample = 2 * text_.line_height(), gap = text_.line_height();
   double x = x0;
@@ -404,14 +374,14 @@ void OverlayPass::color_bar(const ColorScale& scale, double y) {
   for (int count = 7; count >= 2; --count) {
     const std::vector<double> ticks = scale.ticks(count);
     double needed = 0;
-    for (double v : ticks) needed += text_.measure(number(v)) + text_.line_height();
+    for (double v : ticks) needed += text_.measure(format_number(v)) + text_.line_height();
     if (needed > length && count > 2) continue;
     for (double v : ticks) {
       const double x = snap(x0 + (v - scale.min()) / (scale.max() - scale.min()) * length);
       batch_.line({x, y1}, {x, y1 + 0.4 * bar_height_}, 1, kInk);
       // The end values stay inside the bar's span.
       const Align align = x - x0 < 1 ? Align::kLeft : x1 - x < 1 ? Align::kRight : Align::kCenter;
-      label(number(v), x, labels_y, align);
+      label(format_number(v), x, labels_y, align);
     }
     break;
   }
@@ -436,7 +406,7 @@ double OverlayPass::axis(const ProfileAxis& a, double y, Rgba8 color, const std:
       batch_.line({x, y_line - 0.5 * tick}, {x, y_line}, 1, color);
     }
   } else {
-    for (double v : round_ticks(0, a.full_scale, 6)) ticks.push_back({a.x(v), number(v)});
+    for (double v : round_ticks(0, a.full_scale, 6)) ticks.push_back({a.x(v), format_number(v)});
   }
   double free_from = -1e9;  // labels left to right, none over the previous one
   const std::string full_label = ticks.empty() ? "" : ticks.back().second;

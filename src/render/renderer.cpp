@@ -6,6 +6,7 @@
 #include "render/disk_pass.h"
 #include "render/gl.h"
 #include "render/gl_context.h"
+#include "render/overlay_pass.h"
 #include "render/trail_pass.h"
 #include "render/view.h"
 

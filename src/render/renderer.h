@@ -9,12 +9,14 @@
 
 #include "core/scene.h"
 #include "core/snapshot.h"
-#include "render/overlay_pass.h"
+#include "render/colormap.h"
+#include "render/frame_layout.h"
 
 namespace saltation::render {
 
 class GlContext;
 class DiskPass;
+class OverlayPass;
 class TrailPass;
 
 class Renderer {

@@ -95,16 +95,14 @@ void ShapeBatch::polyline(const std::vector<Point>& all_points, double width, Rg
 }
 
 void ShapeBatch::rect(Point a, Point b, Rgba8 color) {
+  triangle(a, {b.x, a.y}, {a.x, b.y}, color);
+  triangle({a.x, b.y}, {b.x, a.y}, b, color);
+}
+
+void ShapeBatch::triangle(Point a, Point b, Point c, Rgba8 color) {
   constexpr float kSolid = 1e6f;  // half width no pixel can be outside of: flat coverage 1
-  auto vertex = [&](double x, double y) {
-    vertices_.push_back({static_cast<float>(x), static_cast<float>(y), 0.0f, kSolid, color});
-  };
-  vertex(a.x, a.y);
-  vertex(b.x, a.y);
-  vertex(a.x, b.y);
-  vertex(a.x, b.y);
-  vertex(b.x, a.y);
-  vertex(b.x, b.y);
+  for (const Point& p : {a, b, c})
+    vertices_.push_back({static_cast<float>(p.x), static_cast<float>(p.y), 0.0f, kSolid, color});
 }
 
 ShapePass::ShapePass()

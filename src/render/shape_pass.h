@@ -7,13 +7,10 @@
 #include <vector>
 
 #include "render/colormap.h"
+#include "render/geometry.h"
 #include "render/gl_program.h"
 
 namespace saltation::render {
-
-struct Point {
-  double x = 0, y = 0;  // px, y down
-};
 
 /// Which points a polyline keeps (Ramer-Douglas-Peucker): those further than `tolerance` px
 /// from the line through the kept ones around them, and both ends. A profile has a node every
@@ -31,6 +28,8 @@ class ShapeBatch {
   void polyline(const std::vector<Point>& points, double width, Rgba8 color, double dash = 0);
   /// A filled axis-aligned rectangle from corner a to corner b.
   void rect(Point a, Point b, Rgba8 color);
+  /// A filled triangle (not antialiased: stroke its edges for that).
+  void triangle(Point a, Point b, Point c, Rgba8 color);
   void clear() { vertices_.clear(); }
 
   struct Vertex {

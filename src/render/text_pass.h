@@ -10,11 +10,10 @@
 #include <vector>
 
 #include "render/colormap.h"
+#include "render/geometry.h"
 #include "render/gl_program.h"
 
 namespace saltation::render {
-
-enum class Align { kLeft, kCenter, kRight };
 
 class TextPass {
  public:

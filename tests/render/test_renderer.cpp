@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "render/colormap.h"
+#include "render/overlay_pass.h"
 #include "render/png_io.h"
 #include "render/renderer.h"
 #include "render/view.h"
