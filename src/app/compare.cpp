@@ -12,11 +12,16 @@
 #include <stdexcept>
 
 #include "app/figures.h"
-#include "app/sweep_plot.h"
+#include "app/plot.h"
 
 namespace fs = std::filesystem;
 
 namespace saltation::sweep {
+
+using plot::Figure;
+using plot::Marker;
+using plot::Panel;
+using plot::Series;
 
 namespace {
 
@@ -149,8 +154,8 @@ std::string join(const std::vector<std::string>& v, const std::string& sep) {
   return s;
 }
 
-PlotColor palette(std::size_t i) {
-  static const std::vector<PlotColor> kColors = {
+plot::Color palette(std::size_t i) {
+  static const std::vector<plot::Color> kColors = {
       {200, 35, 35, 255}, {35, 75, 205, 255}, {25, 140, 45, 255}, {135, 55, 165, 255},
       {225, 125, 0, 255}, {0, 150, 160, 255}, {120, 80, 40, 255}, {90, 90, 90, 255}};
   return kColors[i % kColors.size()];
@@ -775,7 +780,7 @@ int compare_sweeps(const CompareOptions& o) {
     std::size_t notes = 0;
     for (const Panel& p : fig.panels) notes = std::max(notes, p.notes.size());
     fig.panel_height += 25 * static_cast<int>(notes);
-    const std::string err = write_plot_png(fig, (out / "compare.png").string());
+    const std::string err = plot::write_png(fig, (out / "compare.png").string());
     if (!err.empty() && !o.quiet)
       std::fprintf(stderr, "saltation compare: compare.png: %s\n", err.c_str());
     Figure life;
@@ -784,7 +789,7 @@ int compare_sweeps(const CompareOptions& o) {
     if (auto p = lifetime_panel(folders)) life.panels.push_back(std::move(*p));
     if (!life.panels.empty()) {
       life.panel_height += 50;
-      const std::string e = write_plot_png(life, (out / "lifetimes.png").string());
+      const std::string e = plot::write_png(life, (out / "lifetimes.png").string());
       if (!e.empty() && !o.quiet)
         std::fprintf(stderr, "saltation compare: lifetimes.png: %s\n", e.c_str());
     }

@@ -10,12 +10,17 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "app/plot.h"
 #include "app/profile_figures.h"
-#include "app/sweep_plot.h"
 
 namespace fs = std::filesystem;
 
 namespace saltation::sweep {
+
+using plot::Figure;
+using plot::Marker;
+using plot::Panel;
+using plot::Series;
 
 // ---------------------------------------------------------------------------------------------
 // results.csv
@@ -163,7 +168,7 @@ std::vector<ResultRow> read_results(const std::string& path) {
 namespace {
 
 struct BranchStyle {
-  PlotColor color;
+  plot::Color color;
   Marker marker;
 };
 
@@ -285,7 +290,7 @@ void save_png(Figure fig, const fs::path& path, const FigureOptions& o) {
   if (!o.png) return;
   // Room for the captions under single panels.
   if (fig.panels.size() == 1) fig.panel_height += 25 * static_cast<int>(fig.panels[0].notes.size());
-  const std::string err = write_plot_png(fig, path.string());
+  const std::string err = plot::write_png(fig, path.string());
   if (!err.empty()) note(o, path.filename().string() + ": " + err);
 }
 
@@ -1009,7 +1014,7 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
       s.x = t;
       s.y = q;
       p.series.push_back(s);
-      if (r->t_target > 0) p.vlines.push_back(r->t_target);
+      if (r->t_target > 0) p.vlines.push_back({r->t_target, ""});
       fig.panels.push_back(p);
     }
     if (fig.panels.empty()) {

@@ -1,65 +1,90 @@
-// A small self-contained plotter for the study figures: log-log scatter panels with markers,
-// error bars, connecting lines, a Pareto front and dashed reference lines, drawn anti-aliased
-// on the CPU with a built-in bitmap of DejaVu Sans (16 px). No GL, no font files at run time.
+// The figures' plotter, for the sweeps and the accuracy study: panels of points with error bars,
+// lines through them and labels beside them, dashed guide lines, a legend per panel where it
+// hides the fewest points and lines, a figure legend, linear and logarithmic axes with round
+// ticks (render/ticks.h). Drawn on the renderer's canvas (render/canvas.h): antialiased strokes,
+// FreeType text. Without the renderer (SALTATION_RENDER=OFF) there are no PNGs, only the CSVs
+// behind them.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 namespace saltation::plot {
 
 struct Color {
-  std::uint8_t r = 0, g = 0, b = 0;
+  std::uint8_t r = 0, g = 0, b = 0, a = 255;
 };
 
-enum class Marker { kCircle, kSquare, kTriangleUp, kTriangleDown, kDiamond, kStar, kHexagon };
-
-struct Point {
-  double x = 0, y = 0;
-  double y_lo = 0, y_hi = 0;  // an error bar from y_lo to y_hi when y_hi > y_lo
-  std::string label;          // small text next to the marker ("" for none)
-  bool label_below = false;   // the label right of and below the marker (else above)
+enum class Marker {
+  kNone,
+  kCircle,
+  kRing,  // a circle's outline, never filled: to ring points drawn after it
+  kSquare,
+  kTriangle,
+  kTriangleDown,
+  kDiamond,
+  kStar,
+  kHexagon
 };
 
+/// One data set: markers (with optional vertical error bars) and/or a line through the points.
 struct Series {
-  std::string name;            // legend entry ("" keeps it out of the legend)
+  std::string label;  // legend entry; "" for none
   Color color;
   Marker marker = Marker::kCircle;
-  bool open = false;           // outline only
-  bool connect = true;         // a thin line through the points in the given order
-  std::vector<Point> points;
+  bool hollow = false;      // outline markers only
+  double marker_size = 11;  // px across
+  double line_width = 0;    // px; 0: no line through the points
+  double dash = 0;          // px; > 0 for a dashed line
+  std::vector<double> x, y;
+  std::vector<double> yerr;  // empty, or one half-length per point (NaN or 0: no bar)
+  bool sets_range = true;    // false: left out of the automatic axis ranges (a fitted curve)
+  /// Empty, or a short text per point ("" for none), put beside its marker where it covers the
+  /// fewest other markers, lines and labels.
+  std::vector<std::string> point_labels;
 };
 
-struct Line {
-  double value = 0;  // y of a horizontal line, x of a vertical one
+struct Axis {
+  std::string label;
+  double min = std::numeric_limits<double>::quiet_NaN();  // NaN: from the data
+  double max = std::numeric_limits<double>::quiet_NaN();
+  bool log = false;
+};
+
+/// A dashed grey line across the panel; a label names it in the panel's legend.
+struct Guide {
+  double value = 0;  // x of a vertical line, y of a horizontal one
   std::string label;
 };
 
 struct Panel {
-  std::string title, x_label, y_label;
-  std::vector<Series> series;
-  bool pareto = true;          // mark the Pareto front (lowest y for any x) of all points
-  std::vector<Line> h_lines, v_lines;  // dashed grey lines with a label
-  std::string note;            // one line under the title
-};
-
-struct Figure {
   std::string title;
-  std::string subtitle;
-  int width = 1600, height = 1200, columns = 2;
-  std::vector<Panel> panels;
-  std::vector<Series> legend;  // the figure's legend (markers and colours of the knobs)
+  Axis x, y;
+  std::vector<Series> series;
+  std::vector<std::string> notes;  // caption lines under the x axis label
+  std::vector<Guide> vlines, hlines;
+  bool legend_right = false;  // try the right corners first for the legend (it goes where it
+                              // covers the fewest data points, then the fewest lines)
 };
 
-/// Draws the figure; RGBA pixels, top row first.
-std::vector<std::uint8_t> render(const Figure& figure);
+/// Panels in rows of `columns`, from the top left, each width / columns x panel_height px, under
+/// the figure's title, subtitle and legend when it has them.
+struct Figure {
+  int width = 1200;
+  int panel_height = 760;
+  int columns = 1;
+  std::string title, subtitle;
+  std::vector<Series> legend;  // entries (marker, line, label) in centred rows under the title
+  std::vector<Panel> panels;
+};
 
-/// Draws the figure and writes it as a PNG; throws std::runtime_error on failure.
-void write_png(const std::string& path, const Figure& figure);
+/// True when this build can write PNGs.
+bool plotting_available();
 
-/// The points of `pts` (x > 0, y > 0) on the Pareto front: none has both a lower x and a lower
-/// y. Returned in increasing x.
-std::vector<Point> pareto_front(std::vector<Point> pts);
+/// Draws the figure into a PNG file; returns "" or what went wrong.
+std::string write_png(const Figure& figure, const std::string& path);
 
 }  // namespace saltation::plot

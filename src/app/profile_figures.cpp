@@ -10,11 +10,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/sweep_plot.h"
+#include "app/plot.h"
 
 namespace fs = std::filesystem;
 
 namespace saltation::sweep {
+
+using plot::Figure;
+using plot::Marker;
+using plot::Panel;
+using plot::Series;
 
 namespace {
 
@@ -119,7 +124,7 @@ void save_png(Figure fig, const fs::path& path, const FigureOptions& o) {
   // Room for the captions (as make_figures does for its single panels).
   for (const Panel& p : fig.panels)
     fig.panel_height = std::max(fig.panel_height, 760 + 25 * static_cast<int>(p.notes.size()));
-  const std::string err = write_plot_png(fig, path.string());
+  const std::string err = plot::write_png(fig, path.string());
   if (!err.empty()) note(o, path.filename().string() + ": " + err);
 }
 
@@ -145,9 +150,10 @@ std::string csv_text(std::string s) {
 }
 
 // Blue (low theta) to red (high theta), dark enough to read on white.
-PlotColor ramp_color(std::size_t i, std::size_t n) {
-  static const PlotColor kStops[] = {{40, 60, 170, 255},  {30, 140, 190, 255}, {40, 160, 90, 255},
-                                     {200, 160, 20, 255}, {225, 95, 30, 255},  {180, 25, 40, 255}};
+plot::Color ramp_color(std::size_t i, std::size_t n) {
+  static const plot::Color kStops[] = {{40, 60, 170, 255}, {30, 140, 190, 255},
+                                       {40, 160, 90, 255}, {200, 160, 20, 255},
+                                       {225, 95, 30, 255}, {180, 25, 40, 255}};
   constexpr std::size_t kN = sizeof kStops / sizeof kStops[0];
   const std::size_t k = n <= 1 ? kN - 1 : (i * (kN - 1) + (n - 1) / 2) / (n - 1);
   return kStops[std::min(k, kN - 1)];

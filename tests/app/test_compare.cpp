@@ -18,7 +18,7 @@
 
 #include "app/compare.h"
 #include "app/figures.h"
-#include "app/sweep_plot.h"
+#include "app/plot.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::flux_law;
@@ -505,7 +505,7 @@ TEST(Compare, LifetimesAcrossBoxesGiveTheFiniteSizeVerdict) {
     EXPECT_NE(r.output.find("finite size: " + std::string(c.verdict == "jump" ? "a jump" : "continuous")),
               std::string::npos)
         << r.output;
-    if (saltation::sweep::plotting_available()) EXPECT_TRUE(fs::exists(out / "lifetimes.png"));
+    if (saltation::plot::plotting_available()) EXPECT_TRUE(fs::exists(out / "lifetimes.png"));
   }
   fs::remove_all(out);
 }

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "app/figures.h"
+#include "app/plot.h"
 #include "app/profile_figures.h"
-#include "app/sweep_plot.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::ResultRow;
@@ -223,7 +223,7 @@ TEST(ProfileFigures, FocusAndMomentumPeakOfSyntheticProfiles) {
       EXPECT_NEAR(std::stod(r[7]), 6.0, 0.05);
     }
 
-  if (saltation::sweep::plotting_available())
+  if (saltation::plot::plotting_available())
     for (const char* f : {"fig4.png", "fig5.png"})
       EXPECT_TRUE(fs::exists(dir / "figures" / f)) << f;
   fs::remove_all(dir);
