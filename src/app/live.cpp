@@ -41,13 +41,9 @@
 #include "core/world.h"
 #ifdef SALTATION_HAVE_RENDER
 #include "render/frame_sink.h"
-#include "render/gl.h"
-#include "render/gl_context.h"
 #include "render/movie_writer.h"
 #include "render/png_io.h"
 #include "render/renderer.h"
-#include "render/shape_pass.h"
-#include "render/text_pass.h"
 #endif
 
 namespace saltation {
@@ -242,75 +238,6 @@ class RendererSlot {
   RenderSection section_;
   std::unique_ptr<render::Renderer> renderer_;
   bool locked_ = true;  // the renderer's default
-};
-
-/// A caption across the top of a frame: drawn by its own GL context into a transparent layer
-/// (OSMesa fills the buffer at glFinish, so a context cannot draw over another's pixels) and
-/// composited over the frame on the CPU.
-class CaptionPainter {
- public:
-  void paint(std::uint8_t* rgba, int width, int height, const std::string& caption) {
-    if (caption.empty()) return;
-    if (width != width_ || height != height_) make(width, height);
-    context_->bind(layer_.data());
-    glViewport(0, 0, width, height);
-    glClearColor(0, 0, 0, 0);
-    glClear(GL_COLOR_BUFFER_BIT);
-    glEnable(GL_BLEND);
-    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    const double text_width = text_->measure(caption);
-    // Under the frame's own labels (status line, profile axis, colour bar: ~0.1 of the height),
-    // above the air where the grains hop, clear of the bed.
-    const double baseline = std::round(0.13 * height + 0.4 * size_ + text_->ascent());
-    const double left = std::round(0.5 * (width - text_width));
-    batch_.clear();
-    band_top_ = static_cast<int>(std::max(0.0, baseline - text_->ascent() - 0.4 * size_));
-    band_bottom_ =
-        static_cast<int>(std::min<double>(height - 1, baseline + text_->descent() + 0.4 * size_));
-    batch_.rect({left - 0.5 * size_, static_cast<double>(band_top_)},
-                {left + text_width + 0.5 * size_, static_cast<double>(band_bottom_)},
-                {255, 255, 255, 200});
-    shapes_->draw(batch_, width, height);
-    text_->add(caption, left, baseline, {25, 25, 25, 255});
-    text_->draw(width, height);
-    context_->finish();
-    // Premultiplied "over": out = layer + frame (1 - alpha).
-    const std::size_t end =
-        std::min(layer_.size(), static_cast<std::size_t>(band_bottom_ + 1) * width * 4);
-    for (std::size_t p = static_cast<std::size_t>(band_top_) * width * 4; p < end; p += 4) {
-      const int a = layer_[p + 3];
-      if (a == 0) continue;
-      for (int k = 0; k < 3; ++k)
-        rgba[p + k] = static_cast<std::uint8_t>(
-            std::min(255, layer_[p + k] + (rgba[p + k] * (255 - a) + 127) / 255));
-    }
-  }
-  ~CaptionPainter() { release(); }
-
- private:
-  void release() {
-    if (!context_) return;
-    context_->bind(layer_.data());
-    text_.reset();
-    shapes_.reset();
-    context_.reset();
-  }
-  void make(int width, int height) {
-    release();
-    width_ = width;
-    height_ = height;
-    layer_.assign(static_cast<std::size_t>(width) * height * 4, 0);
-    size_ = std::max(10, static_cast<int>(std::lround(0.045 * height)));
-    context_ = render::make_gl_context(width, height, layer_.data());
-    text_ = std::make_unique<render::TextPass>(size_);
-    shapes_ = std::make_unique<render::ShapePass>();
-  }
-  int width_ = 0, height_ = 0, size_ = 0, band_top_ = 0, band_bottom_ = 0;
-  std::vector<std::uint8_t> layer_;
-  std::unique_ptr<render::GlContext> context_;
-  std::unique_ptr<render::TextPass> text_;
-  std::unique_ptr<render::ShapePass> shapes_;
-  render::ShapeBatch batch_;
 };
 
 /// Averages factor x factor blocks (RGB; alpha 255).
@@ -555,8 +482,8 @@ class Session {
 #endif
   }
 
-  // s.caption stays empty: the session paints caption_ (scene or script) over the frame itself,
-  // so the renderer must not draw a second one.
+  // s.caption stays empty: draw_full puts caption_ (scene or script) on the recorded frames and
+  // snapshots, and the terminal's view goes without.
   Snapshot snapshot() const {
     Snapshot s = take_snapshot(*world_, next_frame_, q_tilde());
     s.t = now();
@@ -740,11 +667,9 @@ class Session {
 
 #ifdef SALTATION_HAVE_RENDER
   /// The current view at the scene's render size, with the caption.
-  std::vector<std::uint8_t> draw_full(const Snapshot& s) {
-    render::Renderer& r = full_.get(view_);
-    std::vector<std::uint8_t> rgba = r.draw(s);
-    if (!caption_.empty()) captions_.paint(rgba.data(), view_.width, view_.height, caption_);
-    return rgba;
+  std::vector<std::uint8_t> draw_full(Snapshot s) {
+    s.caption = caption_;
+    return full_.get(view_).draw(s);
   }
   /// The current view at another size (the terminal's), without the caption.
   const std::vector<std::uint8_t>& draw_sized(const Snapshot& s, int width, int height) {
@@ -1089,7 +1014,6 @@ class Session {
   Clock::time_point start_;
 #ifdef SALTATION_HAVE_RENDER
   RendererSlot full_, display_;
-  CaptionPainter captions_;
   std::unique_ptr<Recording> recording_;  // the one under way
 #endif
 };
