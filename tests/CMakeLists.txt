@@ -43,7 +43,22 @@ if(TARGET saltation_render AND RENDER_TESTS)
   add_executable(saltation_render_tests ${RENDER_TESTS})
   target_link_libraries(saltation_render_tests PRIVATE saltation_render saltation_core
                                                       ZLIB::ZLIB GTest::gtest_main)
-  target_compile_definitions(saltation_render_tests PRIVATE ${SALTATION_TEST_DEFS})
+  # The renderer's tests look at its internals (passes, layer cache, GL context).
+  target_compile_definitions(saltation_render_tests PRIVATE ${SALTATION_TEST_DEFS}
+                             SALTATION_RENDER_INTERNAL=1)
   saltation_discover(saltation_render_tests render. render
                      "Colormap.*:ColorScale.*:Png.*:ContactSheet.*:Ticks.*")
+
+  # The internals are private: a file outside the renderer that includes one does not build (the
+  # first check, which must fail with internal.h's message), while a public header does.
+  foreach(check internal public)
+    add_library(render_privacy_${check} OBJECT EXCLUDE_FROM_ALL
+                ${CMAKE_CURRENT_SOURCE_DIR}/render/privacy/${check}_header.cpp)
+    target_link_libraries(render_privacy_${check} PRIVATE saltation_render)
+    add_test(NAME render.Privacy.${check}Header
+             COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target render_privacy_${check})
+  endforeach()
+  set_tests_properties(render.Privacy.internalHeader PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "an internal header of src/render")
+  set_tests_properties(render.Privacy.publicHeader PROPERTIES LABELS unit)
 endif()

@@ -1,5 +1,8 @@
 # The offscreen renderer: GL context, disk/trail/shape/text passes, colour maps, PNG and movie
-# output, and the frame sink (sources by glob: a new pass needs no line here). It uses only the
+# output, the frame sink and the figures' canvas (sources by glob: a new pass needs no line here).
+# Its GL side is private: the internal headers (gl.h, gl_context.h, the passes; see internal.h)
+# build only with SALTATION_RENDER_INTERNAL, which only this library and its tests get, so an app
+# file that includes one fails to build. It uses only the
 # header-only contracts of src/core (snapshot.h, sink.h, scene.h) and does not link
 # saltation_core.
 find_package(PkgConfig REQUIRED)
@@ -40,4 +43,5 @@ target_include_directories(saltation_render PUBLIC ${PROJECT_SOURCE_DIR}/src
 target_link_libraries(saltation_render
   PUBLIC Threads::Threads saltation_core  # the scene types, and the movie formats a scene may name
   PRIVATE PkgConfig::OSMESA PNG::PNG ZLIB::ZLIB Freetype::Freetype nlohmann_json::nlohmann_json)
+target_compile_definitions(saltation_render PRIVATE SALTATION_RENDER_INTERNAL=1)
 saltation_warnings(saltation_render)

@@ -8,6 +8,8 @@
 #include <mutex>
 #include <optional>
 
+#include "render/internal.h"
+
 namespace saltation::render {
 
 template <class T>

@@ -2,6 +2,8 @@
 // are linked directly; an EGL backend would link libOpenGL instead and keep this header.
 #pragma once
 
+#include "render/internal.h"
+
 #ifndef GL_GLEXT_PROTOTYPES
 #define GL_GLEXT_PROTOTYPES 1
 #endif

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "render/internal.h"
+
 namespace saltation::render {
 
 class GlContext {
