@@ -117,6 +117,18 @@ std::vector<double> ticks(double lo, double hi, bool log) {
   return log ? render::log_ticks(lo, hi) : render::round_ticks(lo, hi, 7);
 }
 
+// 2 to 9 times the powers of ten in [lo, hi], when `ticks` are the decades alone.
+std::vector<double> minor_ticks(double lo, double hi, bool log, const std::vector<double>& ticks) {
+  std::vector<double> minor;
+  if (!log || ticks.size() < 2 || std::abs(ticks[1] / ticks[0] - 10) > 1e-6) return minor;
+  for (int k = static_cast<int>(std::floor(std::log10(lo))); k < std::log10(hi); ++k)
+    for (int m = 2; m <= 9; ++m) {
+      const double v = m * std::pow(10.0, k);
+      if (v >= lo && v <= hi) minor.push_back(v);
+    }
+  return minor;
+}
+
 // Liang-Barsky: clips the segment a-b to the rectangle; false when nothing is left.
 bool clip(Point& a, Point& b, double x0, double y0, double x1, double y1) {
   double t0 = 0, t1 = 1;
@@ -163,12 +175,33 @@ void legend_entry(Canvas& canvas, const Series& s, double x, double cy) {
 // What a panel has drawn where, so that the legend and the point labels go where they hide the
 // least.
 struct Occupied {
-  std::vector<Point> points;
+  struct Mark {
+    Point at;
+    double radius;  // px
+  };
+  std::vector<Mark> marks;
   std::vector<std::pair<Point, Point> > segments;
   std::vector<Box> labels;
+  /// Markers whose centre is in the box.
   long points_in(const Box& box) const {
-    return std::count_if(points.begin(), points.end(),
-                         [&](const Point& p) { return box.contains(p.x, p.y); });
+    return std::count_if(marks.begin(), marks.end(),
+                         [&](const Mark& m) { return box.contains(m.at.x, m.at.y); });
+  }
+  /// Markers that reach into the box, but those centred at `except`.
+  long marks_over(const Box& box, Point except) const {
+    return std::count_if(marks.begin(), marks.end(), [&](const Mark& m) {
+      if (std::hypot(m.at.x - except.x, m.at.y - except.y) < 1) return false;
+      const double dx = std::max({box.left - m.at.x, 0.0, m.at.x - box.right});
+      const double dy = std::max({box.top - m.at.y, 0.0, m.at.y - box.bottom});
+      return std::hypot(dx, dy) < m.radius;
+    });
+  }
+  /// The largest radius of the markers centred at p.
+  double radius_at(Point p) const {
+    double r = 0;
+    for (const Mark& m : marks)
+      if (std::hypot(m.at.x - p.x, m.at.y - p.y) < 1) r = std::max(r, m.radius);
+    return r;
   }
   long segments_across(const Box& box) const {
     return std::count_if(segments.begin(), segments.end(),
@@ -192,6 +225,7 @@ void draw_panel(Canvas& canvas, const Panel& panel, double x0, double top, doubl
   std::vector<double> xs;
   for (const Series& s : panel.series)
     if (s.sets_range) xs.insert(xs.end(), s.x.begin(), s.x.end());
+  for (const Guide& g : panel.vlines) xs.push_back(g.value);
   double xlo, xhi;
   resolve_range(panel.x, xs, xlo, xhi);
   std::vector<double> ys;
@@ -288,13 +322,17 @@ void draw_panel(Canvas& canvas, const Panel& panel, double x0, double top, doubl
       Point p;
       if (!mapped(s, i, p) || !inside(p.x, p.y)) continue;
       draw_marker(canvas, s, p);
-      occupied.points.push_back(p);
+      if (s.marker != Marker::kNone) occupied.marks.push_back({p, 0.5 * s.marker_size});
     }
   }
 
-  // Frame and ticks.
+  // Frame and ticks; on a log axis with only decades labelled, short ones at 2-9 x 10^k.
   for (double v : xt) canvas.line({X(v), pbottom}, {X(v), pbottom + 7}, 1.5, kInk);
   for (double v : yt) canvas.line({left - 7, Y(v)}, {left, Y(v)}, 1.5, kInk);
+  for (double v : minor_ticks(xlo, xhi, panel.x.log, xt))
+    canvas.line({X(v), pbottom}, {X(v), pbottom + 4}, 1.0, kInk);
+  for (double v : minor_ticks(ylo, yhi, panel.y.log, yt))
+    canvas.line({left - 4, Y(v)}, {left, Y(v)}, 1.0, kInk);
   canvas.polyline({{left, ptop}, {right, ptop}, {right, pbottom}, {left, pbottom}, {left, ptop}},
                   1.6, kInk);
 
@@ -342,7 +380,7 @@ void draw_panel(Canvas& canvas, const Panel& panel, double x0, double top, doubl
       Point p;
       if (s.point_labels[i].empty() || !mapped(s, i, p) || !inside(p.x, p.y)) continue;
       const std::string& text = s.point_labels[i];
-      const double r = 0.5 * s.marker_size + 2;
+      const double r = std::max(occupied.radius_at(p), 0.5 * s.marker_size) + 2;
       const Point candidates[] = {{p.x + r, p.y - 2},          {p.x + r, p.y + 2 + pm.ascent},
                                   {p.x - r, p.y - 2},          {p.x - r, p.y + 2 + pm.ascent},
                                   {p.x, p.y - r - pm.descent}, {p.x, p.y + r + pm.ascent}};
@@ -356,10 +394,8 @@ void draw_panel(Canvas& canvas, const Panel& panel, double x0, double top, doubl
         const Box clear = grown(box, 1);
         const bool within =
             box.left >= left && box.right <= right && box.top >= ptop && box.bottom <= pbottom;
-        // Its own marker is not in any candidate's box.
         const long cost = (within ? 0 : 10000) + (clear.overlaps(legend_box) ? 10000 : 0) +
-                          100 * occupied.labels_over(clear) +
-                          10 * occupied.points_in(grown(box, 0.5 * s.marker_size)) +
+                          100 * occupied.labels_over(clear) + 10 * occupied.marks_over(clear, p) +
                           3 * occupied.segments_across(clear);
         if (best < 0 || cost < best) best = cost, chosen = box, pick = k;
       }

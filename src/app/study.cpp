@@ -719,9 +719,8 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
       },
       all);
 
-  plot::Panel wind =
-      log_panel("Wind profile: rms of u(y) \u2212 u_ref(y) over 0\u201330 D above h0", "rms / u*",
-                "time-averaged modified profile");
+  plot::Panel wind = log_panel("Wind profile: rms of u(y) \u2212 u_ref(y) over 0-30 D above h0",
+                               "rms / u*", "time-averaged modified profile");
   wind.vlines = {reference_cost};
   wind.series = series_of(
       results,

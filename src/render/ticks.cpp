@@ -43,10 +43,13 @@ std::vector<double> log_ticks(double lo, double hi) {
   if (!(lo > 0) || !(hi > lo) || !std::isfinite(hi)) return ticks;
   const int k0 = static_cast<int>(std::floor(std::log10(lo))),
             k1 = static_cast<int>(std::ceil(std::log10(hi)));
-  const bool few = k1 - k0 <= 2;
+  const double span = std::log10(hi / lo);
+  const std::vector<double> multiples = span > 2.1 ? std::vector<double>{1}
+                                        : span > 0.7
+                                            ? std::vector<double>{1, 2, 5}
+                                            : std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9};
   for (int k = k0; k <= k1; ++k)
-    for (double m : {1.0, 2.0, 5.0}) {
-      if (m > 1 && !few) continue;
+    for (double m : multiples) {
       const double v = m * std::pow(10.0, k);
       if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9)) ticks.push_back(v);
     }

@@ -12,8 +12,9 @@ namespace saltation::render {
 /// a power of ten that keeps within the count ({min, max} when none does).
 std::vector<double> round_ticks(double min, double max, int count);
 
-/// The ticks of a logarithmic axis from lo to hi (0 < lo < hi): the powers of ten, and 2 and 5
-/// times them when the range spans at most two decades.
+/// The ticks of a logarithmic axis from lo to hi (0 < lo < hi): the powers of ten; also 2 and 5
+/// times them when the range spans about two decades or less, and every whole multiple of them
+/// when it spans less than a factor of 5.
 std::vector<double> log_ticks(double lo, double hi);
 
 /// "10⁻⁴", "1", "10", "10²".

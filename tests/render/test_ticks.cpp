@@ -22,12 +22,16 @@ TEST(Ticks, RoundTicksAreRoundAndWithinTheCount) {
   EXPECT_EQ(round_ticks(2, 1, 5), (V{2, 1}));  // an empty range: its ends
 }
 
-TEST(Ticks, LogTicksAreDecadesAndTwoAndFiveOnShortRanges) {
+TEST(Ticks, LogTicksAreDecadesAndMoreOnShortRanges) {
   EXPECT_EQ(log_ticks(0.02, 0.5), (V{0.02, 0.05, 0.1, 0.2, 0.5}));
   const V decades = log_ticks(2e-4, 3);
   ASSERT_EQ(decades.size(), 4u);
   for (std::size_t k = 0; k < decades.size(); ++k)
     EXPECT_DOUBLE_EQ(decades[k], std::pow(10.0, -3.0 + static_cast<double>(k)));
+  const V short_range = log_ticks(250, 1000);  // a factor of 4: every multiple
+  ASSERT_EQ(short_range.size(), 8u);
+  EXPECT_DOUBLE_EQ(short_range.front(), 300);
+  EXPECT_DOUBLE_EQ(short_range.back(), 1000);
   EXPECT_TRUE(log_ticks(0, 1).empty());
   EXPECT_TRUE(log_ticks(1, 1).empty());
 }
