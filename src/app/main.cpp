@@ -59,6 +59,20 @@ struct RunArgs {
   std::string trajectory;  // --trajectory FILE: grain states at render.fps (src/app/trajectory.h)
 };
 
+// An empty path (--out "$UNSET") would quietly mean the default folder, or the working directory.
+void refuse_empty_paths(CLI::App& app) {
+  static const CLI::Validator not_empty(
+      [](std::string& value) {
+        return value.empty() ? std::string("must not be empty") : std::string();
+      },
+      "PATH");
+  for (CLI::App* command : app.get_subcommands({})) {
+    for (const char* name : {"--out", "--trajectory", "--movie"})
+      if (CLI::Option* option = command->get_option_no_throw(name)) option->check(not_empty);
+    refuse_empty_paths(*command);
+  }
+}
+
 int run_command(const RunArgs& a) {
   std::vector<std::string> sets = a.sets;
   if (a.frames) sets.push_back("render.enabled=true");
@@ -253,6 +267,7 @@ int main(int argc, char** argv) {
   const saltation::sweep::CompareCommand compare_command(app);
   const SessionCommands session_commands = add_session_commands(app);  // live, render, export
 
+  refuse_empty_paths(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <charconv>
@@ -710,13 +711,18 @@ struct Shard {
 
 bool parse_shard(const std::string& text, Shard& s) {
   if (text.empty()) return true;
+  // Digits on both sides, all of them: "/2" is no shard, and 4294967297 is no int.
+  constexpr long kMostShards = 1'000'000;
   const auto slash = text.find('/');
   if (slash == std::string::npos) return false;
-  char* end = nullptr;
-  const long i = std::strtol(text.c_str(), &end, 10);
-  if (end != text.c_str() + slash) return false;
-  const long n = std::strtol(text.c_str() + slash + 1, &end, 10);
-  if (*end != '\0' || n < 1 || i < 0 || i >= n) return false;
+  long i = -1, n = -1;
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  const auto [i_end, i_error] = std::from_chars(begin, begin + slash, i);
+  const auto [n_end, n_error] = std::from_chars(begin + slash + 1, end, n);
+  if (i_error != std::errc() || i_end != begin + slash || n_error != std::errc() || n_end != end)
+    return false;
+  if (n < 1 || n > kMostShards || i < 0 || i >= n) return false;
   s = {static_cast<int>(i), static_cast<int>(n)};
   return true;
 }
@@ -916,6 +922,15 @@ int SweepCommands::figures() const {
 
 int SweepCommands::merge() const {
   const std::string out = merge_out_.empty() ? dirs_.front() : merge_out_;
+  // Nothing to merge is a mistake (a typo in a folder), not an empty result: no folder is made.
+  std::error_code ec;
+  if (std::none_of(dirs_.begin(), dirs_.end(), [&](const std::string& d) {
+        return fs::is_directory(fs::path(d) / "runs", ec);
+      })) {
+    std::fprintf(stderr, "saltation merge: no sweep folder among %s (none has a runs/ folder)\n",
+                 dirs_.size() == 1 ? dirs_.front().c_str() : "the folders given");
+    return kExitBadInput;
+  }
   try {
     merge_runs(dirs_, out, quiet_);
   } catch (const std::exception& e) {
@@ -934,7 +949,8 @@ int SweepCommands::sweep() const {
   std::vector<RunSpec> runs;
   Shard shard;
   if (!parse_shard(shard_, shard)) {
-    std::fprintf(stderr, "saltation sweep: --shard: expected i/N with 0 <= i < N (got %s)\n",
+    std::fprintf(stderr,
+                 "saltation sweep: --shard: expected i/N with 0 <= i < N <= 1000000 (got %s)\n",
                  shard_.c_str());
     return kExitBadInput;
   }

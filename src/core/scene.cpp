@@ -307,8 +307,10 @@ Field words(const char* key, Ref ref, std::vector<std::string> names) {
 Field scene_name() {
   return {"scene.name", [](Scene& s, const toml::node& n, const std::string& at) {
             const std::string name = read_string(n, at);
-            if (name.empty() || name.find_first_of("/\\") != std::string::npos)
-              fail(at, "must be a non-empty name without / or \\ (got " + in_quotes(name) + ")");
+            if (name.empty() || name == "." || name == ".." ||
+                name.find_first_of("/\\") != std::string::npos)
+              fail(at, "must be a non-empty name without / or \\, not . or .. (got " +
+                           in_quotes(name) + ")");
             s.name = name;
           }};
 }
@@ -755,7 +757,12 @@ void check_render_window(const Scene& s) {
 }
 
 void check_render_movie(const Scene& s) {
-  if (!s.render.movie.empty() && !movie_format_supported(s.render.movie))
+  // The movie goes into the output folder, like every output: a path would put it elsewhere.
+  const std::string& movie = s.render.movie;
+  if (movie.find_first_of("/\\") != std::string::npos || movie == "." || movie == "..")
+    fail(s.where("render.movie"),
+         "must be a file name in the output folder, without / or \\ (got '" + movie + "')");
+  if (!movie.empty() && !movie_format_supported(movie))
     fail(s.where("render.movie"), "unsupported extension in '" + s.render.movie +
                                       "' (.mp4, .mkv, .mov or .gif)");
 }

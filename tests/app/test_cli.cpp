@@ -439,6 +439,28 @@ TEST(Cli, FramesWithABadMovieNameAreRefused) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// A movie path, a scene named "..", or an empty --out once wrote outside the output folder (or
+// into the working directory): each is refused before anything is written.
+TEST(Cli, OutputsCannotLandOutsideTheOutputFolder) {
+  const fs::path work = temp("escape");
+  fs::remove_all(work);
+  fs::create_directories(work / "a" / "b");
+  const std::string run = "cd " + (work / "a" / "b").string() + " && ";
+  for (const std::string& args : {std::string("--frames --movie ../../escape.mp4 --out out"),
+                                  "--frames --movie " + (work / "abs.mp4").string() + " --out out",
+                                  std::string("--set 'scene.name=\"..\"'"), std::string("--out ''"),
+                                  std::string("--trajectory ''")}) {
+    const Result r =
+        cli("run " + scene("test_small_bed.toml") + " --set run.duration=0.01 " + args, run);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+  }
+  // Nothing anywhere under the scratch folder but the two empty folders made above.
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::recursive_directory_iterator(work)) ++entries;
+  EXPECT_EQ(entries, 2);
+  fs::remove_all(work);
+}
+
 // The scene reader itself, for a check that must not run the scene. Included here, after every
 // call of the cli() helper above: namespace saltation would make that name ambiguous.
 #include "core/scene.h"

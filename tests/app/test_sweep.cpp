@@ -374,9 +374,18 @@ TEST(Sweep, BadPlansAndShardsAreRefused) {
   r = run_saltation("sweep " + plan.string() + " --out " + dir.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("did you mean wind.shields"), std::string::npos) << r.output;
-  r = run_saltation("sweep " + source("assets/plans/reduced.toml") + " --shard 2/2 --out " +
-                    dir.string());
+  // A shard index past the count, no index, a count past an int, trailing text.
+  for (const char* shard : {"2/2", "/2", "0/4294967297", "1/2x", "-1/2"}) {
+    r = run_saltation("sweep " + source("assets/plans/reduced.toml") + " --shard " + shard +
+                      " --out " + dir.string());
+    EXPECT_EQ(r.status, 2) << shard << "\n" << r.output;
+    EXPECT_NE(r.output.find("--shard"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  // Merging a folder that is no sweep (a typo) is refused, and makes no folder.
+  r = run_saltation("merge " + dir.string());
   EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("no sweep folder"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir));
   fs::remove(plan);
 }
