@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/model.h"
 #include "core/run.h"
@@ -114,6 +115,25 @@ void BM_Step(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Step)->ArgsProduct({{500, 5000}, {1, 0}})->ArgNames({"grains", "all_effects"})
-    ->Iterations(60000)->Repetitions(3)->Unit(benchmark::kMicrosecond);
-BENCHMARK_MAIN();
+BENCHMARK(BM_Step)
+    ->ArgsProduct({{500, 5000}, {1, 0}})
+    ->ArgNames({"grains", "all_effects"})
+    ->Iterations(60000)
+    ->Unit(benchmark::kMicrosecond);
+
+// Three repetitions unless --benchmark_repetitions says otherwise (one is enough for an
+// instruction count under callgrind, which is deterministic): Repetitions() in the registration
+// would override the flag.
+int main(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+  char three[] = "--benchmark_repetitions=3";
+  bool given = false;
+  for (const char* a : args) given |= std::string(a).rfind("--benchmark_repetitions", 0) == 0;
+  if (!given) args.insert(args.begin() + 1, three);
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
