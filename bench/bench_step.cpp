@@ -3,11 +3,12 @@
 // perturbation) or with drag and feedback only, and the same bed ten times wider (5 000 grains).
 //
 // The figure is the one summary.json reports for a whole run (particle_steps_per_second: mobile
-// grains x steps / wall seconds), here over a fixed 60 000 steps (0.1 s) of saturated transport:
-// the state after 2 s of simulated time, when the flux has saturated. That state is simulated
-// once and kept in $SALTATION_BENCH_CACHE (default /tmp/saltation-bench-states), one file per case;
-// each repetition starts a World from it, runs 0.01 s (the wind's grain stress relaxes in
-// T_w = 1 ms) and then times the steps, so every repetition does the same work.
+// grains x steps / wall seconds), here over 60 000 steps (0.1 s; $SALTATION_BENCH_STEPS changes
+// that) of saturated transport: the state after 2 s of simulated time, when the flux has
+// saturated. That state is simulated once and kept in $SALTATION_BENCH_CACHE (default
+// /tmp/saltation-bench-states), one file per case; each repetition starts a World from it, runs
+// 0.01 s (the wind's grain stress relaxes in T_w = 1 ms) and then times the steps, so every
+// repetition does the same work.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -28,6 +29,12 @@ namespace {
 
 constexpr double kSaturated = 2.0;  // s of transport before the timed steps
 constexpr double kWarmUp = 0.01;    // s after a restart from the kept state
+
+// Timed steps: 60 000, or $SALTATION_BENCH_STEPS (fewer keep a callgrind count short).
+int timed_steps() {
+  const char* env = std::getenv("SALTATION_BENCH_STEPS");
+  return env ? std::atoi(env) : 60000;
+}
 
 std::vector<std::string> case_sets(int grains, bool all_effects, bool extra = true) {
   const int widen = grains / 500;
@@ -118,7 +125,7 @@ void BM_Step(benchmark::State& state) {
 BENCHMARK(BM_Step)
     ->ArgsProduct({{500, 5000}, {1, 0}})
     ->ArgNames({"grains", "all_effects"})
-    ->Iterations(60000)
+    ->Iterations(timed_steps())
     ->Unit(benchmark::kMicrosecond);
 
 // Three repetitions unless --benchmark_repetitions says otherwise (one is enough for an
