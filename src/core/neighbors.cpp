@@ -15,7 +15,7 @@ void NeighborList::rebuild(const Grains& g) {
   fixed_.clear();
   disp_x_.assign(n, 0.0);
   disp_y_.assign(n, 0.0);
-  max_disp2_ = 0;
+  far_ = false;
   ++builds_;
   // Which grains are dilute this time (frozen ones never are).
   keep_.assign(n, 1.0);
@@ -87,6 +87,22 @@ void NeighborList::rebuild(const Grains& g) {
   dense_mobile_ = mobile_.size();
   dense_fixed_ = fixed_.size();
   refresh(g);
+}
+
+void NeighborList::moved(std::size_t n0, std::size_t n, const double* sx, const double* sy) {
+  // record() for each grain, with the members in local pointers so that the loop vectorizes.
+  double* __restrict ux = disp_x_.data();
+  double* __restrict uy = disp_y_.data();
+  const double* __restrict keep = keep_.data();
+  const double limit2 = 0.25 * skin_ * skin_;
+  int far = 0;
+#pragma omp simd reduction(| : far)
+  for (std::size_t i = n0; i < n; ++i) {
+    ux[i] += sx[i];
+    uy[i] += sy[i];
+    far |= !((ux[i] * ux[i] + uy[i] * uy[i]) * keep[i] <= limit2);
+  }
+  far_ |= far != 0;
 }
 
 void NeighborList::find_dilute_pairs(const Grains& g) {

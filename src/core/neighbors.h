@@ -42,17 +42,13 @@ class NeighborList {
     if (!dilute_.empty()) find_dilute_pairs(g);
   }
   std::size_t dilute_grains() const { return dilute_.size(); }
-  /// Records a step's displacement of mobile grain i; cheap, called from the position update.
-  void moved(std::size_t i, double dx, double dy) {
-    double& ux = disp_x_[i];
-    double& uy = disp_y_[i];
-    ux += dx;
-    uy += dy;
-    const double d2 = (ux * ux + uy * uy) * keep_[i];  // dilute grains (keep_ = 0) do not count
-    if (d2 > max_disp2_ || d2 != d2) max_disp2_ = d2;  // a NaN sticks: stale() then says so
-  }
+  /// Records a step's displacement of mobile grain i.
+  void moved(std::size_t i, double dx, double dy) { far_ |= record(i, dx, dy); }
+  /// Records the step's displacements (sx[i], sy[i]) of grains [n0, n): one branch-free sweep
+  /// (it vectorizes), for the position update.
+  void moved(std::size_t n0, std::size_t n, const double* sx, const double* sy);
   /// True when a grain has moved far enough that a contact could be missed.
-  bool stale() const { return !(max_disp2_ <= 0.25 * skin_ * skin_); }  // NaN counts as stale
+  bool stale() const { return far_; }
 
   const std::vector<Pair>& mobile_pairs() const { return mobile_; }  // both grains mobile
   const std::vector<Pair>& fixed_pairs() const { return fixed_; }    // i frozen, j mobile
@@ -61,6 +57,12 @@ class NeighborList {
 
  private:
   void find_dilute_pairs(const Grains& g);
+  // Adds (dx, dy) to grain i's displacement since the build; true if it is now beyond skin/2 or
+  // not a number (!(d2 <= ...) is true for NaN). Dilute grains (keep_ = 0) never are, unless NaN.
+  bool record(std::size_t i, double dx, double dy) {
+    const double ux = disp_x_[i] += dx, uy = disp_y_[i] += dy;
+    return !((ux * ux + uy * uy) * keep_[i] <= 0.25 * skin_ * skin_);
+  }
 
   double width_, height_, skin_;
   std::vector<Pair> mobile_, fixed_;
@@ -73,7 +75,7 @@ class NeighborList {
   std::size_t dense_mobile_ = 0, dense_fixed_ = 0;
   int nx_ = 1, ny_ = 1;
   double cw_ = 1, ch_ = 1, y_lo_ = 0;
-  double max_disp2_ = 0;
+  bool far_ = false;  // some grain is beyond skin/2 (or NaN) since the build
   long builds_ = 0;
   // Cell grid scratch (counting sort of grains into cells).
   std::vector<std::uint32_t> cell_start_, cell_items_, grain_cell_, fill_;

@@ -111,24 +111,44 @@ void World::step() {
 }
 // ---------------------------------------------------------------------------------------------
 
+// Branch-free, so it vectorizes: the one-box shift of x is a select, and the rare x it leaves
+// outside [0, L_x) is fixed in a scalar sweep afterwards.
 void World::move_grains() {
   const double dt = model_.dt, half_dt2 = 0.5 * dt * dt, w = model_.width;
   Grains& g = grains_;
-  for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
-    const double sx = dt * g.vx[i] + half_dt2 * g.ax[i];
-    const double sy = dt * g.vy[i] + half_dt2 * g.ay[i];
-    neighbors_.moved(i, sx, sy);
-    double x = g.x[i] + sx;
-    if (x >= w) x -= w;
-    if (x < 0) x += w;
-    if (!(x < w) || x < 0) x = wrap_periodic(x, w);  // rare; keeps x in [0, L_x) exactly
-    g.x[i] = x;
-    g.y[i] += sy;
-    g.vx[i] += dt * g.ax[i];
-    g.vy[i] += dt * g.ay[i];
-    g.ax_old[i] = g.ax[i];
-    g.ay_old[i] = g.ay[i];
+  const std::size_t n0 = g.n_fixed, n = g.size();
+  step_x_.resize(n);
+  step_y_.resize(n);
+  double* __restrict sx = step_x_.data();
+  double* __restrict sy = step_y_.data();
+  double* __restrict x = g.x.data();
+  double* __restrict y = g.y.data();
+  double* __restrict vx = g.vx.data();
+  double* __restrict vy = g.vy.data();
+  double* __restrict ax = g.ax.data();
+  double* __restrict ay = g.ay.data();
+  double* __restrict axo = g.ax_old.data();
+  double* __restrict ayo = g.ay_old.data();
+  int outside = 0;
+#pragma omp simd reduction(| : outside)
+  for (std::size_t i = n0; i < n; ++i) {
+    sx[i] = dt * vx[i] + half_dt2 * ax[i];
+    sy[i] = dt * vy[i] + half_dt2 * ay[i];
+    double xi = x[i] + sx[i];
+    xi = xi >= w ? xi - w : xi;
+    xi = xi < 0 ? xi + w : xi;
+    outside |= !(xi < w) | (xi < 0);  // NaN too
+    x[i] = xi;
+    y[i] += sy[i];
+    vx[i] += dt * ax[i];
+    vy[i] += dt * ay[i];
+    axo[i] = ax[i];
+    ayo[i] = ay[i];
   }
+  if (outside)
+    for (std::size_t i = n0; i < n; ++i)
+      if (!(x[i] < w) || x[i] < 0) x[i] = wrap_periodic(x[i], w);  // keeps x in [0, L_x) exactly
+  neighbors_.moved(n0, n, sx, sy);
 }
 
 void World::start_forces() {

@@ -125,6 +125,7 @@ class World {
   int perturbations_ = 0;
   // A Shields ramp in progress: theta goes linearly from ramp_from_ at ramp_t0_ to ramp_to_ at ramp_t1_.
   double ramp_t0_ = 0, ramp_t1_ = -1, ramp_from_ = 0, ramp_to_ = 0;
+  std::vector<double> step_x_, step_y_;  // m, the step's displacement of each grain (scratch)
 };
 
 }  // namespace saltation

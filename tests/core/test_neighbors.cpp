@@ -254,3 +254,46 @@ TEST(Neighbor, WithoutADiluteSpeedTheListIsThePlainVerletList) {
 
 }  // namespace
 }  // namespace saltation
+
+namespace saltation {
+namespace {
+
+// The step records every grain's displacement in one sweep (World::move_grains): it must say
+// stale exactly when the grain-by-grain record does, dilute grains not counting, NaN counting.
+TEST(Neighbor, TheStepsSweepMarksTheListStaleWhenTheGrainByGrainRecordDoes) {
+  const double width = 120 * kD, skin = 0.3 * kD;
+  Grains g = random_grains(120, 30, 100, 900, 8);
+  for (std::size_t i = g.n_fixed; i < g.size(); i += 15) g.vx[i] = 5.0;  // dilute at a build
+  NeighborList sweep(width, 30 * kD, skin), one(width, 30 * kD, skin);
+  sweep.set_dilute_speed(1.0);
+  one.set_dilute_speed(1.0);
+  sweep.rebuild(g);
+  one.rebuild(g);
+  ASSERT_GT(sweep.dilute_grains(), 50u);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> sx(g.size()), sy(g.size());
+  int stale = 0;
+  for (int step = 0; step < 400; ++step) {
+    for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+      const double reach = g.vx[i] > 1 ? 3 * kD : 0.02 * skin;  // dilute grains jump far
+      sx[i] = reach * u(rng);
+      sy[i] = reach * u(rng);
+      one.moved(i, sx[i], sy[i]);
+    }
+    if (step == 250) sy[g.n_fixed + 7] = std::numeric_limits<double>::quiet_NaN();
+    if (step == 250) one.moved(g.n_fixed + 7, 0, std::numeric_limits<double>::quiet_NaN());
+    sweep.moved(g.n_fixed, g.size(), sx.data(), sy.data());
+    ASSERT_EQ(sweep.stale(), one.stale()) << "step " << step;
+    if (step == 250) EXPECT_TRUE(sweep.stale()) << "a NaN displacement makes the list stale";
+    if (sweep.stale()) {
+      ++stale;
+      sweep.rebuild(g);
+      one.rebuild(g);
+    }
+  }
+  EXPECT_GT(stale, 3);
+}
+
+}  // namespace
+}  // namespace saltation
