@@ -72,24 +72,42 @@ void add_contact_forces(const Model& model, const NeighborList& pairs, Grains& g
   if (full && reduced) all_pairs<Damping::kFull, ContactMass::kReduced>(model, pairs, g);
 }
 
-void add_wall_forces(const Model& model, Grains& g) {
-  const bool full = model.damping == Damping::kFull;
+namespace {
+
+// Branch-free (a select per wall): nearly every grain touches neither wall, and a branch per
+// grain kept the loop from vectorizing. Adding the 0 of an untouched wall changes nothing.
+template <bool kFull>
+void wall_pass(const Model& model, Grains& g) {
   const double kb = model.bottom.k, gb = model.bottom.gamma;
   const double kt = model.top.k, gt = model.top.gamma;
   const double top = model.height;
+  double* __restrict ax = g.ax.data();
+  double* __restrict ay = g.ay.data();
+  const double* __restrict y = g.y.data();
+  const double* __restrict vx = g.vx.data();
+  const double* __restrict vy = g.vy.data();
+  const double* __restrict d = g.d.data();
+#pragma omp simd
   for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
-    const double r = 0.5 * g.d[i];
-    const double xi_b = r - g.y[i];  // overlap with the bottom wall; n points down, v_n = -vy
-    if (xi_b > 0) {
-      g.ay[i] += kb * xi_b - gb * g.vy[i];
-      if (full) g.ax[i] -= gb * g.vx[i];
-    }
-    const double xi_t = g.y[i] + r - top;  // overlap with the top wall; n points up, v_n = vy
-    if (xi_t > 0) {
-      g.ay[i] -= kt * xi_t + gt * g.vy[i];
-      if (full) g.ax[i] -= gt * g.vx[i];
+    const double r = 0.5 * d[i];
+    const double xi_b = r - y[i];        // overlap with the bottom wall; n points down, v_n = -vy
+    const double xi_t = y[i] + r - top;  // overlap with the top wall; n points up, v_n = vy
+    ay[i] += xi_b > 0 ? kb * xi_b - gb * vy[i] : 0.0;
+    ay[i] -= xi_t > 0 ? kt * xi_t + gt * vy[i] : 0.0;
+    if constexpr (kFull) {
+      ax[i] -= xi_b > 0 ? gb * vx[i] : 0.0;
+      ax[i] -= xi_t > 0 ? gt * vx[i] : 0.0;
     }
   }
+}
+
+}  // namespace
+
+void add_wall_forces(const Model& model, Grains& g) {
+  if (model.damping == Damping::kFull)
+    wall_pass<true>(model, g);
+  else
+    wall_pass<false>(model, g);
 }
 
 void count_contacts(const Model& model, const NeighborList& pairs, const Grains& g,
