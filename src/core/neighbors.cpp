@@ -42,45 +42,62 @@ void NeighborList::rebuild(const Grains& g) {
   const double cw = width_ / nx, ch = (y_hi - y_lo) / ny;
   const std::size_t ncell = static_cast<std::size_t>(nx) * ny;
 
-  // Counting sort of grains into cells.
+  // Counting sort of the list's grains into cells (dilute ones are paired at every step instead):
+  // counts, their running sums (cell ends), then each grain in place from the back, which leaves
+  // every cell's grains in index order and cell_start_ at the cells' starts.
   grain_cell_.resize(n);
   cell_start_.assign(ncell + 1, 0);
+  std::uint32_t listed = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    if (keep_[i] == 0.0) continue;
     int cx = std::clamp(static_cast<int>(g.x[i] / cw), 0, nx - 1);
     int cy = std::clamp(static_cast<int>((g.y[i] - y_lo) / ch), 0, ny - 1);
     grain_cell_[i] = static_cast<std::uint32_t>(cy * nx + cx);
-    ++cell_start_[grain_cell_[i] + 1];
+    ++cell_start_[grain_cell_[i]];
+    ++listed;
   }
-  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_items_.resize(n);
-  fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) cell_items_[fill_[grain_cell_[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t c = 1; c < ncell; ++c) cell_start_[c] += cell_start_[c - 1];
+  cell_start_[ncell] = listed;
+  cell_items_.resize(listed);
+  for (std::size_t i = n; i-- > 0;)
+    if (keep_[i] != 0.0) cell_items_[--cell_start_[grain_cell_[i]]] = static_cast<std::uint32_t>(i);
 
   // Half stencil: each cell meets itself and four of its neighbours, so each pair is seen once.
+  // The x image of a neighbour cell is known from its column: a shift of L_x where the stencil
+  // wraps around the box, none elsewhere (columns are at least a range wide: a pair that the
+  // shift and the minimum image would place differently is out of reach either way). One column:
+  // the minimum image.
   static constexpr int kHalf[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  const double skin = skin_;
-  auto try_pair = [&](std::uint32_t a, std::uint32_t b) {
-    if (a > b) std::swap(a, b);
-    if (g.is_fixed(b)) return;  // a < b and b fixed: both frozen, they never interact
-    if (keep_[a] == 0.0 || keep_[b] == 0.0) return;  // dilute: found at every step instead
-    const double dx = periodic_dx(g.x[b] - g.x[a], width_);
+  const double skin = skin_, w = width_;
+  const bool one_column = nx == 1;
+  auto try_pair = [&](std::uint32_t a, std::uint32_t b, double shift) {
+    if (g.is_fixed(std::max(a, b))) return;  // both frozen: they never interact
+    const double dx_raw = g.x[b] - g.x[a];
+    const double dx = one_column ? periodic_dx(dx_raw, w) : dx_raw + shift;
     const double dy = g.y[b] - g.y[a];
     const double reach = 0.5 * (g.d[a] + g.d[b]) + skin;
-    if (dx * dx + dy * dy < reach * reach) (g.is_fixed(a) ? fixed_ : mobile_).push_back({a, b});
+    if (!(dx * dx + dy * dy < reach * reach)) return;
+    if (a > b) std::swap(a, b);
+    (g.is_fixed(a) ? fixed_ : mobile_).push_back({a, b});
   };
   // Walk the grains in index order (the contact pass then reads memory nearly in order).
   for (std::size_t i = 0; i < n; ++i) {
+    if (keep_[i] == 0.0) continue;
     const auto a = static_cast<std::uint32_t>(i);
     const std::size_t c = grain_cell_[i];
     const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx);
     for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q)
-      if (cell_items_[q] > a) try_pair(a, cell_items_[q]);
+      if (cell_items_[q] > a) try_pair(a, cell_items_[q], 0.0);
     for (const auto& o : kHalf) {
-      if (nx == 1 && o[0] != 0) continue;  // one column: x neighbours are the cell itself
+      if (one_column && o[0] != 0) continue;  // one column: x neighbours are the cell itself
       const int yy = cy + o[1];
       if (yy >= ny) continue;
-      const std::size_t e = static_cast<std::size_t>(yy) * nx + (cx + o[0] + nx) % nx;
-      for (std::uint32_t q = cell_start_[e]; q < cell_start_[e + 1]; ++q) try_pair(a, cell_items_[q]);
+      const int xx = cx + o[0];
+      const bool right = xx >= nx, left = xx < 0;  // around the box
+      const double shift = right ? w : left ? -w : 0.0;
+      const std::size_t e = static_cast<std::size_t>(yy) * nx + (right ? 0 : left ? nx - 1 : xx);
+      for (std::uint32_t q = cell_start_[e]; q < cell_start_[e + 1]; ++q)
+        try_pair(a, cell_items_[q], shift);
     }
   }
   nx_ = nx, ny_ = ny, cw_ = cw, ch_ = ch, y_lo_ = y_lo;
@@ -127,8 +144,7 @@ void NeighborList::find_dilute_pairs(const Grains& g) {
         if (nx_ == 1 && ox != 0) continue;  // one column: x neighbours are the cell itself
         const std::size_t e = static_cast<std::size_t>(yy) * nx_ + (cx + ox + nx_) % nx_;
         for (std::uint32_t q = cell_start_[e]; q < cell_start_[e + 1]; ++q) {
-          const std::uint32_t b = cell_items_[q];
-          if (keep_[b] == 0.0) continue;  // dilute: below
+          const std::uint32_t b = cell_items_[q];  // a grain of the list (dilute ones: below)
           add(a, b, periodic_dx(g.x[b] - g.x[a], width_), g.y[b] - g.y[a]);
         }
       }

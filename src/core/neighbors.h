@@ -77,8 +77,8 @@ class NeighborList {
   double cw_ = 1, ch_ = 1, y_lo_ = 0;
   bool far_ = false;  // some grain is beyond skin/2 (or NaN) since the build
   long builds_ = 0;
-  // Cell grid scratch (counting sort of grains into cells).
-  std::vector<std::uint32_t> cell_start_, cell_items_, grain_cell_, fill_;
+  // Cell grid of the list's grains (counting sort into cells).
+  std::vector<std::uint32_t> cell_start_, cell_items_, grain_cell_;
 };
 
 /// Minimum-image x separation in a periodic box of length L (|dx| <= L/2 on return).

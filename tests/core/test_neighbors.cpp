@@ -114,6 +114,12 @@ TEST(Neighbor, ListHoldsEveryPairWithinReachInANarrowBox) {
   for (std::uint64_t seed : {6, 7}) expect_complete_list(8, 60, 6, 400, seed);
 }
 
+TEST(Neighbor, ListHoldsEveryPairWithinReachInABoxOfThreeColumns) {
+  // 6 D wide: three columns (cells are at least 1.8 D wide), where a column's two neighbours are
+  // each other's too and the stencil's wrap-around shift decides the image.
+  for (std::uint64_t seed : {8, 9, 10}) expect_complete_list(6, 60, 5, 350, seed);
+}
+
 TEST(Neighbor, StaleOnlyAfterSomeGrainMovedMoreThanHalfTheSkin) {
   const double width = 50 * kD, skin = 0.3 * kD;
   const Grains g = random_grains(50, 20, 10, 100, 11);
