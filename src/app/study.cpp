@@ -93,6 +93,8 @@ std::vector<Axis> axes() {
       {"skin", "run.skin", "neighbour skin (D)", {v("0.1"), v("0.3"), v("0.6"), v("1")}, {v("0.6")}},
       {"grid", "wind.grid", "profile grid (D)", {v("0.125"), v("0.25"), v("0.5"), v("1")},
        {v("0.5")}},
+      {"dilute_steps", "run.dilute_steps", "dilute phase (steps to half the skin; 0 = off)",
+       {v("0"), v("10"), v("25"), v("50")}, {v("0")}},
       {"preset", "run.preset", "presets", {v("draft")}, {v("draft")}},
   };
 }
@@ -100,16 +102,17 @@ std::vector<Axis> axes() {
 // The numerical knobs a point resolves to (after presets and overrides).
 struct Knobs {
   double dt_fraction = 0, stiffness = 0, relaxation = 0, skin = 0, grid = 0;
-  int update_interval = 0;
+  int update_interval = 0, dilute_steps = 0;
   std::string preset;
 
   static Knobs of(const Scene& s) {
     return {s.run.dt_fraction, s.contact.stiffness, s.wind.relaxation, s.run.skin, s.wind.grid,
-            s.wind.update_interval, s.run.preset};
+            s.wind.update_interval, s.run.dilute_steps, s.run.preset};
   }
   bool same_numerics(const Knobs& o) const {
     return dt_fraction == o.dt_fraction && stiffness == o.stiffness && relaxation == o.relaxation &&
-           skin == o.skin && grid == o.grid && update_interval == o.update_interval;
+           skin == o.skin && grid == o.grid && update_interval == o.update_interval &&
+           dilute_steps == o.dilute_steps;
   }
   // What the collision and gas checks depend on.
   std::string contact_key() const { return num(dt_fraction) + "|" + num(stiffness) + "|" + num(skin); }
@@ -489,6 +492,7 @@ std::string knob_text(const Knobs& k, const std::string& knob) {
   if (knob == "relaxation") return fmt("%g", k.relaxation);
   if (knob == "skin") return fmt("%g", k.skin);
   if (knob == "grid") return fmt("%g", k.grid);
+  if (knob == "dilute_steps") return std::to_string(k.dilute_steps);
   return "";
 }
 
@@ -501,6 +505,7 @@ std::string value_text(const Result& r) {
 void write_csv(const fs::path& path, const std::vector<Result>& results) {
   std::ofstream out(path);
   out << "knob,value,seeds,duration_s,dt_over_tc,k_hat,update_interval,relaxation_s,skin,grid,"
+         "dilute_steps,"
          "q_tilde,q_tilde_err,flux_rel_diff,flux_rel_diff_err,wind_rms,restitution_err,"
          "restitution_single_max_err,wall_restitution_err,wall_restitution_single_max_err,"
          "energy_drift,s_per_sim_s,particle_steps_per_s,cpu_s_per_sim_s,wall_s_per_sim_s,"
@@ -515,7 +520,8 @@ void write_csv(const fs::path& path, const std::vector<Result>& results) {
     std::replace(status.begin(), status.end(), '\n', ' ');
     out << r.point->knob << "," << r.point->label << "," << r.runs.size() << "," << num(duration) << ","
         << num(r.dt_over_tc) << "," << num(k.stiffness) << "," << k.update_interval << ","
-        << num(k.relaxation) << "," << num(k.skin) << "," << num(k.grid) << "," << num(r.q) << ","
+        << num(k.relaxation) << "," << num(k.skin) << "," << num(k.grid) << ","
+        << k.dilute_steps << "," << num(r.q) << ","
         << num(r.q_err) << "," << num(r.flux_diff) << "," << num(r.flux_diff_err) << ","
         << num(r.wind_rms) << "," << num(c.e_grain) << "," << num(c.e_grain_spread) << ","
         << num(c.e_wall) << "," << num(c.e_wall_spread) << "," << num(c.energy) << ","
@@ -544,6 +550,7 @@ Style style_of(const std::string& knob) {
       {"relaxation", {{214, 39, 40}, plot::Marker::kTriangleDown}},
       {"skin", {{148, 103, 189}, plot::Marker::kHexagon}},
       {"grid", {{140, 86, 75}, plot::Marker::kDiamond}},
+      {"dilute_steps", {{23, 190, 207}, plot::Marker::kCircle}},
       {"preset", {{227, 119, 194}, plot::Marker::kStar}},
       {"default", {{20, 20, 20}, plot::Marker::kStar}},
       {"reference", {{20, 20, 20}, plot::Marker::kDiamond}},
@@ -568,6 +575,7 @@ double knob_value(const Result& r, const std::string& knob) {
   if (knob == "relaxation") return k.relaxation;
   if (knob == "skin") return k.skin;
   if (knob == "grid") return k.grid;
+  if (knob == "dilute_steps") return k.dilute_steps;
   return 0;
 }
 
@@ -626,7 +634,7 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
   fig.width = 1700;
   fig.height = 1300;
   for (const char* knob : {"dt_fraction", "stiffness", "update_interval", "relaxation", "skin",
-                           "grid", "preset", "default", "reference"}) {
+                           "grid", "dilute_steps", "preset", "default", "reference"}) {
     plot::Series s{axis_title(knob), style_of(knob).color, style_of(knob).marker, false,
                    std::string(knob) != "default" && std::string(knob) != "reference" &&
                        std::string(knob) != "preset",
@@ -637,7 +645,8 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
   fig.legend.push_back({"open: bottom wall", {90, 90, 90}, plot::Marker::kCircle, true, false, {}});
   const std::string cost = "cost: seconds per simulated second (one core)";
   const std::set<std::string> all = {"dt_fraction", "stiffness", "update_interval", "relaxation",
-                                     "skin", "grid", "preset", "default", "reference"};
+                                     "skin", "grid", "dilute_steps", "preset", "default",
+                                     "reference"};
   const std::set<std::string> contact = {"dt_fraction", "stiffness", "skin", "preset", "default",
                                          "reference"};
   const double floor_flux = 1e-4;
