@@ -49,9 +49,10 @@ struct RunSection {
   bool stop_when_settled = false;// end the run once the flux has stopped for settle_window
   double settle_window = 0.5;    // s the flux must stay stopped to count as settled
   double skin = 0.3;             // neighbour-list skin in D_mean (a speed knob: changes only round-off)
-  int dilute_steps = 0;          // > 0: grains that would cross half the skin within this many
+  int dilute_steps = 20;         // > 0: grains that would cross half the skin within this many
                                  // steps leave the Verlet list (its dilute phase; a speed knob:
-                                 // changes only round-off); 0: a plain Verlet list
+                                 // changes only round-off); 0: a plain Verlet list (the default
+                                 // is chosen by instruction counts in saturated transport, README)
   // Numerical preset: "draft", "standard" or "reference" (docs/accuracy.md) sets dt_fraction,
   // wind.update_interval and wind.grid where the scene and --set do not; "" is standard.
   std::string preset;
