@@ -12,8 +12,10 @@
 #    the floor grains frozen, the same dt and skin; the CPU time of its loop (loop time x CPU use).
 # The rate of each is mobile grains x steps / CPU seconds; rounds alternate, each code keeps the
 # best of ROUNDS. Our law is per unit mass (a_i = -(k xi + gamma v_n) n); LAMMPS's is a force with
-# the reduced mass, so Kn = k m(D_mean) and gamma_n = 2 gamma (the same law for equal masses);
-# the walls and frozen grains take meff = m there, so their gamma_n is ours.
+# the reduced mass, so Kn = k m(D_mean) and gamma_n = 2 gamma (the same law for equal masses).
+# The walls take meff = m there, so their gamma_n is ours; a contact with a frozen floor grain
+# (meff = m too) keeps the pair's 2 gamma, twice our damping of it (the work per contact is the
+# same).
 #
 # Usage: bench/lammps_ratio.sh [BUILD_DIR] [STEPS] [ROUNDS]     (not run in CI)
 set -euo pipefail
@@ -23,7 +25,6 @@ steps="${2:-60000}"
 rounds="${3:-2}"
 skin=0.3  # D_mean, run.skin for both codes
 command -v lmp > /dev/null || { echo "lammps_ratio: lmp not found (apt-get install lammps)" >&2; exit 1; }
-[ "$steps" = 60000 ] || echo "lammps_ratio: bench_step times 60000 steps; STEPS applies to LAMMPS only" >&2
 
 export SALTATION_BENCH_CACHE="${SALTATION_LAMMPS_CACHE:-/tmp/saltation-lammps-ratio}"
 mkdir -p "$SALTATION_BENCH_CACHE"
@@ -31,7 +32,8 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
 ours() {  # prints our particle-steps/s
-  SALTATION_BENCH_SET="wind.enabled=false run.skin=$skin" "$build/bench_step" \
+  SALTATION_BENCH_STEPS="$steps" SALTATION_BENCH_SET="wind.enabled=false run.skin=$skin" \
+    "$build/bench_step" \
     --benchmark_filter='grains:500/all_effects:0/' --benchmark_repetitions=1 \
     --benchmark_format=json 2> /dev/null |
     python3 -c "import json,sys; print(json.load(sys.stdin)['benchmarks'][0]['particle_steps_per_s'])"
