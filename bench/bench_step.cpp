@@ -3,11 +3,12 @@
 // perturbation) or with drag and feedback only, and the same bed ten times wider (5 000 grains).
 //
 // The figure is the one summary.json reports for a whole run (particle_steps_per_second: mobile
-// grains x steps / wall seconds), here over a fixed 60 000 steps (0.1 s) of saturated transport:
-// the state after 2 s of simulated time, when the flux has saturated. That state is simulated
-// once and kept in $SALTATION_BENCH_CACHE (default /tmp/saltation-bench-states), one file per case;
-// each repetition starts a World from it, runs 0.01 s (the wind's grain stress relaxes in
-// T_w = 1 ms) and then times the steps, so every repetition does the same work.
+// grains x steps / wall seconds), here over 60 000 steps (0.1 s; $SALTATION_BENCH_STEPS changes
+// that) of saturated transport: the state after 2 s of simulated time, when the flux has
+// saturated. That state is simulated once and kept in $SALTATION_BENCH_CACHE (default
+// /tmp/saltation-bench-states), one file per case; each repetition starts a World from it, runs
+// 0.01 s (the wind's grain stress relaxes in T_w = 1 ms) and then times the steps, so every
+// repetition does the same work.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/model.h"
 #include "core/run.h"
@@ -27,6 +29,12 @@ namespace {
 
 constexpr double kSaturated = 2.0;  // s of transport before the timed steps
 constexpr double kWarmUp = 0.01;    // s after a restart from the kept state
+
+// Timed steps: 60 000, or $SALTATION_BENCH_STEPS (fewer keep a callgrind count short).
+int timed_steps() {
+  const char* env = std::getenv("SALTATION_BENCH_STEPS");
+  return env ? std::atoi(env) : 60000;
+}
 
 std::vector<std::string> case_sets(int grains, bool all_effects, bool extra = true) {
   const int widen = grains / 500;
@@ -114,6 +122,25 @@ void BM_Step(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Step)->ArgsProduct({{500, 5000}, {1, 0}})->ArgNames({"grains", "all_effects"})
-    ->Iterations(60000)->Repetitions(3)->Unit(benchmark::kMicrosecond);
-BENCHMARK_MAIN();
+BENCHMARK(BM_Step)
+    ->ArgsProduct({{500, 5000}, {1, 0}})
+    ->ArgNames({"grains", "all_effects"})
+    ->Iterations(timed_steps())
+    ->Unit(benchmark::kMicrosecond);
+
+// Three repetitions unless --benchmark_repetitions says otherwise (one is enough for an
+// instruction count under callgrind, which is deterministic): Repetitions() in the registration
+// would override the flag.
+int main(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+  char three[] = "--benchmark_repetitions=3";
+  bool given = false;
+  for (const char* a : args) given |= std::string(a).rfind("--benchmark_repetitions", 0) == 0;
+  if (!given) args.insert(args.begin() + 1, three);
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
