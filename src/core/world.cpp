@@ -47,7 +47,8 @@ World::World(const Scene& scene, const Model& model, Grains grains)
       rng_(scene.run.seed),
       theta_(model.theta),
       wind_interval_(scene.wind.update_interval),
-      lift_height_(scene.perturbation.lift_height * model.d_mean) {
+      lift_height_(scene.perturbation.lift_height * model.d_mean),
+      d_sigma_(scene.grains.d_sigma) {
   if (model_.gravity > 0) effects_.push_back("gravity");
   effects_.push_back("contacts");
   effects_.push_back("walls");
@@ -252,7 +253,7 @@ void World::release_triggers(const TriggerSection& trigger) {
   const double hi = std::min(h0 + trigger.height_max * dm, model_.height - dm);
   for (int n = 0; n < trigger.count; ++n) {
     // Diameter from the bed's distribution; a free spot by rejection (a few tries, then anywhere).
-    double d = dm * std::clamp(1.0 + 0.15 * rng_.normal(), 0.5, 1.5);
+    double d = dm * std::clamp(1.0 + d_sigma_ * rng_.normal(), 0.5, 1.5);
     double x = 0, y = 0;
     for (int attempt = 0; attempt < 100; ++attempt) {
       x = rng_.uniform(0.0, model_.width);

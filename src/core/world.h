@@ -122,6 +122,7 @@ class World {
   double last_wind_update_ = 0;
   double settling_damping_ = 0;
   double lift_height_ = 0;
+  double d_sigma_ = 0;  // the bed's relative diameter spread, which trigger grains share
   int perturbations_ = 0;
   // A Shields ramp in progress: theta goes linearly from ramp_from_ at ramp_t0_ to ramp_to_ at ramp_t1_.
   double ramp_t0_ = 0, ramp_t1_ = -1, ramp_from_ = 0, ramp_to_ = 0;

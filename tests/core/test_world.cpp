@@ -126,6 +126,36 @@ TEST(World, TriggerGrainsAreReleasedAboveTheBed) {
   EXPECT_EQ(w.airborne(), 4);
 }
 
+// Trigger grains come from the bed's diameter distribution: a spread of 0 makes them all D_mean,
+// and 0.4 spreads them as N(1, 0.4) clamped to [0.5, 1.5] does (standard deviation 0.32). The
+// spread was once 0.15 whatever grains.d_sigma said.
+TEST(World, TriggerDiametersFollowTheBedsSpread) {
+  for (const double spread : {0.0, 0.4}) {
+    SCOPED_TRACE("d_sigma " + std::to_string(spread));
+    TriggerSection trigger;
+    trigger.count = 40;
+    trigger.height_min = 5, trigger.height_max = 15;
+    Built b = build({"grains.d_sigma=" + std::to_string(spread)}, /*triggers=*/false);
+    World& w = *b.world;
+    const std::size_t before = w.grains().size();
+    w.release_triggers(trigger);
+    const Grains& g = w.grains();
+    ASSERT_EQ(g.size(), before + 40);
+    double sum = 0, sum2 = 0;
+    for (std::size_t i = before; i < g.size(); ++i) {
+      const double r = g.d[i] / b.model.d_mean - 1;
+      sum += r, sum2 += r * r;
+    }
+    const double sd = std::sqrt(sum2 / 40 - (sum / 40) * (sum / 40));
+    if (spread == 0) {
+      EXPECT_EQ(sd, 0.0);
+    } else {
+      EXPECT_GT(sd, 0.24);  // 0.15 gives 0.15; 0.32 within its sampling spread for 40 grains
+      EXPECT_LT(sd, 0.40);
+    }
+  }
+}
+
 TEST(World, PerturbationLiftsSurfaceGrainsByOneDiameter) {
   Built b = build({}, /*triggers=*/false);
   World& w = *b.world;
