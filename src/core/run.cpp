@@ -131,7 +131,8 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
       }
       if (w.time() + eps >= duration) break;
       w.step();
-      if ((w.steps() & 1023) == 0 && stop_requested_ && stop_requested_()) {
+      if ((w.steps() & 1023) != 0) continue;  // what follows is looked at every 1024 steps
+      if (stop_requested_ && stop_requested_()) {
         interrupted_ = true;
         std::ostringstream what;
         what << "interrupted at t = " << w.time() << " s (step " << w.steps() << ") of " << duration
@@ -139,7 +140,7 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
         interruption = what.str();
         break;
       }
-      if (progress && (w.steps() & 1023) == 0 && clock::now() - last_progress > std::chrono::milliseconds(500)) {
+      if (progress && clock::now() - last_progress > std::chrono::milliseconds(500)) {
         last_progress = clock::now();
         const double wall = std::chrono::duration<double>(last_progress - start).count();
         progress({w.time(), duration, w.steps(), wall, w.flux() / model_.q_unit, w.airborne()});
