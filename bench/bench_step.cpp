@@ -103,10 +103,9 @@ void BM_Step(benchmark::State& state) {
       case_sets(static_cast<int>(state.range(0)), state.range(1) != 0);
   const Scene scene = case_scene(sets);
   const Model model = resolve_model(scene);
-  World world(scene, model,
-              saturated_grains(case_sets(static_cast<int>(state.range(0)), state.range(1) != 0,
-                                         false),
-                               model));
+  World world(model,
+              saturated_grains(
+                  case_sets(static_cast<int>(state.range(0)), state.range(1) != 0, false), model));
   while (world.time() < kWarmUp) world.step();
   const double mobile = static_cast<double>(world.grains().mobile());
   const long builds = world.neighbors().builds();

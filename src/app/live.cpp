@@ -1,13 +1,9 @@
 // `saltation live`, `saltation render` (replay) and `saltation export`.
 //
-// Run-time switches: World has no setter for lift, feedback or the periodic perturbation, and
-// the core is not ours to change, so switching one rebuilds the World from a modified Scene
-// around the current grains (positions, velocities, everything in Grains). The session keeps
-// its own clock on top (t = offset + world time), shifts the scene's remaining [[event]]s to the
-// new world's time, and reseeds it (seed + rebuild count). What a rebuild resets: the relaxed
-// grain stress of the feedback (it starts again from the log profile and relaxes back within
-// wind.relaxation, 1 ms by default) and the phase of the periodic perturbation (the next one
-// comes perturbation.interval after the switch).
+// The live session drives the same run loop as `saltation run` (core::Run, open-ended): the
+// recorder samples on the same schedule and the outputs are the same files. Switches act on the
+// running World (World::set_lift and the others), so the grains, the wind's relaxed grain stress
+// and the random numbers carry on; the session adds its own block to summary.json.
 #include "app/live.h"
 
 #include <poll.h>
@@ -297,26 +293,33 @@ struct LiveArgs {
 
 enum class EndReason { kQuit, kScriptEnd, kSignal, kHangup, kNumerical, kError };
 
+class Session;
+
+/// The session's frames from the run: to the recording under way and to the trajectory.
+class SessionFrames final : public SnapshotSink {
+ public:
+  explicit SessionFrames(Session& s) : s_(s) {}
+  void consume(Snapshot snapshot) override;
+  void finish() override {}
+
+ private:
+  Session& s_;
+};
+
 class Session {
  public:
   Session(const Scene& scene, const LiveArgs& args, fs::path out)
-      : scene_(scene), current_(scene), args_(args), out_(std::move(out)) {
-    model_ = resolve_model(scene_);
-    if (scene_.wind.enabled && scene_.wind.lift > 0 && scene_.wind.drag == DragLaw::kNone)
-      throw SceneError{scene_.where("wind.lift") +
-                       ": lift is c_l C_d and needs a drag law (wind.drag = cheng or durst)"};
-    if (scene_.grains.floor == Floor::kFlat && scene_.grains.count > 0)
-      warnings_.push_back("grains.floor = flat: the bed can slide under the wind");
-    Grains grains = make_bed(scene_, model_, args.no_bed_cache ? "" : args.bed_cache, &bed_);
-    world_ = std::make_unique<World>(scene_, model_, std::move(grains));
-    world_->release_triggers(scene_.trigger);
-    recorder_ = std::make_unique<Recorder>(scene_, model_);
+      : scene_(scene), args_(args), out_(std::move(out)) {
+    RunOptions options;
+    options.bed_cache = args.no_bed_cache ? "" : args.bed_cache;
+    options.open_ended = true;
+    run_ = std::make_unique<Run>(scene_, options);
     lift_on_ = scene_.wind.lift > 0 ? scene_.wind.lift : kLiftOn;
     perturb_on_ =
         scene_.perturbation.probability > 0 ? scene_.perturbation.probability : kPerturbOn;
     view_ = scene_.render;
     view_.movie.clear();
-    frame_dt_ = 1.0 / (scene_.render.fps > 0 ? scene_.render.fps : 30.0);
+    frame_dt_ = 1.0 / scene_.render.fps;
     start_ = Clock::now();
     has_scene_captions_ = std::any_of(scene_.events.begin(), scene_.events.end(),
                                       [](const Event& e) { return e.kind == EventKind::kCaption; });
@@ -325,30 +328,28 @@ class Session {
 
   void open_trajectory(const std::string& path) {
     trajectory_ = std::make_unique<TrajectorySink>(
-        path, trajectory_header(scene_, model_, world_->effects()));
+        path, trajectory_header(scene_, model(), world().effects()));
+    connect_frames();
   }
 
-  const World& world() const { return *world_; }
-  const Model& model() const { return model_; }
-  const BedInfo& bed() const { return bed_; }
-  const std::vector<std::string>& warnings() const { return warnings_; }
-  double now() const { return t_offset_ + world_->time(); }
-  double q_tilde() const { return model_.q_unit > 0 ? world_->flux() / model_.q_unit : 0.0; }
+  const World& world() const { return run_->world(); }
+  const Model& model() const { return run_->model(); }
+  const BedInfo& bed() const { return run_->bed(); }
+  const std::vector<std::string>& warnings() const { return run_->warnings(); }
+  double now() const { return world().time(); }
+  double q_tilde() const { return model().q_unit > 0 ? world().flux() / model().q_unit : 0.0; }
+  const Effects& effects() const { return world().model().effects; }
 
   // ---- Simulation ----
 
   /// Steps until the session time reaches `target`, the deadline passes or a signal comes;
   /// true when the target was reached.
   bool advance(double target, std::optional<Clock::time_point> deadline = std::nullopt) {
-    const double eps = 0.5 * model_.dt;
-    long n = 0;
-    for (;;) {
-      due();
-      if (now() + eps >= target) return true;
-      if (term::pending_signal() != 0) return false;
-      if ((++n & 63) == 0 && deadline && Clock::now() >= *deadline) return false;
-      world_->step();
-    }
+    const bool reached = run_->advance_to(target, [&] {
+      return term::pending_signal() != 0 || (deadline && Clock::now() >= *deadline);
+    });
+    follow_scene_caption();
+    return reached;
   }
 
   void set_shields(double theta, const std::string& how) {
@@ -356,10 +357,11 @@ class Session {
       message("this scene has no [wind] table: no wind to change");
       return;
     }
-    world_->set_shields(std::max(0.0, theta));
-    log(how + " theta = " + format("%.4g", world_->theta()));
-    message("wind: theta = " + format("%.4f", world_->theta()) +
-            ", u* = " + format("%.3f", world_->u_star()) + " m/s");
+    World& w = run_->world_mutable();
+    w.set_shields(std::max(0.0, theta));
+    log(how + " theta = " + format("%.4g", w.theta()));
+    message("wind: theta = " + format("%.4f", w.theta()) + ", u* = " + format("%.3f", w.u_star()) +
+            " m/s");
   }
 
   void set_lift(double c) {
@@ -368,51 +370,55 @@ class Session {
       message("lift needs a drag law (wind.drag = none in this scene)");
       return;
     }
-    if (c == current_.wind.lift) return;
-    current_.wind.lift = c;
-    rebuild("lift c_l = " + format("%.4g", c));
+    if (c == effects().lift) return;
+    run_->world_mutable().set_lift(c);
+    log("lift c_l = " + format("%.4g", c));
     message(c > 0 ? "lift on (c_l = " + format("%.3f", c) + ")" : "lift off");
   }
 
   void set_feedback(bool on) {
     if (!wind_check("feedback")) return;
-    if (on == current_.wind.feedback) return;
-    current_.wind.feedback = on;
-    rebuild(std::string("feedback ") + (on ? "on" : "off"));
+    if (scene_.wind.drag == DragLaw::kNone) {
+      message("the feedback is the grains' drag on the wind: it needs a drag law");
+      return;
+    }
+    if (on == effects().feedback) return;
+    run_->world_mutable().set_feedback(on);
+    log(std::string("feedback ") + (on ? "on" : "off"));
     message(std::string("grain-stress feedback ") + (on ? "on" : "off"));
   }
 
   void set_perturbation(double probability, std::optional<double> interval = std::nullopt) {
-    const bool same_interval = !interval || *interval == current_.perturbation.interval;
-    if (probability == current_.perturbation.probability && same_interval) return;
-    current_.perturbation.probability = probability;
-    if (interval) current_.perturbation.interval = *interval;
-    rebuild("periodic perturbation c = " + format("%.3g", probability) + " every " +
-            format("%.3g", current_.perturbation.interval) + " s");
+    const Perturbation& now = effects().perturbation;
+    const double every = interval.value_or(now.interval);
+    if (probability == now.probability && every == now.interval) return;
+    run_->world_mutable().set_periodic_perturbation(probability, every);
+    log("periodic perturbation c = " + format("%.3g", probability) + " every " +
+        format("%.3g", every) + " s");
     message(probability > 0 ? "periodic perturbation on: c = " + format("%.2f", probability) +
-                                  " every " + format("%.3g", current_.perturbation.interval) + " s"
+                                  " every " + format("%.3g", every) + " s"
                             : "periodic perturbation off");
   }
 
   void set_perturbation_interval(double interval) {
-    set_perturbation(current_.perturbation.probability, interval);
+    set_perturbation(effects().perturbation.probability, interval);
   }
 
   void perturb(std::optional<double> probability) {
     const double c =
         probability ? *probability
-                    : (current_.perturbation.probability > 0 ? current_.perturbation.probability
-                                                             : perturb_on_);
-    const int lifted = world_->perturb(c);
+                    : (effects().perturbation.probability > 0 ? effects().perturbation.probability
+                                                              : perturb_on_);
+    const int lifted = run_->world_mutable().perturb(c);
     log("perturb c = " + format("%.3g", c) + ": " + std::to_string(lifted) + " grains lifted");
     message("perturbation: " + std::to_string(lifted) +
             " surface grains lifted (c = " + format("%.2f", c) + ")");
   }
 
-  void toggle_lift() { set_lift(current_.wind.lift > 0 ? 0.0 : lift_on_); }
-  void toggle_feedback() { set_feedback(!current_.wind.feedback); }
+  void toggle_lift() { set_lift(effects().lift > 0 ? 0.0 : lift_on_); }
+  void toggle_feedback() { set_feedback(!effects().feedback); }
   void toggle_perturbation() {
-    set_perturbation(current_.perturbation.probability > 0 ? 0.0 : perturb_on_);
+    set_perturbation(effects().perturbation.probability > 0 ? 0.0 : perturb_on_);
   }
 
   // ---- View ----
@@ -437,8 +443,8 @@ class Session {
       if (kOverlayCycle[i] == view_.overlays) k = i + 1;
     set_overlays(kOverlayCycle[k % kOverlayCycle.size()]);
   }
-  double full_width() const { return model_.width / model_.d_mean; }
-  double full_height() const { return model_.height / model_.d_mean; }
+  double full_width() const { return model().width / model().d_mean; }
+  double full_height() const { return model().height / model().d_mean; }
   double view_width() const { return view_.view_width > 0 ? view_.view_width : full_width(); }
   /// aspect = frame height / frame width of the display.
   void zoom(double factor, double aspect) {
@@ -485,9 +491,7 @@ class Session {
   // s.caption stays empty: draw_full puts caption_ (scene or script) on the recorded frames and
   // snapshots, and the terminal's view goes without.
   Snapshot snapshot() const {
-    Snapshot s = take_snapshot(*world_, next_frame_, q_tilde());
-    s.t = now();
-    return s;
+    return take_snapshot(world(), run_->next_frame(), q_tilde());
   }
 
   /// A PNG of the current state at the scene's render size with the current view.
@@ -583,7 +587,7 @@ class Session {
   void follow_scene_caption() {
     if (!has_scene_captions_) return;
     // Half a step early, as every time the session reaches: round-off must not lose a frame.
-    std::string in_force = caption_at(scene_, now() + 0.5 * model_.dt);
+    std::string in_force = caption_at(scene_, now() + 0.5 * model().dt);
     if (in_force == scene_caption_) return;
     scene_caption_ = in_force;
     caption_ = std::move(in_force);
@@ -596,7 +600,7 @@ class Session {
 
   std::string effects_text() const {
     std::vector<std::string> on;
-    for (const auto& e : world_->effects()) {
+    for (const auto& e : world().effects()) {
       if (e.rfind("drag_", 0) == 0)
         on.push_back("drag");
       else if (e == "lift")
@@ -606,7 +610,7 @@ class Session {
       else if (e == "wind_feedback")
         on.push_back("feedback");
       else if (e == "perturbation")
-        on.push_back("perturb c=" + format("%.2g", current_.perturbation.probability));
+        on.push_back("perturb c=" + format("%.2g", effects().perturbation.probability));
       else if (e == "events")
         on.push_back("events");
     }
@@ -617,7 +621,7 @@ class Session {
     char s[200];
     const double q = std::abs(q_tilde()) < 5e-7 ? 0.0 : q_tilde();  // no "-0.000000"
     std::snprintf(s, sizeof s, "t=%.4f theta=%.5f u*=%.4f q~=%.6f airborne=%d", now(),
-                  world_->theta(), world_->u_star(), q, world_->airborne());
+                  world().theta(), world().u_star(), q, world().airborne());
     return s;
   }
 
@@ -636,23 +640,32 @@ class Session {
 
   // ---- Outputs ----
 
-  /// Writes timeseries.csv, profiles.csv, the frame manifest and summary.json.
+  /// Writes timeseries.csv, profiles.csv and summary.json, through the run, with the session's
+  /// own block; ends the recording under way (its movie is made now) and the trajectory.
   json write_outputs(EndReason reason, const std::string& detail, const std::string& mode) {
     if (trajectory_) {
       try {
         trajectory_->finish();
       } catch (const std::exception& e) {
-        warnings_.push_back(e.what());
+        run_->warn(e.what());
       }
     }
 #ifdef SALTATION_HAVE_RENDER
-    if (recording_) stop_recording();  // the session ends: the recording's movie is made now
+    if (recording_) stop_recording();
 #endif
-    write_timeseries((out_ / "timeseries.csv").string(), samples_);
-    write_profiles((out_ / "profiles.csv").string(), recorder_->profiles());
-    json doc = summary(reason, detail, mode);
-    write_json((out_ / "summary.json").string(), doc);
-    return doc;
+    if (reason == EndReason::kNumerical || reason == EndReason::kError) run_->fail(detail);
+    if (reason == EndReason::kSignal || reason == EndReason::kHangup)
+      run_->interrupt(
+          std::string(reason == EndReason::kHangup ? "the terminal was closed" : "a signal") +
+          " at t = " + format("%.6g", now()) + " s");
+    return run_->write_outputs(out_.string(), {{"session", session_block(reason, mode)}});
+  }
+
+  /// A frame of the run, at the run's frame times.
+  void on_frame(Snapshot s) {
+    follow_scene_caption();
+    if (recording()) record_frame(s);
+    if (trajectory_) trajectory_->consume(std::move(s));
   }
 
   const fs::path& out() const {
@@ -693,47 +706,6 @@ class Session {
     return s;
   }
 
-  /// Everything due at the current time: a time-series row, a profile sample, a frame.
-  void due() {
-    follow_scene_caption();
-    const double t = now(), eps = 0.5 * model_.dt;
-    const double out_dt = scene_.run.output_interval;
-    if (t + eps >= static_cast<double>(next_sample_) * out_dt) {
-      world_->check();
-      world_->refresh_bed_height();
-      Sample s;
-      s.t = t;
-      s.theta = world_->theta();
-      s.q = world_->flux();
-      s.q_tilde = s.q / model_.q_unit;
-      s.q_tilde_air = world_->flux_above_bed() / model_.q_unit;
-      s.airborne = world_->airborne();
-      s.h0 = world_->h0();
-      s.kinetic_energy = world_->kinetic_energy();
-      samples_.push_back(s);
-      while (t + eps >= static_cast<double>(next_sample_) * out_dt) ++next_sample_;
-    }
-    const double prof_start = scene_.measure.start >= 0 ? scene_.measure.start : 0.0;
-    if (t + eps >=
-        prof_start + static_cast<double>(next_profile_) * scene_.measure.profile_interval) {
-      recorder_->sample_profiles(*world_);
-      while (t + eps >=
-             prof_start + static_cast<double>(next_profile_) * scene_.measure.profile_interval)
-        ++next_profile_;
-    }
-    if (t + eps >= static_cast<double>(next_frame_) * frame_dt_) {
-      while (t + eps >= static_cast<double>(next_frame_ + 1) * frame_dt_) ++next_frame_;
-      const RenderSection& rs = scene_.render;
-      const bool in_window = t + eps >= rs.t_start && (rs.t_end < 0 || t - eps <= rs.t_end);
-      if (in_window && (trajectory_ || recording())) {
-        Snapshot s = snapshot();
-        if (recording()) record_frame(s);
-        if (trajectory_) trajectory_->consume(std::move(s));
-      }
-      ++next_frame_;
-    }
-  }
-
 #ifdef SALTATION_HAVE_RENDER
   struct Recording {
     int number = 0;
@@ -768,12 +740,14 @@ class Session {
             (r->ffmpeg.empty() ? " (ffmpeg not on PATH: frames only)"
                                : "; the movie is made when it stops"));
     recording_ = std::move(r);
+    connect_frames();
   }
 
   /// Ends the recording: its manifest, its movie; returns (and keeps) where they went.
   std::string stop_recording() {
     std::unique_ptr<Recording> r = std::move(recording_);
     if (!r) return "";
+    connect_frames();
     std::string movie_note;
     bool movie_written = false;
     if (r->movie && r->movie_error.empty()) {
@@ -848,152 +822,43 @@ class Session {
   void record_frame(const Snapshot&) {}
 #endif
 
-  /// A new World from the current scene around the current grains (see the top of the file).
-  void rebuild(const std::string& why) {
-    const double t = now();
-    Scene s = current_;
-    s.wind.shields = world_->theta();
-    s.run.seed = scene_.run.seed + 7919ull * static_cast<std::uint64_t>(++rebuilds_);
-    s.events.clear();
-    for (Event e : scene_.events) {
-      if (e.t_end > e.t && e.t_end > t) {  // a ramp not finished yet: the rest of it from now
-        e.t = std::max(0.0, e.t - t);
-        e.t_end -= t;
-        s.events.push_back(e);
-      } else if (e.t > t) {
-        e.t -= t;
-        if (e.t_end > 0) e.t_end -= t;
-        s.events.push_back(e);
-      }
-    }
-    Model m = resolve_model(s);
-    Grains grains = world_->grains();
-    steps_offset_ += world_->steps();
-    perturbations_offset_ += world_->perturbations();
-    t_offset_ = t;
-    world_ = std::make_unique<World>(s, m, std::move(grains));
-    model_ = m;
-    log(why);
-  }
-
-  json summary(EndReason reason, const std::string& detail, const std::string& mode) const {
-    const World& w = *world_;
-    const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
-    const double t_end = now();
-    // Saturated flux over the window [measure.start or 0.4 t_end, t_end], block-averaged.
-    const double window = scene_.measure.start >= 0 ? scene_.measure.start : 0.4 * t_end;
-    std::vector<double> q;
-    double t0 = 0, t1 = 0;
-    for (const Sample& s : samples_) {
-      if (s.t < window) continue;
-      if (q.empty()) t0 = s.t;
-      t1 = s.t;
-      q.push_back(s.q_tilde);
-    }
-    double mean = 0, err = 0;
-    for (double v : q) mean += v;
-    if (!q.empty()) mean /= static_cast<double>(q.size());
-    const int nb = std::min<int>(scene_.measure.blocks, static_cast<int>(q.size()));
-    if (nb >= 2) {
-      const std::size_t per = q.size() / static_cast<std::size_t>(nb);
-      double ss = 0;
-      for (int b = 0; b < nb; ++b) {
-        double bs = 0;
-        for (std::size_t k = 0; k < per; ++k) bs += q[static_cast<std::size_t>(b) * per + k];
-        ss += std::pow(bs / static_cast<double>(per) - mean, 2);
-      }
-      err = std::sqrt(ss / (nb * (nb - 1.0)));
-    }
-    auto stopped = [&](const Sample& s) {
-      return std::abs(s.q_tilde) < scene_.measure.stop_flux && s.airborne == 0;
-    };
-    std::optional<double> settled;
-    if (!samples_.empty() && stopped(samples_.back())) {
-      std::size_t k = samples_.size() - 1;
-      while (k > 0 && stopped(samples_[k - 1])) --k;
-      settled = samples_[k].t;
-    }
-    const long steps = steps_offset_ + w.steps();
-    const double particle_steps =
-        static_cast<double>(w.grains().mobile()) * static_cast<double>(steps);
-    const char* status = reason == EndReason::kQuit || reason == EndReason::kScriptEnd ? "ok"
-                         : reason == EndReason::kNumerical                             ? "failed"
-                         : reason == EndReason::kError                                 ? "error"
-                                                       : "interrupted";
+  /// The session's block of summary.json: how it ran and ended, and what it made.
+  json session_block(EndReason reason, const std::string& mode) const {
     const char* ended = reason == EndReason::kQuit        ? "quit"
                         : reason == EndReason::kScriptEnd ? "end of script"
                         : reason == EndReason::kSignal    ? "signal"
                         : reason == EndReason::kHangup    ? "terminal closed"
                         : reason == EndReason::kNumerical ? "numerical failure"
                                                           : "error";
-    json j;
-    j["scene"] = scene_.name;
-    j["source"] = scene_.source;
-    j["version"] = SALTATION_VERSION;
-    j["status"] = status;
-    if (!detail.empty()) j["error"] = detail;
-    j["parameters"] = {{"u_star", model_.shear_velocity(scene_.wind.shields)},
-                       {"theta", scene_.wind.shields},
-                       {"theta_final", w.theta()},
-                       {"dt", model_.dt},
-                       {"dt_over_t_c", model_.dt / model_.t_contact},
-                       {"t_c", model_.t_contact},
-                       {"k_hat", scene_.contact.stiffness},
-                       {"k", model_.grain.k},
-                       {"gamma", model_.grain.gamma},
-                       {"restitution", model_.restitution},
-                       {"restitution_wall", model_.restitution_bottom},
-                       {"N", w.grains().mobile()},
-                       {"N_floor", w.grains().n_fixed},
-                       {"seed", scene_.run.seed},
-                       {"d_mean", model_.d_mean},
-                       {"width", model_.width},
-                       {"height", model_.height},
-                       {"q_unit", model_.q_unit}};
-    j["effects"] = w.effects();
-    j["warnings"] = warnings_;
-    j["bed"] = {{"from_cache", bed_.from_cache}, {"cache_file", bed_.cache_file}};
-    j["saturated_flux"] = {{"q_tilde", mean}, {"error", err},        {"t_start", t0},
-                           {"t_end", t1},     {"samples", q.size()}, {"blocks", std::max(nb, 0)}};
-    j["settled"] = settled.has_value();
-    j["settling_time"] = settled ? json(*settled) : json(nullptr);
-    j["perturbations"] = perturbations_offset_ + w.perturbations();
-    j["t_end"] = t_end;
-    j["steps"] = steps;
-    j["wall_seconds"] = wall;
-    j["particle_steps_per_second"] = wall > 0 ? particle_steps / wall : 0.0;
-    j["session"] = {{"mode", mode},
-                    {"ended", ended},
-                    {"actions", actions_},
-                    {"world_rebuilds", rebuilds_},
-                    {"frames_recorded", frames_recorded_},
-                    {"recordings", recordings_},
-                    {"color_range_locked", color_locked_},
-                    {"snapshots", snapshots_},
-                    {"trajectory", trajectory_ ? json(args_.trajectory) : json(nullptr)},
-                    {"final",
-                     {{"lift", current_.wind.lift},
-                      {"feedback", current_.wind.feedback},
-                      {"perturbation_probability", current_.perturbation.probability},
-                      {"perturbation_interval", current_.perturbation.interval}}}};
-    return j;
+    const Effects& e = effects();
+    return {{"mode", mode},
+            {"ended", ended},
+            {"actions", actions_},
+            {"frames_recorded", frames_recorded_},
+            {"recordings", recordings_},
+            {"color_range_locked", color_locked_},
+            {"snapshots", snapshots_},
+            {"trajectory", trajectory_ ? json(args_.trajectory) : json(nullptr)},
+            {"final",
+             {{"lift", e.lift},
+              {"feedback", e.feedback},
+              {"perturbation_probability", e.perturbation.probability},
+              {"perturbation_interval", e.perturbation.interval}}}};
   }
 
-  Scene scene_;    // as loaded
-  Scene current_;  // with the switches of the session
+  /// The run hands frames to the session only while something takes them: no copies otherwise.
+  void connect_frames() {
+    if (recording() || trajectory_)
+      run_->set_sinks({&frames_});
+    else
+      run_->set_sinks({});
+  }
+
+  Scene scene_;
   LiveArgs args_;
   fs::path out_;
-  Model model_;
-  BedInfo bed_;
-  std::unique_ptr<World> world_;
-  std::unique_ptr<Recorder> recorder_;  // profiles only; the time series is samples_
-  std::vector<Sample> samples_;
-  std::vector<std::string> warnings_;
-  double t_offset_ = 0;
-  long steps_offset_ = 0;
-  int perturbations_offset_ = 0;
-  int rebuilds_ = 0;
-  long next_sample_ = 0, next_profile_ = 0, next_frame_ = 0;
+  std::unique_ptr<Run> run_;
+  SessionFrames frames_{*this};
   double frame_dt_ = 1.0 / 30;
   double lift_on_ = kLiftOn, perturb_on_ = kPerturbOn;
   long frames_recorded_ = 0;      // by the recordings that have stopped
@@ -1017,6 +882,10 @@ class Session {
   std::unique_ptr<Recording> recording_;  // the one under way
 #endif
 };
+
+void SessionFrames::consume(Snapshot snapshot) {
+  s_.on_frame(std::move(snapshot));
+}
 
 // ---- Running script commands ---------------------------------------------------------------
 

@@ -352,7 +352,7 @@ void restitution_check(ContactCheck& c, bool pair) {
     else
       toml += grain_toml(x, 0.5 * d + gap, 0, -v);
     const Scene scene = parse_scene(toml, "collision.toml", c.sets);
-    World w(scene, m, make_bed(scene, m, ""));
+    World w(m, make_bed(scene, m, ""));
     const double ratio = impact_restitution(w, pair) / e;
     mean += ratio / kPhases;
     spread = std::max(spread, std::abs(ratio - 1.0));
@@ -377,7 +377,7 @@ void gas_check(ContactCheck& c, double contact_times) {
       grains.add((4 * i + 2) * d, (4 * j + 2) * d, s * std::cos(a), s * std::sin(a), d, model.rho_s,
                  false);
     }
-  World w(scene, model, std::move(grains));
+  World w(model, std::move(grains));
   const double e0 = w.kinetic_energy() + contact_energy(model, w.neighbors(), w.grains());
   const long steps = std::lround(contact_times * model.t_contact / model.dt);
   double worst = 0;

@@ -63,14 +63,11 @@ void place_loose(Rng& rng, const Scene& sc, const Model& m, Grains& g) {
 }
 
 // Settle under gravity, with a viscous damping that only speeds this preparation up.
-void settle(const Scene& sc, const Model& m, Grains& g, BedInfo& info) {
-  Scene quiet = sc;
-  quiet.wind.enabled = false;
-  quiet.events.clear();
-  quiet.perturbation.probability = 0;
-  Model qm = m;
-  qm.wind_on = false;
-  World world(quiet, qm, std::move(g));
+void settle(const Model& m, Grains& g, BedInfo& info) {
+  Model quiet = m;  // gravity, contacts and walls only
+  quiet.wind_on = false;
+  quiet.effects = Effects{};
+  World world(quiet, std::move(g));
   world.set_settling_damping(100.0);  // 1/s: terminal speed g/c = 0.1 m/s, decay time 10 ms
   const double v_stop = 0.01 * m.rest_speed;
   const long check_every = std::max(1L, static_cast<long>(1e-3 / m.dt));
@@ -179,7 +176,7 @@ Grains make_bed(const Scene& sc, const Model& m, const std::string& cache_dir, B
       Rng rng(sc.grains.bed_seed.value_or(sc.run.seed));
       if (sc.grains.floor == Floor::kRough) lay_floor(rng, sc, m, g);
       place_loose(rng, sc, m, g);
-      settle(sc, m, g, info);
+      settle(m, g, info);
       if (!cache_dir.empty()) {
         std::error_code ec;
         std::filesystem::create_directories(cache_dir, ec);

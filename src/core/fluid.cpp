@@ -32,25 +32,37 @@ inline FluidAccel relative_accel(const Law& law, double drag_scale, double lift_
 
 }  // namespace
 
-FluidForces::FluidForces(const Model& model, DragLaw law, double lift, bool feedback,
-                         DragIntegrator integrator, bool exposure)
-    : law_(law),
-      integrator_(integrator),
+FluidForces::FluidForces(const Model& model)
+    : law_(model.effects.drag),
+      integrator_(model.effects.drag_integrator),
       rho_a_(model.rho_a),
       mu_(model.mu),
       d_mean_(model.d_mean),
       rho_s_(model.rho_s),
       dt_(model.dt),
-      lift_(lift),
-      lift_scale_(3.0 * model.rho_a * lift / (2.0 * model.rho_s)),
-      feedback_(feedback),
-      exposure_(exposure) {
-  if (law == DragLaw::kNone)
+      feedback_(model.effects.feedback),
+      exposure_(model.effects.exposure) {
+  if (law_ == DragLaw::kNone)
     throw std::logic_error("FluidForces: no drag law (the world builds no fluid pass then)");
-  pass_ = pick<kForces>(law, lift > 0, feedback, exposure);
-  step_ = integrator == DragIntegrator::kExponential
-              ? pick<kExponentialStep>(law, lift > 0, feedback, exposure)
-              : pick<kExplicitStep>(law, lift > 0, feedback, exposure);
+  set_lift(model.effects.lift);
+}
+
+void FluidForces::set_lift(double c_l) {
+  lift_ = c_l;
+  lift_scale_ = 3.0 * rho_a_ * c_l / (2.0 * rho_s_);
+  pick_passes();
+}
+
+void FluidForces::set_feedback(bool on) {
+  feedback_ = on;
+  pick_passes();
+}
+
+void FluidForces::pick_passes() {
+  pass_ = pick<kForces>(law_, lift_ > 0, feedback_, exposure_);
+  step_ = integrator_ == DragIntegrator::kExponential
+              ? pick<kExponentialStep>(law_, lift_ > 0, feedback_, exposure_)
+              : pick<kExplicitStep>(law_, lift_ > 0, feedback_, exposure_);
 }
 
 // One compiled pass per combination of effects (no per-grain branch on what is switched off).

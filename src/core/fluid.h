@@ -20,11 +20,14 @@ struct FluidAccel {
 
 class FluidForces {
  public:
-  /// lift: c_l (C_l = c_l C_d; 0 = off); feedback: tally the grain stress for the profile;
-  /// integrator: how the step integrates the drag (see step()); exposure: drag and lift on the
-  /// exposed caps of grains whose centre is at or below h0 and whose top is above it.
-  FluidForces(const Model& model, DragLaw law, double lift, bool feedback,
-              DragIntegrator integrator = DragIntegrator::kExponential, bool exposure = false);
+  /// The model's drag law and integrator (see step()), lift (C_l = c_l C_d), exposure (drag and
+  /// lift on the exposed caps of grains whose centre is at or below h0 and whose top is above
+  /// it) and feedback (tally the grain stress for the profile). Needs a drag law.
+  explicit FluidForces(const Model& model);
+  /// Switches lift (c_l; 0 = off) or the grain-stress tally: the pass is picked again, so an
+  /// effect switched off costs nothing.
+  void set_lift(double c_l);
+  void set_feedback(bool on);
 
   /// Adds drag and lift to g.ax/g.ay of every mobile grain (velocities: the predicted ones) and,
   /// with feedback, tallies the grain stress into the profile: the forces as they are, for
@@ -45,6 +48,7 @@ class FluidForces {
   FluidAccel accel(const Grains& g, const WindProfile& wind, std::size_t i) const;
 
   bool lift_on() const { return lift_ > 0; }
+  double lift() const { return lift_; }
   bool feedback_on() const { return feedback_; }
   bool exposure_on() const { return exposure_; }
   DragLaw law() const { return law_; }
@@ -62,6 +66,7 @@ class FluidForces {
   static Pass pick(DragLaw law, bool lift, bool feedback, bool exposure);
   template <class Law, int kMode, bool... kOn>
   static Pass pick_flags(const bool* on);
+  void pick_passes();
   template <bool kLift>
   void expose(const Grains& g, const WindProfile& wind, double* rx, double* dudy);
 
@@ -69,8 +74,9 @@ class FluidForces {
   DragIntegrator integrator_;
   double rho_a_, mu_, d_mean_, rho_s_;
   double dt_;          // s, the step
-  double lift_;        // c_l
-  double lift_scale_;  // 3 rho_a c_l / (2 rho_s): lift acceleration per (C_d|v_r|) (u - v_x)/|v_r| u'
+  double lift_ = 0;    // c_l
+  double lift_scale_ =
+      0;  // 3 rho_a c_l / (2 rho_s): lift acceleration per (C_d|v_r|) (u - v_x)/|v_r| u'
   bool feedback_;
   bool exposure_;
   std::vector<double> drag_scale_;  // 1/m, 3 rho_a / (4 rho_s d_i)

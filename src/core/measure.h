@@ -74,6 +74,8 @@ class Recorder {
   const std::vector<Sample>& samples() const { return samples_; }
   /// Start of the stationary window (s).
   double window_start() const { return window_start_; }
+  /// Moves the start of the stationary window (an open-ended run knows it only at its end).
+  void set_window_start(double t) { window_start_ = t; }
   SaturatedFlux saturated_flux() const;
   /// The time after which the flux stayed stopped to the end of the series, if it stopped.
   std::optional<double> settling_time() const;

@@ -81,6 +81,31 @@ void check_step_count(const Scene& sc, const Model& m) {
   if (sc.grains.count > 0) steps("the bed's settling", kSettleTimeMax, kMaxSettleSteps);
 }
 
+// The effects a scene names, each with what it needs (lift, exposure and feedback need drag).
+Effects resolve_effects(const Scene& sc, const Model& m) {
+  Effects e;
+  if (sc.wind.enabled) {
+    if (sc.wind.lift > 0 && sc.wind.drag == DragLaw::kNone)
+      throw SceneError{sc.where("wind.lift") +
+                       ": lift is c_l C_d and needs a drag law (wind.drag = cheng or durst)"};
+    e.drag = sc.wind.drag;
+    e.drag_integrator = sc.wind.drag_integrator;
+    const bool drag = e.drag != DragLaw::kNone;
+    e.lift = sc.wind.lift;
+    e.exposure = sc.wind.exposure && drag;
+    e.feedback = sc.wind.feedback && drag;  // without drag there is no grain stress
+  }
+  e.perturbation = {sc.perturbation.probability, sc.perturbation.interval,
+                    sc.perturbation.lift_height * m.d_mean};
+  // Captions only label the frames (caption_at): leaving them out keeps them from reaching the
+  // world's timeline, where any event that is not a perturbation sets the Shields number.
+  for (const Event& ev : sc.events)
+    if (ev.kind != EventKind::kCaption) e.events.push_back(ev);
+  std::stable_sort(e.events.begin(), e.events.end(),
+                   [](const Event& a, const Event& b) { return a.t < b.t; });
+  return e;
+}
+
 }  // namespace
 
 Model resolve_model(const Scene& sc) {
@@ -146,6 +171,12 @@ Model resolve_model(const Scene& sc) {
     throw SceneError{sc.where("fluid.density") + ": must be below grains.density (got " +
                      fmt(m.rho_a) + " >= " + fmt(m.rho_s) + " kg/m^3)"};
   }
+  m.d_sigma = sc.grains.d_sigma;
+  m.wind_grid = sc.wind.grid * m.d_mean;
+  m.relaxation = sc.wind.relaxation;
+  m.wind_update_interval = sc.wind.update_interval;
+  m.seed = sc.run.seed;
+  m.effects = resolve_effects(sc, m);
   return m;
 }
 

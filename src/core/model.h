@@ -2,6 +2,7 @@
 // physics.md explains each derivation (stiffness scale, damping ratios, wind shear velocity).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -21,9 +22,31 @@ struct ContactLaw {
   double gamma = 0;  // s^-1, per-mass dashpot
 };
 
+/// The periodic perturbation: every interval, each resting surface grain is lifted by
+/// lift_height with probability c (and an [[event]] perturb uses the same lift).
+struct Perturbation {
+  double probability = 0;  // c (0 = no periodic perturbation)
+  double interval = 1.0;   // s
+  double lift_height = 0;  // m
+};
+
+/// What the step computes besides gravity, contacts and walls, resolved once from the scene.
+/// World builds only what is on. Lift, feedback and the periodic perturbation can also be
+/// switched on a running World (World::set_lift and the others), at no cost while off.
+struct Effects {
+  DragLaw drag = DragLaw::kNone;  // kNone also for a scene without wind
+  DragIntegrator drag_integrator = DragIntegrator::kExponential;
+  double lift = 0;        // c_l in C_l = c_l C_d (0 = off); needs drag
+  bool exposure = false;  // drag and lift on exposed caps; needs drag
+  bool feedback = false;  // grain-stress feedback on the wind profile; needs drag
+  Perturbation perturbation;
+  std::vector<Event> events;  // perturbations and Shields changes, by time (no captions)
+};
+
 struct Model {
   // Grains and domain.
   double d_mean = 0;       // m
+  double d_sigma = 0;      // relative spread of the bed's diameters (trigger grains share it)
   double rho_s = 0;        // kg/m^3
   double width = 0;        // m, L_x (periodic)
   double height = 0;       // m, L_y (top wall)
@@ -57,6 +80,12 @@ struct Model {
   double y0 = 0;           // m, roughness
   double rest_speed = 0;   // m/s, a grain in contact and slower than this is resting (for h0)
   double q_unit = 0;       // kg/(m s), rho_s sqrt((s-1) g D^3): q~ = q / q_unit
+  double wind_grid = 0;    // m, cell height of the profile
+  double relaxation = 0;   // s, T_w of the grain stress the profile sees
+  int wind_update_interval = 1;  // steps between rebuilds of h0 and the profile
+
+  Effects effects;
+  std::uint64_t seed = 1;  // of the run's random numbers (triggers, perturbations)
 
   /// u* for a Shields number: sqrt(theta (s - 1) g D_mean).
   double shear_velocity(double shields) const;

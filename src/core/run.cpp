@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "core/output.h"
@@ -60,12 +61,8 @@ Snapshot take_snapshot(const World& world, long frame, double q_tilde) {
   return s;
 }
 
-Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene) {
-  model_ = resolve_model(scene_);
-  if (scene_.wind.enabled && scene_.wind.lift > 0 && scene_.wind.drag == DragLaw::kNone) {
-    throw SceneError{scene_.where("wind.lift") +
-                     ": lift is c_l C_d and needs a drag law (wind.drag = cheng or durst)"};
-  }
+Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene), options_(options) {
+  model_ = resolve_model(scene_);  // throws SceneError, lift without drag among others
   if (scene_.grains.floor == Floor::kFlat && scene_.grains.count > 0) {
     warnings_.push_back(
         "grains.floor = flat: frictionless grains on a flat wall meet no sideways resistance, so "
@@ -75,86 +72,121 @@ Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene) {
   // The bed is right either way (settled afresh when the cache could not be read), but the user
   // should know the cache is not doing its job.
   if (!bed_.cache_problem.empty()) warnings_.push_back("bed cache: " + bed_.cache_problem);
-  world_ = std::make_unique<World>(scene_, model_, std::move(grains));
+  world_ = std::make_unique<World>(model_, std::move(grains));
   world_->release_triggers(scene_.trigger);
   recorder_ = std::make_unique<Recorder>(scene_, model_);
+  // Open-ended, the window's start is known at the end: profiles are taken from the start.
+  if (options_.open_ended && scene_.measure.start < 0) recorder_->set_window_start(0.0);
+  const RenderSection& rs = scene_.render;
+  double frame_end = rs.t_end >= 0 ? rs.t_end : std::numeric_limits<double>::infinity();
+  if (!options_.open_ended) frame_end = std::min(frame_end, scene_.run.duration);
+  frame_limit_ = std::isfinite(frame_end)
+                     ? static_cast<long>(std::llround((frame_end - rs.t_start) * rs.fps))
+                     : std::numeric_limits<long>::max();
 }
 
 nlohmann::json Run::execute(const std::string& out_dir, const std::vector<SnapshotSink*>& sinks,
                             const std::function<void(const Progress&)>& progress) {
   namespace fs = std::filesystem;
   using clock = std::chrono::steady_clock;
-  const auto start = clock::now();
+  if (scene_.output.grains)
+    grains_out_ = std::make_unique<GrainsWriter>((fs::path(out_dir) / "grains.csv").string());
+  set_sinks(sinks);
   const double duration = scene_.run.duration;
+  auto last_progress = clock::now();
+  auto pause = [&] {
+    if (stop_requested_ && stop_requested_()) {
+      std::ostringstream what;
+      what << "interrupted at t = " << world_->time() << " s (step " << world_->steps() << ") of "
+           << duration << " s";
+      interrupt(what.str());
+      return true;
+    }
+    if (progress && clock::now() - last_progress > std::chrono::milliseconds(500)) {
+      last_progress = clock::now();
+      const double wall = std::chrono::duration<double>(last_progress - *started_).count();
+      progress({world_->time(), duration, world_->steps(), wall, world_->flux() / model_.q_unit,
+                world_->airborne()});
+    }
+    return false;
+  };
+  try {
+    advance_to(duration, pause);
+  } catch (const NumericalError& e) {
+    fail(e.what());
+  }
+  for (SnapshotSink* s : sinks_) s->finish();
+  sinks_.clear();
+  return write_outputs(out_dir);
+}
+
+bool Run::advance_to(double t, const std::function<bool()>& pause) {
+  if (!started_) started_ = std::chrono::steady_clock::now();
+  const double eps = 0.5 * model_.dt;  // a time is reached when within half a step
+  World& w = *world_;
+  for (;;) {
+    if (!due()) return false;  // settled
+    if (w.time() + eps >= t) return true;
+    w.step();
+    if ((w.steps() & 63) == 0 && pause && pause()) return false;
+  }
+}
+
+bool Run::due() {
+  World& w = *world_;
+  Recorder& rec = *recorder_;
+  const double eps = 0.5 * model_.dt;
   const double out_dt = scene_.run.output_interval;
   const double prof_dt = scene_.measure.profile_interval;
   const RenderSection& rs = scene_.render;
   const double frame_dt = 1.0 / rs.fps;
-  const double frame_end = rs.t_end >= 0 ? std::min(rs.t_end, duration) : duration;
-  const long frames = sinks.empty() ? 0
-                                    : static_cast<long>(std::llround((frame_end - rs.t_start) * rs.fps));
-  std::unique_ptr<GrainsWriter> grains_out;
-  if (scene_.output.grains) grains_out = std::make_unique<GrainsWriter>((fs::path(out_dir) / "grains.csv").string());
-
-  World& w = *world_;
-  Recorder& rec = *recorder_;
-  long next_out = 0, next_frame = 0, next_prof = 0;
-  const double eps = 0.5 * model_.dt;  // a time is reached when within half a step
-  std::string error, interruption;
-  auto last_progress = clock::now();
-  try {
-    for (;;) {
-      // Everything due at this time, then one step.
-      if (w.time() + eps >= static_cast<double>(next_out) * out_dt) {
-        w.check();
-        rec.sample(w);
-        if (grains_out) grains_out->write(w);
-        ++next_out;
-        if (scene_.run.stop_when_settled && rec.settled_for(scene_.run.settle_window)) break;
-      }
-      if (w.time() + eps >= rec.window_start() + static_cast<double>(next_prof) * prof_dt) {
-        rec.sample_profiles(w);
-        ++next_prof;
-      }
-      if (next_frame < frames && w.time() + eps >= rs.t_start + static_cast<double>(next_frame) * frame_dt) {
-        const double qt = w.flux() / model_.q_unit;
-        // At the frame's nominal time, reached within half a step like every time here: both
-        // w.time() and k / fps can fall a round-off short of a caption's t.
-        const std::string caption =
-            caption_at(scene_, rs.t_start + static_cast<double>(next_frame) * frame_dt + eps);
-        for (std::size_t k = 0; k < sinks.size(); ++k) {
-          Snapshot snap = take_snapshot(w, next_frame, qt);
-          snap.caption = caption;
-          sinks[k]->consume(std::move(snap));
-        }
-        ++next_frame;
-      }
-      if (w.time() + eps >= duration) break;
-      w.step();
-      if ((w.steps() & 1023) != 0) continue;  // what follows is looked at every 1024 steps
-      if (stop_requested_ && stop_requested_()) {
-        interrupted_ = true;
-        std::ostringstream what;
-        what << "interrupted at t = " << w.time() << " s (step " << w.steps() << ") of " << duration
-             << " s";
-        interruption = what.str();
-        break;
-      }
-      if (progress && clock::now() - last_progress > std::chrono::milliseconds(500)) {
-        last_progress = clock::now();
-        const double wall = std::chrono::duration<double>(last_progress - start).count();
-        progress({w.time(), duration, w.steps(), wall, w.flux() / model_.q_unit, w.airborne()});
+  if (w.time() + eps >= static_cast<double>(next_out_) * out_dt) {
+    w.check();
+    rec.sample(w);
+    if (grains_out_) grains_out_->write(w);
+    ++next_out_;
+    if (scene_.run.stop_when_settled && !options_.open_ended &&
+        rec.settled_for(scene_.run.settle_window))
+      return false;
+  }
+  if (w.time() + eps >= rec.window_start() + static_cast<double>(next_prof_) * prof_dt) {
+    rec.sample_profiles(w);
+    ++next_prof_;
+  }
+  if (next_frame_ < frame_limit_ &&
+      w.time() + eps >= rs.t_start + static_cast<double>(next_frame_) * frame_dt) {
+    if (!sinks_.empty()) {
+      const double qt = w.flux() / model_.q_unit;
+      // At the frame's nominal time, reached within half a step like every time here: both
+      // w.time() and k / fps can fall a round-off short of a caption's t.
+      const std::string caption =
+          caption_at(scene_, rs.t_start + static_cast<double>(next_frame_) * frame_dt + eps);
+      for (SnapshotSink* sink : sinks_) {
+        Snapshot snap = take_snapshot(w, next_frame_, qt);
+        snap.caption = caption;
+        sink->consume(std::move(snap));
       }
     }
-  } catch (const NumericalError& e) {
-    failed_ = true;
-    error = e.what();
+    ++next_frame_;
   }
-  for (SnapshotSink* s : sinks) s->finish();
-  const double wall = std::chrono::duration<double>(clock::now() - start).count();
-  write_timeseries((fs::path(out_dir) / "timeseries.csv").string(), rec.samples());
-  write_profiles((fs::path(out_dir) / "profiles.csv").string(), rec.profiles());
-  nlohmann::json doc = summary(wall, error, interruption);
+  return true;
+}
+
+void Run::fail(const std::string& error) {
+  error_ = error;
+}
+void Run::interrupt(const std::string& why) {
+  interruption_ = why;
+}
+
+nlohmann::json Run::write_outputs(const std::string& out_dir, const nlohmann::json& extra) {
+  namespace fs = std::filesystem;
+  if (options_.open_ended && scene_.measure.start < 0)
+    recorder_->set_window_start(0.4 * world_->time());
+  write_timeseries((fs::path(out_dir) / "timeseries.csv").string(), recorder_->samples());
+  write_profiles((fs::path(out_dir) / "profiles.csv").string(), recorder_->profiles());
+  nlohmann::json doc = summary();
+  for (const auto& [key, value] : extra.items()) doc[key] = value;
   write_json((fs::path(out_dir) / "summary.json").string(), doc);
   return doc;
 }
@@ -171,9 +203,13 @@ std::string Run::window_warning(const SaturatedFlux& sat) const {
   return s.str();
 }
 
-nlohmann::json Run::summary(double wall_seconds, const std::string& error,
-                            const std::string& interruption) const {
+nlohmann::json Run::summary() const {
   using nlohmann::json;
+  const double wall_seconds =
+      started_ ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *started_).count()
+               : 0.0;
+  const std::string& error = error_;
+  const std::string& interruption = interruption_;
   const World& w = *world_;
   const Grains& g = w.grains();
   const SaturatedFlux sat = recorder_->saturated_flux();

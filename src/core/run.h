@@ -2,15 +2,17 @@
 // recording the time series, the profiles and the snapshots the sinks ask for, and write outputs.
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "core/bed.h"
 #include "core/measure.h"
+#include "core/output.h"
 #include "core/scene.h"
 #include "core/sink.h"
 #include "core/world.h"
@@ -28,11 +30,18 @@ struct Progress {
 
 struct RunOptions {
   std::string bed_cache;  // folder of settled beds ("" = settle every time)
+  /// No end time: the run goes on as long as it is driven (the live session). Frames are due
+  /// from render.t_start to render.t_end (or for ever), and with measure.start < 0 the stationary
+  /// window is the last 60% of the time reached when the outputs are written.
+  bool open_ended = false;
 };
 
 /// Takes a copy of the state for a sink.
 Snapshot take_snapshot(const World& world, long frame, double q_tilde);
 
+/// The run loop. execute() runs a scene to its end; the live session instead drives the same
+/// loop with advance_to() and switches effects on world_mutable() between calls. Either way the
+/// recorder samples on the same schedule and write_outputs() writes the same files.
 class Run {
  public:
   /// Resolves the scene and builds the world; throws SceneError for bad input. Writes nothing.
@@ -43,36 +52,66 @@ class Run {
   nlohmann::json execute(const std::string& out_dir, const std::vector<SnapshotSink*>& sinks = {},
                          const std::function<void(const Progress&)>& progress = {});
 
+  /// Steps until time t (s) is reached, doing everything due on the way: time-series rows,
+  /// profile samples, frames for the sinks. `pause`, asked every 64 steps, can end it early.
+  /// Returns true when t was reached; false when paused or (stop_when_settled) settled.
+  /// Throws NumericalError.
+  bool advance_to(double t, const std::function<bool()>& pause = {});
+  /// The sinks that get the frames from now on (not owned; the caller finishes them).
+  void set_sinks(std::vector<SnapshotSink*> sinks) { sinks_ = std::move(sinks); }
+  /// The index the next frame will have.
+  long next_frame() const { return next_frame_; }
+
+  /// How the run ended, for the summary: status "failed" with the error, or "interrupted" with
+  /// what stopped it (t_end says how far it got); otherwise "ok".
+  void fail(const std::string& error);
+  void interrupt(const std::string& why);
+  /// Adds a warning to the summary (a sink of the caller's that failed, say).
+  void warn(const std::string& warning) { warnings_.push_back(warning); }
+  /// Writes timeseries.csv, profiles.csv and summary.json into out_dir (which must exist), with
+  /// `extra`'s keys added to the summary; returns the summary.
+  nlohmann::json write_outputs(const std::string& out_dir,
+                               const nlohmann::json& extra = nlohmann::json::object());
+
   const World& world() const { return *world_; }
+  /// For switches on the running world between advance_to() calls (Shields number, effects).
+  World& world_mutable() { return *world_; }
   const Recorder& recorder() const { return *recorder_; }
   const Scene& scene() const { return scene_; }
   const Model& model() const { return model_; }
   const BedInfo& bed() const { return bed_; }
-  /// Asked every 1024 steps: when it says so, the run ends there as interrupted (a signal, a
-  /// user), finishing the sinks and writing everything computed so far, as at its end.
+  /// Asked every 64 steps of execute(): when it says so, the run ends there as interrupted (a
+  /// signal, a user), finishing the sinks and writing everything computed so far, as at its end.
   void stop_when(std::function<bool()> requested) { stop_requested_ = std::move(requested); }
 
   /// The run failed numerically (the summary says where and why; outputs so far are written).
-  bool failed() const { return failed_; }
-  /// The run was stopped by stop_when() before its end (summary.json: status "interrupted").
-  bool interrupted() const { return interrupted_; }
+  bool failed() const { return !error_.empty(); }
+  /// The run was stopped before its end (summary.json: status "interrupted").
+  bool interrupted() const { return !interruption_.empty(); }
   /// Warnings about the scene (shown in the summary and on stderr).
   const std::vector<std::string>& warnings() const { return warnings_; }
   /// What summary.json and stderr say of a window with no samples or fewer than two blocks.
   std::string window_warning(const SaturatedFlux& sat) const;
 
  private:
-  nlohmann::json summary(double wall_seconds, const std::string& error,
-                         const std::string& interruption) const;
+  /// Everything due at the current time; false when the run has settled (stop_when_settled).
+  bool due();
+  nlohmann::json summary() const;
 
   Scene scene_;
+  RunOptions options_;
   Model model_;
   BedInfo bed_;
   std::unique_ptr<World> world_;
   std::unique_ptr<Recorder> recorder_;
+  std::unique_ptr<GrainsWriter> grains_out_;
+  std::vector<SnapshotSink*> sinks_;
   std::vector<std::string> warnings_;
-  bool failed_ = false, interrupted_ = false;
+  std::string error_, interruption_;
   std::function<bool()> stop_requested_;
+  long next_out_ = 0, next_prof_ = 0, next_frame_ = 0;
+  long frame_limit_ = 0;  // frames 0 .. frame_limit_ - 1 are due
+  std::optional<std::chrono::steady_clock::time_point> started_;  // at the first step
 };
 
 }  // namespace saltation

@@ -2,16 +2,16 @@
 
 namespace saltation {
 
-WindProfile::WindProfile(const Model& model, double grid, bool feedback, double relaxation)
-    : grid_(grid),
-      inv_grid_(1.0 / grid),
+WindProfile::WindProfile(const Model& model)
+    : grid_(model.wind_grid),
+      inv_grid_(1.0 / model.wind_grid),
       kappa_(model.kappa),
       y0_(model.y0),
       rho_a_(model.rho_a),
       area_(model.area),
-      relaxation_(relaxation),
-      feedback_(feedback),
-      cells_(std::max(1, static_cast<int>(std::ceil(model.height / grid)))),
+      relaxation_(model.relaxation),
+      feedback_(model.effects.feedback),
+      cells_(std::max(1, static_cast<int>(std::ceil(model.height / model.wind_grid)))),
       u_star_(model.u_star) {
   force_.assign(cells_, 0.0);
   tau_.assign(cells_ + 1, 0.0);
@@ -19,6 +19,13 @@ WindProfile::WindProfile(const Model& model, double grid, bool feedback, double 
   slope_.assign(cells_, 0.0);
   inv_base_.assign(cells_, 1.0);
   rebuild(0.0);
+}
+
+void WindProfile::set_feedback(bool on) {
+  feedback_ = on;
+  std::fill(force_.begin(), force_.end(), 0.0);
+  std::fill(tau_.begin(), tau_.end(), 0.0);
+  steps_ = 0;
 }
 
 void WindProfile::rebuild(double elapsed) {

@@ -19,8 +19,11 @@ namespace saltation {
 
 class WindProfile {
  public:
-  /// grid: cell height (m); feedback: whether the grain stress modifies the profile; relaxation: T_w.
-  WindProfile(const Model& model, double grid, bool feedback, double relaxation);
+  /// The profile of the model: its grid, T_w and whether the grain stress modifies it.
+  explicit WindProfile(const Model& model);
+  /// Switches the grain-stress feedback. Either way the relaxed stress starts again from zero
+  /// (the log profile) and, when on, relaxes towards the measured one within T_w.
+  void set_feedback(bool on);
 
   /// Sets the shear velocity in force (a new Shields number).
   void set_shear(double u_star) { u_star_ = u_star; }

@@ -40,47 +40,66 @@ double Timeline::next_time() const {
   return t;
 }
 
-World::World(const Scene& scene, const Model& model, Grains grains)
+World::World(const Model& model, Grains grains)
     : model_(model),
       grains_(std::move(grains)),
       neighbors_(model.width, model.height, model.skin),
-      rng_(scene.run.seed),
+      rng_(model.seed),
       theta_(model.theta),
-      wind_interval_(scene.wind.update_interval),
-      lift_height_(scene.perturbation.lift_height * model.d_mean),
-      d_sigma_(scene.grains.d_sigma) {
+      wind_interval_(model.wind_update_interval) {
+  if (model_.wind_on) {
+    wind_.emplace(model_);
+    if (model_.effects.drag != DragLaw::kNone) fluid_.emplace(model_);
+  }
+  timeline_.events = model_.effects.events;
+  set_periodic_perturbation(model_.effects.perturbation.probability,
+                            model_.effects.perturbation.interval);
+  neighbors_.set_dilute_speed(model_.dilute_speed);
+  grains_changed();
+}
+
+void World::list_effects() {
+  effects_.clear();
   if (model_.gravity > 0) effects_.push_back("gravity");
   effects_.push_back("contacts");
   effects_.push_back("walls");
-  if (model_.wind_on) {
-    const bool drag = scene.wind.drag != DragLaw::kNone;
-    const bool feedback = scene.wind.feedback && drag;  // without drag there is no grain stress
-    wind_.emplace(model_, scene.wind.grid * model_.d_mean, feedback, scene.wind.relaxation);
-    if (drag) {
-      fluid_.emplace(model_, scene.wind.drag, scene.wind.lift, feedback, scene.wind.drag_integrator,
-                     scene.wind.exposure);
-      effects_.push_back(scene.wind.drag == DragLaw::kCheng ? "drag_cheng" : "drag_durst");
-      if (scene.wind.lift > 0) effects_.push_back("lift");
-      if (scene.wind.exposure) effects_.push_back("exposure");
-      if (feedback) effects_.push_back("wind_feedback");
-    }
-    effects_.push_back("wind_profile");
+  if (fluid_) {
+    effects_.push_back(fluid_->law() == DragLaw::kCheng ? "drag_cheng" : "drag_durst");
+    if (fluid_->lift_on()) effects_.push_back("lift");
+    if (fluid_->exposure_on()) effects_.push_back("exposure");
+    if (fluid_->feedback_on()) effects_.push_back("wind_feedback");
   }
-  // Captions only label the frames (caption_at): leaving them out of the timeline keeps them
-  // from reaching apply_due_events, where any non-perturb event would set the Shields number.
-  for (const Event& e : scene.events)
-    if (e.kind != EventKind::kCaption) timeline_.events.push_back(e);
-  std::stable_sort(timeline_.events.begin(), timeline_.events.end(),
-                   [](const Event& a, const Event& b) { return a.t < b.t; });
-  if (scene.perturbation.probability > 0) {
-    timeline_.perturb_interval = scene.perturbation.interval;
-    timeline_.perturb_probability = scene.perturbation.probability;
-    timeline_.next_perturb = scene.perturbation.interval;
-    effects_.push_back("perturbation");
-  }
+  if (wind_) effects_.push_back("wind_profile");
+  if (timeline_.perturb_interval > 0) effects_.push_back("perturbation");
   if (!timeline_.events.empty()) effects_.push_back("events");
-  neighbors_.set_dilute_speed(model_.dilute_speed);
-  grains_changed();
+}
+
+void World::set_lift(double c_l) {
+  if (!fluid_) throw std::invalid_argument("lift is c_l C_d and needs a drag law");
+  model_.effects.lift = c_l;
+  fluid_->set_lift(c_l);
+  // The accelerations with the new lift, as a world built with it starts from.
+  forces_only(true, true, true, true);
+  list_effects();
+}
+
+void World::set_feedback(bool on) {
+  if (!fluid_) throw std::invalid_argument("the grain-stress feedback needs a drag law");
+  model_.effects.feedback = on;
+  fluid_->set_feedback(on);
+  wind_->set_feedback(on);
+  update_bed();  // the profile of the new setting now, not at the next wind update
+  list_effects();
+}
+
+void World::set_periodic_perturbation(double probability, double interval) {
+  Perturbation& p = model_.effects.perturbation;
+  p.probability = probability;
+  p.interval = interval;
+  timeline_.perturb_probability = probability;
+  timeline_.perturb_interval = probability > 0 ? interval : 0;
+  timeline_.next_perturb = t_ + interval;  // the first one an interval from now
+  list_effects();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -234,7 +253,7 @@ int World::perturb(double probability) {
   int lifted = 0;
   for (std::size_t i : surface) {
     if (rng_.uniform() < probability) {
-      grains_.y[i] += lift_height_;
+      grains_.y[i] += model_.effects.perturbation.lift_height;
       ++lifted;
     }
   }
@@ -253,7 +272,7 @@ void World::release_triggers(const TriggerSection& trigger) {
   const double hi = std::min(h0 + trigger.height_max * dm, model_.height - dm);
   for (int n = 0; n < trigger.count; ++n) {
     // Diameter from the bed's distribution; a free spot by rejection (a few tries, then anywhere).
-    double d = dm * std::clamp(1.0 + d_sigma_ * rng_.normal(), 0.5, 1.5);
+    double d = dm * std::clamp(1.0 + model_.d_sigma * rng_.normal(), 0.5, 1.5);
     double x = 0, y = 0;
     for (int attempt = 0; attempt < 100; ++attempt) {
       x = rng_.uniform(0.0, model_.width);

@@ -14,7 +14,6 @@
 #include "core/model.h"
 #include "core/neighbors.h"
 #include "core/rng.h"
-#include "core/scene.h"
 #include "core/wind.h"
 
 namespace saltation {
@@ -42,9 +41,9 @@ struct Timeline {
 
 class World {
  public:
-  /// Builds the effects the scene calls for around the given grains (a deposited bed and/or the
-  /// scene's explicit grains); trigger grains are added by release_triggers().
-  World(const Scene& scene, const Model& model, Grains grains);
+  /// Builds the model's effects around the given grains (a deposited bed and/or the scene's
+  /// explicit grains); trigger grains are added by release_triggers().
+  World(const Model& model, Grains grains);
 
   /// Advances one time step.
   void step();
@@ -55,6 +54,13 @@ class World {
   int perturb(double probability);
   /// Sets a new Shields number now (and ends any ramp in progress).
   void set_shields(double theta);
+  /// Effects switched on the running world (model().effects follows). Lift (c_l, 0 = off) and
+  /// feedback need a drag law (std::invalid_argument without); switching feedback starts the
+  /// profile's relaxed grain stress again from zero. The periodic perturbation (probability 0 =
+  /// off) comes first one interval from now.
+  void set_lift(double c_l);
+  void set_feedback(bool on);
+  void set_periodic_perturbation(double probability, double interval);
   /// Adds a viscous damping -c v to every mobile grain (only to settle a deposited bed).
   void set_settling_damping(double c) { settling_damping_ = c; }
   /// Recomputes h0 from the grains (and the wind profile when there is wind) right now.
@@ -104,6 +110,7 @@ class World {
   void update_wind();
   void apply_due_events();
   void grains_changed();
+  void list_effects();
   void check_at(long step, double t) const;
 
   Model model_;
@@ -121,8 +128,6 @@ class World {
   int wind_interval_ = 1;
   double last_wind_update_ = 0;
   double settling_damping_ = 0;
-  double lift_height_ = 0;
-  double d_sigma_ = 0;  // the bed's relative diameter spread, which trigger grains share
   int perturbations_ = 0;
   // A Shields ramp in progress: theta goes linearly from ramp_from_ at ramp_t0_ to ramp_to_ at ramp_t1_.
   double ramp_t0_ = 0, ramp_t1_ = -1, ramp_from_ = 0, ramp_to_ = 0;

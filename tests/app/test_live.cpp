@@ -177,7 +177,7 @@ TEST(Live, ScriptedSessionTheFluxFollowsTheWind) {
   fs::remove_all(out);
 }
 
-TEST(Live, ScriptSwitchesEffectsByRebuildingTheWorld) {
+TEST(Live, ScriptSwitchesEffectsOnTheRunningWorld) {
   const fs::path out = temp("switches");
   const Result r = saltation(
       "live " + scene("test_small_bed.toml") + " --out " + out.string(),
@@ -189,10 +189,12 @@ TEST(Live, ScriptSwitchesEffectsByRebuildingTheWorld) {
   EXPECT_NE(effects.find("\"lift\""), std::string::npos) << effects;
   EXPECT_EQ(effects.find("wind_feedback"), std::string::npos) << effects;
   EXPECT_NE(effects.find("perturbation"), std::string::npos) << effects;
-  EXPECT_EQ(s["session"]["world_rebuilds"], 4);
+  EXPECT_EQ(s["session"]["final"]["lift"], 0.425);
+  EXPECT_EQ(s["session"]["final"]["feedback"], false);
+  EXPECT_EQ(s["session"]["final"]["perturbation_interval"], 0.01);
   EXPECT_NEAR(s["t_end"].get<double>(), 0.05, 1e-4) << "quit ends the script";
   EXPECT_GE(s["perturbations"].get<int>(), 2) << "periodic perturbations every 0.01 s";
-  // The clock goes on across rebuilds: the series has no step back in time.
+  // One clock across the switches: the series has no step back in time.
   std::ifstream ts(out / "timeseries.csv");
   std::string line;
   std::getline(ts, line);
@@ -203,6 +205,32 @@ TEST(Live, ScriptSwitchesEffectsByRebuildingTheWorld) {
     last = t;
   }
   fs::remove_all(out);
+}
+
+TEST(Live, ASessionThatOnlyRunsIsTheRunBitForBit) {
+  // One run loop: a live session that switches nothing samples, steps and measures exactly as
+  // `saltation run` does over the same time (the window set, since an open-ended session cannot
+  // take it as a fraction of a duration).
+  const fs::path live = temp("same-live"), run = temp("same-run");
+  const std::string sets = " --set measure.start=0.02 --set run.duration=0.05";
+  ASSERT_EQ(saltation("live " + scene("test_small_bed.toml") + sets + " --no-bed-cache --out " +
+                          live.string(),
+                      "run 0.05\n")
+                .status,
+            0);
+  ASSERT_EQ(saltation("run " + scene("test_small_bed.toml") + sets +
+                          " --no-render --no-bed-cache --out " + run.string(),
+                      "")
+                .status,
+            0);
+  for (const char* file : {"timeseries.csv", "profiles.csv"}) {
+    EXPECT_FALSE(slurp(run / file).empty()) << file;
+    EXPECT_EQ(slurp(live / file), slurp(run / file)) << file;
+  }
+  const auto a = read_json(live / "summary.json"), b = read_json(run / "summary.json");
+  for (const char* key : {"saturated_flux", "steps", "t_end", "effects", "parameters"})
+    EXPECT_EQ(a[key], b[key]) << key;
+  fs::remove_all(live), fs::remove_all(run);
 }
 
 TEST(Live, ScriptErrorsNameTheLineAndNothingRuns) {

@@ -82,7 +82,7 @@ Model model_of(const std::string& toml) {
 
 std::unique_ptr<World> world_of(const Scene& scene) {
   const Model model = resolve_model(scene);
-  return std::make_unique<World>(scene, model, make_bed(scene, model, ""));
+  return std::make_unique<World>(model, make_bed(scene, model, ""));
 }
 std::unique_ptr<World> world_of(const std::string& toml) {
   return world_of(parse_scene(toml, "test.toml"));
@@ -458,7 +458,7 @@ std::pair<double, double> gas_energy_error(double dt_fraction) {
                  model.rho_s, false);
     }
   }
-  World w(scene, model, std::move(grains));
+  World w(model, std::move(grains));
   auto energy = [&] {
     return w.kinetic_energy() + contact_energy(model, w.neighbors(), w.grains());
   };

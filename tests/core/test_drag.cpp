@@ -25,7 +25,7 @@ constexpr double kRhoA = 1.174, kMu = 1.8702e-5, kD = 200e-6;  // the defaults
 
 std::unique_ptr<World> world_of(const Scene& scene) {
   const Model model = resolve_model(scene);
-  return std::make_unique<World>(scene, model, make_bed(scene, model, ""));
+  return std::make_unique<World>(model, make_bed(scene, model, ""));
 }
 
 struct Fall {

@@ -128,7 +128,7 @@ TEST(Exposure, OnlyGrainsCutByTheBedHeightAreExposed) {
       "[[grain]]\nx = 0.01\ny = 0.98e-4\n",
       "one.toml");
   Model m = resolve_model(sc);
-  World w(sc, m, make_bed(sc, m, ""));
+  World w(m, make_bed(sc, m, ""));
   const WindProfile& wind = *w.wind();
   const double h0 = wind.h0(), r = kR;
   ASSERT_EQ(h0, 0.98e-4);

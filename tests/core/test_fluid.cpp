@@ -31,7 +31,7 @@ TEST(Fluid, DragAndLiftOnAGrainInShearMatchTheHandComputation) {
   for (double vx : {0.0, 1.0, 6.0}) {  // slower than the wind, and faster (6 m/s) at this height
     Scene sc = one_grain_scene(20, vx, 0.2, "lift = 0.425");
     Model m = resolve_model(sc);
-    World w(sc, m, make_bed(sc, m, ""));
+    World w(m, make_bed(sc, m, ""));
     const Grains& g = w.grains();
     const std::size_t i = g.size() - 1;
     const double D = g.d[i], y = g.y[i], h0 = w.h0();
@@ -59,7 +59,7 @@ TEST(Fluid, DragIsExactlyZeroAtZeroRelativeVelocity) {
   // Resting on the wall (slightly pressed into it): it is the bed, h0 is its centre, u(h0) = 0.
   Scene sc = one_grain_scene(0.49, 0.0, 0.0, "lift = 0.425");
   Model m = resolve_model(sc);
-  World w(sc, m, make_bed(sc, m, ""));
+  World w(m, make_bed(sc, m, ""));
   ASSERT_EQ(w.h0(), w.grains().y.back());
   const FluidAccel a = w.fluid()->accel(w.grains(), *w.wind(), w.grains().size() - 1);
   EXPECT_EQ(a.drag_x, 0.0);
@@ -76,13 +76,13 @@ TEST(Fluid, EachEffectSwitchedOffRemovesExactlyItsContribution) {
                               "y = 0.003\nvx = 0.5\nvy = -0.3\n", "nowind.toml");
   auto accel = [](const Scene& sc, bool gravity, bool fluid) {
     Model m = resolve_model(sc);
-    World w(sc, m, make_bed(sc, m, ""));
+    World w(m, make_bed(sc, m, ""));
     w.forces_only(gravity, true, true, fluid);
     const Grains& g = w.grains();
     return std::pair{g.ax.back(), g.ay.back()};
   };
   Model m = resolve_model(with_lift);
-  World w(with_lift, m, make_bed(with_lift, m, ""));
+  World w(m, make_bed(with_lift, m, ""));
   const FluidAccel parts = w.fluid()->accel(w.grains(), *w.wind(), w.grains().size() - 1);
   ASSERT_NE(parts.lift_y, 0.0);
 
@@ -104,7 +104,7 @@ TEST(Fluid, EffectsNotCalledForAreNotBuilt) {
   auto effects = [](const std::string& text) {
     Scene sc = parse_scene(text, "e.toml");
     Model m = resolve_model(sc);
-    World w(sc, m, make_bed(sc, m, ""));
+    World w(m, make_bed(sc, m, ""));
     return std::pair{w.effects(), w.fluid() != nullptr};
   };
   const std::string base = "[grains]\ncount = 0\n[trigger]\ncount = 0\n";
@@ -135,7 +135,7 @@ TEST(Fluid, HalfExposedRestingGrainFeelsHalfTheLawAtItsCapsMeanWind) {
     Scene sc = one_grain_scene(
         0.49, 0.0, 0.0, std::string("lift = 0.425\nexposure = true\ndrag = \"") + law + "\"");
     Model m = resolve_model(sc);
-    World w(sc, m, make_bed(sc, m, ""));
+    World w(m, make_bed(sc, m, ""));
     const Grains& g = w.grains();
     const std::size_t i = g.size() - 1;
     ASSERT_EQ(w.h0(), g.y[i]);
@@ -172,7 +172,7 @@ TEST(Fluid, ExposedCapIsIntegratedByTheStepAndTalliedAtItsCentroid) {
   Model m = resolve_model(sc);
   Grains bed = make_bed(sc, m, "");
   bed.y.back() = 0.5 * D - m.gravity / m.bottom.k;
-  World w(sc, m, std::move(bed));
+  World w(m, std::move(bed));
   const Grains& g = w.grains();
   const std::size_t i = g.size() - 1;
   ASSERT_EQ(w.h0(), g.y[i]);

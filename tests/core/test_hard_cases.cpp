@@ -67,7 +67,7 @@ Built build(const Scene& scene, bool triggers = true) {
   Built b;
   b.scene = scene;
   b.model = resolve_model(b.scene);
-  b.world = std::make_unique<World>(b.scene, b.model, make_bed(b.scene, b.model, ""));
+  b.world = std::make_unique<World>(b.model, make_bed(b.scene, b.model, ""));
   if (triggers) b.world->release_triggers(b.scene.trigger);
   return b;
 }
@@ -710,7 +710,7 @@ TEST(HardCase, LongUndampedRunUnderGravityKeepsItsEnergy) {
                  model.rho_s, false);
     }
   }
-  World w(scene, model, std::move(grains));
+  World w(model, std::move(grains));
   auto energy = [&] {
     double e = w.kinetic_energy() + contact_energy(model, w.neighbors(), w.grains());
     for (std::size_t i = 0; i < w.grains().size(); ++i)

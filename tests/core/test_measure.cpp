@@ -33,7 +33,7 @@ TEST(Measure, SolidFractionOfASettledBedStaysBelowOne) {
   Scene sc = load_scene(std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/test_small_bed.toml",
                         {"measure.start=0"});
   Model m = resolve_model(sc);
-  World w(sc, m, make_bed(sc, m, ""));
+  World w(m, make_bed(sc, m, ""));
   Recorder rec(sc, m);
   rec.sample_profiles(w);
   const Profiles p = rec.profiles();
@@ -48,7 +48,7 @@ TEST(Measure, SaturatedFluxUsesTheWindowAndSettlingTimeIsWhenTheFluxStoppedForGo
   Scene sc = load_scene(std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/test_small_bed.toml",
                         {"measure.start=0.05", "wind.shields=0.003"});
   Model m = resolve_model(sc);
-  World w(sc, m, make_bed(sc, m, ""));
+  World w(m, make_bed(sc, m, ""));
   w.release_triggers(sc.trigger);
   Recorder rec(sc, m);
   while (w.time() < 0.5) {

@@ -159,7 +159,7 @@ TEST(Neighbor, WorldRebuildsTheListTheStepAGrainPassesHalfTheSkin) {
       "[trigger]\ncount = 0\n[[grain]]\nx = 0.004\ny = 0.004\nvx = 0.7\nvy = 0.2\n",
       "test.toml");
   const Model model = resolve_model(scene);
-  World w(scene, model, make_bed(scene, model, ""));
+  World w(model, make_bed(scene, model, ""));
   const double half_skin = 0.5 * model.skin;
   double x_prev = w.grains().x[0], y_prev = w.grains().y[0];
   double moved = 0;  // since the last build

@@ -18,6 +18,14 @@ Model wind_model(double theta = 0.1) {
   return resolve_model(s);
 }
 
+/// The model's profile with the given grid (m), feedback and T_w (s).
+WindProfile profile(Model m, double grid, bool feedback, double relaxation) {
+  m.wind_grid = grid;
+  m.effects.feedback = feedback;
+  m.relaxation = relaxation;
+  return WindProfile(m);
+}
+
 double log_law(const Model& m, double u_star, double h0, double y) {
   return y <= h0 ? 0.0 : u_star / m.kappa * std::log(1.0 + (y - h0) / m.y0);
 }
@@ -27,7 +35,7 @@ double log_law(const Model& m, double u_star, double h0, double y) {
 TEST(WindProfile, WithoutGrainsEqualsTheLogProfile) {
   const Model m = wind_model();
   for (bool feedback : {false, true}) {
-    WindProfile w(m, 0.25 * m.d_mean, feedback, 1e-3);
+    WindProfile w = profile(m, 0.25 * m.d_mean, feedback, 1e-3);
     const double h0 = 3.3 * m.d_mean;  // mid-cell: the first cell starts at h0, not at a node
     w.set_bed(h0);
     for (int k = 0; k < 5; ++k) {
@@ -45,7 +53,7 @@ TEST(WindProfile, WithoutGrainsEqualsTheLogProfile) {
 
 TEST(WindProfile, IsZeroAtAndBelowTheBed) {
   const Model m = wind_model();
-  WindProfile w(m, 0.25 * m.d_mean, true, 1e-3);
+  WindProfile w = profile(m, 0.25 * m.d_mean, true, 1e-3);
   w.set_bed(4e-4);
   w.rebuild(0);
   EXPECT_EQ(w.u(4e-4), 0.0);
@@ -58,7 +66,7 @@ TEST(WindProfile, IsZeroAtAndBelowTheBed) {
 TEST(WindProfile, GrainStressWeakensTheWindNearTheBedAndLeavesItParallelAbove) {
   const Model m = wind_model();
   const double grid = 0.25 * m.d_mean, h0 = 2 * m.d_mean;
-  WindProfile w(m, grid, true, 1e-3);
+  WindProfile w = profile(m, grid, true, 1e-3);
   w.set_bed(h0);
   // Grains carrying 40% of rho_a u*^2 spread over the 10 D above the bed.
   const double full = m.rho_a * m.u_star * m.u_star;
@@ -87,7 +95,7 @@ TEST(WindProfile, GrainStressWeakensTheWindNearTheBedAndLeavesItParallelAbove) {
 TEST(WindProfile, StressRelaxesExponentiallyWithTimeConstantTw) {
   const Model m = wind_model();
   const double grid = 0.25 * m.d_mean, tw = 1e-3, dt = 1e-5;
-  WindProfile w(m, grid, true, tw);
+  WindProfile w = profile(m, grid, true, tw);
   w.set_bed(0);
   const double f = 0.3 * m.rho_a * m.u_star * m.u_star * m.area;  // a constant drag in cell 10
   for (int k = 1; k <= 100; ++k) {
@@ -102,7 +110,8 @@ TEST(WindProfile, StressRelaxesExponentiallyWithTimeConstantTw) {
 TEST(WindProfile, CellsWhereGrainsCarryNearlyAllStressCountAsBed) {
   const Model m = wind_model();
   const double grid = 0.25 * m.d_mean;
-  WindProfile w(m, grid, true, 1e-6);  // T_w << rebuild interval: the profile sees the new stress
+  WindProfile w =
+      profile(m, grid, true, 1e-6);    // T_w << rebuild interval: the profile sees the new stress
   w.set_bed(1.1 * grid);               // cell 1
   const double full = m.rho_a * m.u_star * m.u_star;
   // 1.2 rho_a u*^2 carried by grains in cell 4: nodes 1..4 carry it all, node 5 none. Cells 1..3
@@ -119,7 +128,7 @@ TEST(WindProfile, CellsWhereGrainsCarryNearlyAllStressCountAsBed) {
 
 TEST(WindProfile, NewShearVelocityScalesTheProfile) {
   const Model m = wind_model(0.1);
-  WindProfile w(m, 0.25 * m.d_mean, false, 1e-3);
+  WindProfile w = profile(m, 0.25 * m.d_mean, false, 1e-3);
   const double y = 20 * m.d_mean, u1 = w.u(y);
   w.set_shear(2 * m.u_star);
   w.rebuild(1e-5);

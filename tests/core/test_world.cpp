@@ -1,12 +1,13 @@
 // The world as a whole: determinism, a bed at rest staying at rest, triggers, perturbations,
 // timeline events and the guards against numerical failure.
-#include "core/world.h"
-
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "core/bed.h"
+#include "core/world.h"
 
 using namespace saltation;
 
@@ -24,7 +25,7 @@ Built build(const std::vector<std::string>& sets, bool triggers = true) {
   Built b;
   b.scene = load_scene(kSmallBed, sets);
   b.model = resolve_model(b.scene);
-  b.world = std::make_unique<World>(b.scene, b.model, make_bed(b.scene, b.model, ""));
+  b.world = std::make_unique<World>(b.model, make_bed(b.scene, b.model, ""));
   if (triggers) b.world->release_triggers(b.scene.trigger);
   return b;
 }
@@ -184,7 +185,7 @@ TEST(World, ScheduledEventsChangeTheWindAndPerturbAtTheirTimes) {
       "[[event]]\nt = 0.03\nperturb = true\nprobability = 1.0\n",
       "events.toml");
   Model m = resolve_model(sc);
-  World w(sc, m, make_bed(sc, m, ""));
+  World w(m, make_bed(sc, m, ""));
   advance(w, 0.009);
   EXPECT_DOUBLE_EQ(w.theta(), 0.1);
   advance(w, 0.011);
@@ -196,6 +197,50 @@ TEST(World, ScheduledEventsChangeTheWindAndPerturbAtTheirTimes) {
   advance(w, 0.045);
   EXPECT_DOUBLE_EQ(w.theta(), 0.15);
   EXPECT_NEAR(w.u_star(), m.shear_velocity(0.15), 1e-15);
+}
+
+TEST(World, AnEffectSwitchedOnARunningWorldIsTheEffectBuiltIn) {
+  // Switched at t = 0, each effect gives bit for bit the world built with (or without) it: the
+  // switch changes exactly that effect, and an effect switched off costs what it costs when the
+  // scene never named it (the same pass runs).
+  struct Case {
+    const char* on;
+    const char* off;
+    std::function<void(World&, bool)> set;
+  };
+  const std::vector<Case> cases = {
+      {"wind.lift=0.425", "wind.lift=0", [](World& w, bool on) { w.set_lift(on ? 0.425 : 0); }},
+      {"wind.feedback=true", "wind.feedback=false", [](World& w, bool on) { w.set_feedback(on); }},
+      {"perturbation.probability=0.3", "perturbation.probability=0",
+       [](World& w, bool on) { w.set_periodic_perturbation(on ? 0.3 : 0, 0.01); }}};
+  for (const Case& c : cases) {
+    for (const bool to_on : {true, false}) {
+      Built built = build({to_on ? c.on : c.off, "perturbation.interval=0.01"});
+      Built switched = build({to_on ? c.off : c.on, "perturbation.interval=0.01"});
+      c.set(*switched.world, to_on);
+      EXPECT_EQ(switched.world->effects(), built.world->effects()) << c.on << to_on;
+      advance(*built.world, 0.04);
+      advance(*switched.world, 0.04);
+      EXPECT_EQ(switched.world->grains().x, built.world->grains().x) << c.on << " " << to_on;
+      EXPECT_EQ(switched.world->grains().vy, built.world->grains().vy) << c.on << " " << to_on;
+      EXPECT_EQ(switched.world->h0(), built.world->h0()) << c.on << " " << to_on;
+      EXPECT_EQ(switched.world->perturbations(), built.world->perturbations()) << c.on;
+    }
+  }
+  // Mid-run: the effects and the model say what is in force; lift and feedback need drag.
+  Built b = build({"wind.lift=0"});
+  advance(*b.world, 0.01);
+  b.world->set_lift(0.2);
+  b.world->set_feedback(false);
+  EXPECT_EQ(b.world->model().effects.lift, 0.2);
+  EXPECT_TRUE(b.world->fluid()->lift_on());
+  EXPECT_FALSE(b.world->wind()->feedback());
+  const auto& e = b.world->effects();
+  EXPECT_NE(std::find(e.begin(), e.end(), "lift"), e.end());
+  EXPECT_EQ(std::find(e.begin(), e.end(), "wind_feedback"), e.end());
+  Built no_drag = build({"wind.drag=none", "wind.lift=0"});
+  EXPECT_THROW(no_drag.world->set_lift(0.425), std::invalid_argument);
+  EXPECT_THROW(no_drag.world->set_feedback(true), std::invalid_argument);
 }
 
 TEST(World, GuardNamesTheStepTheGrainAndTheCause) {
