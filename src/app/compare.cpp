@@ -13,6 +13,7 @@
 
 #include "app/figures.h"
 #include "app/plot.h"
+#include "core/errors.h"
 
 namespace fs = std::filesystem;
 
@@ -24,8 +25,6 @@ using plot::Panel;
 using plot::Series;
 
 namespace {
-
-constexpr int kExitBadInput = 2;
 
 const char* const kVerdictRule =
     "n = q0 / sigma(q0), both from the fit of q~ = q~0 + A (theta - theta_c) theta^(1/2) to the "

@@ -12,6 +12,7 @@
 
 #include "app/plot.h"
 #include "app/profile_figures.h"
+#include "core/errors.h"
 
 namespace fs = std::filesystem;
 
@@ -610,7 +611,7 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     rows = read_results((fs::path(dir) / "results.csv").string());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation figures: %s\n", e.what());
-    return 1;
+    return exit_status(e);
   }
   const fs::path out = o.out.empty() ? fs::path(dir) / "figures" : fs::path(o.out);
   fs::create_directories(out);

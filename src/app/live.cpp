@@ -29,6 +29,7 @@
 #include "app/terminal.h"
 #include "app/trajectory.h"
 #include "core/bed.h"
+#include "core/errors.h"
 #include "core/measure.h"
 #include "core/model.h"
 #include "core/output.h"
@@ -50,8 +51,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr int kExitBadInput = 2;
-constexpr int kExitNumerical = 3;
 constexpr double kShieldsStep = 0.005;  // one press of + or -
 constexpr double kLiftOn = 0.425;       // c_l of the paper
 constexpr double kPerturbOn = 0.2;      // periodic perturbation probability when switched on
@@ -1308,7 +1307,7 @@ int live_command(const LiveArgs& a) {
   try {
     scene = load_scene(a.scene, a.sets);
   } catch (const SceneError& e) {
-    std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
+    std::fprintf(stderr, "saltation: %s\n", e.what());
     return kExitBadInput;
   }
   try {
@@ -1344,7 +1343,7 @@ int live_command(const LiveArgs& a) {
 #ifndef SALTATION_HAVE_RENDER
     std::fprintf(stderr,
                  "saltation live: built without the renderer: no live view (use --script)\n");
-    return 1;
+    return kExitFailure;
 #endif
     const auto size = term::terminal_size(STDOUT_FILENO)
                           .value_or(term::terminal_size(STDIN_FILENO).value_or(term::Size{}));
@@ -1373,12 +1372,9 @@ int live_command(const LiveArgs& a) {
       return kExitBadInput;
     }
     if (!a.trajectory.empty()) session->open_trajectory(a.trajectory);
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
-    return kExitBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation live: %s\n", e.what());
-    return 1;
+    return exit_status(e);
   }
   for (const auto& w : session->warnings())
     std::fprintf(stderr, "saltation: warning: %s\n", w.c_str());
@@ -1424,7 +1420,7 @@ int live_command(const LiveArgs& a) {
     summary = session->write_outputs(reason, detail, mode);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation live: cannot write the outputs: %s\n", e.what());
-    return 1;
+    return kExitFailure;
   }
   // After the terminal is restored: the live view only had the status line to say it.
   if (!a.quiet)
@@ -1454,7 +1450,7 @@ int live_command(const LiveArgs& a) {
     case EndReason::kNumerical:
       return kExitNumerical;
     case EndReason::kError:
-      return 1;
+      return kExitFailure;
     case EndReason::kSignal:
       return 128 + term::pending_signal();
     case EndReason::kHangup:
@@ -1494,7 +1490,7 @@ int render_command(const ReplayArgs& a) {
 #ifndef SALTATION_HAVE_RENDER
   (void)a;
   std::fprintf(stderr, "saltation render: built without the renderer\n");
-  return 1;
+  return kExitFailure;
 #else
   std::unique_ptr<TrajectoryReader> reader;
   RenderSection render;
@@ -1512,10 +1508,7 @@ int render_command(const ReplayArgs& a) {
     Scene scene = parse_scene(toml, a.trajectory + " (render table)", a.sets);
     render = scene.render;
     render.enabled = true;
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "saltation render: %s\n", e.message.c_str());
-    return kExitBadInput;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // the trajectory or the render table is bad input
     std::fprintf(stderr, "saltation render: %s\n", e.what());
     return kExitBadInput;
   }
@@ -1542,7 +1535,7 @@ int render_command(const ReplayArgs& a) {
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation render: %s\n", e.what());
-    return 1;
+    return exit_status(e);
   }
   if (reader->truncated())
     std::fprintf(
@@ -1552,7 +1545,7 @@ int render_command(const ReplayArgs& a) {
   if (!a.quiet)
     std::fprintf(stderr, "saltation render: %ld snapshots of %s rendered into %s/frames/\n", frames,
                  a.trajectory.c_str(), out.c_str());
-  return movie_failed ? 1 : 0;
+  return movie_failed ? kExitFailure : kExitOk;
 #endif
 }
 
@@ -1590,7 +1583,7 @@ int export_command(const ExportArgs& a) {
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation export: %s\n", e.what());
-    return 1;
+    return exit_status(e);
   }
   if (reader->truncated())
     std::fprintf(stderr, "saltation export: warning: %s ends inside a frame (cut short)\n",

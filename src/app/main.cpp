@@ -15,6 +15,7 @@
 #include "app/sweep.h"
 #include "app/terminal.h"
 #include "app/trajectory.h"
+#include "core/errors.h"
 #include "core/run.h"
 #include "core/scene.h"
 #ifdef SALTATION_HAVE_RENDER
@@ -25,9 +26,6 @@ namespace fs = std::filesystem;
 using namespace saltation;
 
 namespace {
-
-constexpr int kExitBadInput = 2;
-constexpr int kExitNumerical = 3;
 
 std::string default_bed_cache() {
   if (const char* env = std::getenv("SALTATION_BED_CACHE")) return env;
@@ -113,7 +111,7 @@ int run_command(const RunArgs& a) {
     run = std::make_unique<Run>(scene, opt);
     run->stop_when([] { return term::pending_signal() != 0; });
   } catch (const SceneError& e) {
-    std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
+    std::fprintf(stderr, "saltation: %s\n", e.what());
     return kExitBadInput;
   } catch (const NumericalError& e) {
     // While the bed settled: nothing of the run is computed yet, so no folder is made.
@@ -152,7 +150,7 @@ int run_command(const RunArgs& a) {
       sinks.push_back(make_frame_sink(scene.render, out.string()));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "saltation: renderer: %s\n", e.what());
-      return 1;
+      return kExitFailure;
     }
 #else
     std::fprintf(stderr, "saltation: warning: built without the renderer; no frames\n");
@@ -162,7 +160,7 @@ int run_command(const RunArgs& a) {
     if (!a.trajectory.empty()) sinks.push_back(make_trajectory_sink(a.trajectory, scene, run->model()));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation: %s\n", e.what());
-    return 1;
+    return exit_status(e);
   }
   std::vector<SnapshotSink*> raw;
   for (auto& s : sinks) raw.push_back(s.get());
@@ -173,7 +171,7 @@ int run_command(const RunArgs& a) {
   } catch (const std::exception& e) {
     if (tty) std::fputc('\n', stderr);
     std::fprintf(stderr, "saltation: %s\n", e.what());
-    return 1;
+    return exit_status(e);
   }
   if (tty) std::fputc('\n', stderr);
 #ifdef SALTATION_HAVE_RENDER
@@ -218,7 +216,7 @@ int run_command(const RunArgs& a) {
       std::fprintf(stderr, "; flux stopped at t = %.3f s", summary["settling_time"].get<double>());
     std::fprintf(stderr, "\nsaltation: outputs in %s/\n", out.c_str());
   }
-  return movie_failed ? 1 : 0;
+  return movie_failed ? kExitFailure : kExitOk;
 }
 
 }  // namespace

@@ -28,6 +28,7 @@
 #include "app/plot.h"
 #include "core/bed.h"
 #include "core/contacts.h"
+#include "core/errors.h"
 #include "core/model.h"
 #include "core/neighbors.h"
 #include "core/run.h"
@@ -275,9 +276,6 @@ FluxRun flux_run(const std::string& scene_path, const Plan& plan, const Point& p
     r.u = prof.u;
     r.h0 = prof.h0_mean;
     r.bin = scene.measure.profile_bin * run->model().d_mean;
-  } catch (const SceneError& e) {
-    r.failed = true;
-    r.error = e.message;
   } catch (const std::exception& e) {
     r.failed = true;
     r.error = e.what();
@@ -395,8 +393,6 @@ void contact_checks(ContactCheck& c, double contact_times) {
     restitution_check(c, true);
     restitution_check(c, false);
     gas_check(c, contact_times);
-  } catch (const SceneError& e) {
-    c.error = e.message;
   } catch (const std::exception& e) {
     c.error = e.what();
   }
@@ -983,15 +979,15 @@ int run_accuracy_study(const StudyOptions& o) {
   try {
     points = make_points(plan, o.scene);
   } catch (const SceneError& e) {
-    std::fprintf(stderr, "saltation: %s\n", e.message.c_str());
-    return 2;
+    std::fprintf(stderr, "saltation: %s\n", e.what());
+    return kExitBadInput;
   }
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec) {
     std::fprintf(stderr, "saltation: cannot create output folder %s: %s\n", o.out_dir.c_str(),
                  ec.message().c_str());
-    return 2;
+    return kExitBadInput;
   }
   const fs::path tmp = fs::temp_directory_path() /
                        ("saltation-study-" + std::to_string(static_cast<long>(::getpid())));
@@ -1104,7 +1100,7 @@ int run_accuracy_study(const StudyOptions& o) {
                      o.command + "`");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation: accuracy.png: %s\n", e.what());
-    return 1;
+    return kExitFailure;
   }
   if (!o.quiet) {
     std::fprintf(stderr, "saltation: study done in %.1f min; reference q~ = %.4f +- %.4f, default %+.1f%% +- %.1f%%\n",

@@ -25,6 +25,7 @@
 
 #include "core/atomic_file.h"
 #include "core/bed.h"
+#include "core/errors.h"
 #include "core/model.h"
 #include "core/output.h"
 #include "core/provenance.h"
@@ -35,9 +36,6 @@ namespace fs = std::filesystem;
 namespace saltation::sweep {
 
 namespace {
-
-constexpr int kExitBadInput = 2;
-constexpr int kExitNumerical = 3;
 
 const std::vector<std::string> kBranches = {"trigger", "perturbation", "lift", "down", "restart"};
 
@@ -935,7 +933,7 @@ int SweepCommands::merge() const {
     merge_runs(dirs_, out, quiet_);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation merge: %s\n", e.what());
-    return 1;
+    return exit_status(e);
   }
   if (no_figures_) return 0;
   FigureOptions o = figure_options(out);
@@ -959,11 +957,8 @@ int SweepCommands::sweep() const {
     runs = expand(plan, sets_);
     // Every run's scene must be good before anything starts.
     for (const RunSpec& r : runs) resolve_model(scene_for(plan, r));
-  } catch (const PlanError& e) {
-    std::fprintf(stderr, "saltation sweep: %s\n", e.message.c_str());
-    return kExitBadInput;
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "saltation sweep: %s\n", e.message.c_str());
+  } catch (const InputError& e) {  // the plan, or a run's scene
+    std::fprintf(stderr, "saltation sweep: %s\n", e.what());
     return kExitBadInput;
   }
   const fs::path dir = out_.empty() ? fs::path("out") / "sweep" / plan.name : fs::path(out_);
@@ -1040,7 +1035,7 @@ int SweepCommands::sweep() const {
   if (ec) {
     std::fprintf(stderr, "saltation sweep: cannot create %s: %s\n", dir.c_str(),
                  ec.message().c_str());
-    return 1;
+    return kExitFailure;
   }
   {
     nlohmann::json sj;
@@ -1160,11 +1155,6 @@ int SweepCommands::sweep() const {
                                    ": " + rename_error.message());
         board.finished(slot, run_line(r, summary), summary.value("t_end", 0.0),
                        summary.value("wall_seconds", 0.0), run->failed());
-      } catch (const SceneError& e) {
-        ++errors;
-        std::error_code ignore;
-        fs::remove_all(tmp, ignore);
-        board.finished(slot, r.rel + ": " + e.message, 0, 0, true);
       } catch (const std::exception& e) {
         ++errors;
         std::error_code ignore;
@@ -1218,8 +1208,8 @@ int SweepCommands::sweep() const {
         "`saltation merge DIR...`\n",
         finished, runs.size(), dir.c_str());
   }
-  if (errors > 0) return 1;
-  return board.failed() > 0 ? kExitNumerical : 0;
+  if (errors > 0) return kExitFailure;
+  return board.failed() > 0 ? kExitNumerical : kExitOk;
 }
 
 }  // namespace saltation::sweep

@@ -38,8 +38,8 @@
 namespace saltation::sweep {
 
 /// A bad plan file: names the file, line and key (exit status 2).
-struct PlanError {
-  std::string message;
+struct PlanError : InputError {
+  using InputError::InputError;
 };
 
 struct Plan {

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/errors.h"
+
 namespace saltation {
 
 enum class DragLaw { kCheng, kDurst, kNone };
@@ -173,8 +175,8 @@ struct Scene {
 };
 
 /// A bad scene: the message names the file, line and key; the program exits with status 2.
-struct SceneError {
-  std::string message;
+struct SceneError : InputError {
+  using InputError::InputError;
 };
 
 /// Reads a scene file and applies "key=value" overrides; throws SceneError on any bad input.

@@ -99,7 +99,7 @@ TEST(Model, TimeStepPastTheStabilityLimitIsRefusedNamingFileLineKeyAndLimit) {
   try {
     model_of(toml);
   } catch (const SceneError& e) {
-    message = e.message;
+    message = e.what();
   }
   ASSERT_FALSE(message.empty()) << "run.dt = 30 us past the limit must throw SceneError";
   EXPECT_NE(message.find("test.toml:3: run.dt"), std::string::npos) << message;

@@ -18,7 +18,7 @@ std::string error_of(const std::string& text, const std::vector<std::string>& ov
   try {
     parse_scene(text, "x.toml", overrides);
   } catch (const SceneError& e) {
-    return e.message;
+    return e.what();
   }
   return "";
 }
@@ -71,7 +71,7 @@ TEST(Scene, EveryShippedSceneParses) {
       try {
         load_scene(entry.path().string());
       } catch (const SceneError& e) {
-        ADD_FAILURE() << e.message;
+        ADD_FAILURE() << e.what();
       }
     });
     ++count;
@@ -473,7 +473,7 @@ TEST(SceneError, MissingFile) {
     load_scene("no/such/scene.toml");
     FAIL() << "no error";
   } catch (const SceneError& e) {
-    EXPECT_EQ(e.message, "no/such/scene.toml: no such scene file");
+    EXPECT_STREQ(e.what(), "no/such/scene.toml: no such scene file");
   }
 }
 
@@ -490,7 +490,7 @@ TEST(SceneError, InvalidTomlFileNamesTheFile) {
     load_scene(path.string());
     FAIL() << "no error";
   } catch (const SceneError& e) {
-    EXPECT_EQ(e.message.rfind(path.string() + ":1:", 0), 0u) << e.message;
+    EXPECT_EQ(std::string(e.what()).rfind(path.string() + ":1:", 0), 0u) << e.what();
   }
   std::filesystem::remove(path);
 }
