@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/provenance.h"
+
 namespace saltation {
 
 namespace fs = std::filesystem;
@@ -116,6 +118,7 @@ TrajectorySink::TrajectorySink(const std::string& path, const nlohmann::json& he
   put<std::uint32_t>(buf, kTrajectoryVersion);
   put<std::uint32_t>(buf, static_cast<std::uint32_t>(text.size()));
   buf += text;
+  put<std::uint64_t>(buf, fingerprint(buf));
   out_.write(buf.data(), static_cast<std::streamsize>(buf.size()));
   out_.flush();
   if (!out_) throw std::runtime_error("trajectory: cannot write " + path);
@@ -136,10 +139,13 @@ void TrajectorySink::consume(Snapshot s) {
   put<std::uint32_t>(p, static_cast<std::uint32_t>(m));
   for (const auto* a : {&s.profile_y, &s.wind_u, &s.wind_u_log, &s.concentration, &s.momentum})
     put_array(p, *a, m);
-  std::string head("FRAM");
-  put<std::uint32_t>(head, static_cast<std::uint32_t>(p.size()));
-  out_.write(head.data(), static_cast<std::streamsize>(head.size()));
-  out_.write(p.data(), static_cast<std::streamsize>(p.size()));
+  std::string f("FRAM");
+  f.reserve(4 + 8 + p.size() + 8);
+  put<std::uint32_t>(f, static_cast<std::uint32_t>(p.size()));
+  put<std::uint32_t>(f, ~static_cast<std::uint32_t>(p.size()));
+  f += p;
+  put<std::uint64_t>(f, fingerprint(f));
+  out_.write(f.data(), static_cast<std::streamsize>(f.size()));
   out_.flush();
   if (!out_) throw std::runtime_error("trajectory: cannot write " + path_);
   ++frames_;
@@ -162,7 +168,7 @@ namespace {
 
 class Cursor {
  public:
-  explicit Cursor(const std::string& data) : data_(data) {}
+  Cursor(const std::string& data, std::size_t pos) : data_(data), pos_(pos) {}
   template <class T>
   T get() {
     need(sizeof(T));
@@ -178,14 +184,24 @@ class Cursor {
     if (n) std::memcpy(v.data(), data_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
   }
+  bool at_end() const { return pos_ == data_.size(); }
 
  private:
   void need(std::size_t bytes) const {
-    if (pos_ + bytes > data_.size()) throw std::runtime_error("frame payload too short");
+    if (bytes > data_.size() - pos_) throw std::runtime_error("frame payload too short");
   }
   const std::string& data_;
-  std::size_t pos_ = 0;
+  std::size_t pos_;
 };
+
+constexpr std::size_t kFrameHead = 12;  // "FRAM", u32 payload bytes, u32 the same inverted
+
+template <class T>
+T load(const char* at) {
+  T v;
+  std::memcpy(&v, at, sizeof v);
+  return v;
+}
 
 }  // namespace
 
@@ -195,24 +211,41 @@ TrajectoryReader::TrajectoryReader(const std::string& path)
   std::error_code ec;
   file_size_ = std::filesystem::file_size(path, ec);
   if (ec) throw std::runtime_error(path + ": cannot open (" + ec.message() + ")");
-  char magic[8];
-  std::uint32_t version = 0, length = 0;
-  in_.read(magic, sizeof magic);
-  if (!in_ || std::memcmp(magic, kTrajectoryMagic, sizeof magic) != 0)
+  // The header's bytes as read, for its checksum: magic, version, length, JSON.
+  std::string head(16, '\0');
+  in_.read(head.data(), 8);
+  if (!in_ || std::memcmp(head.data(), kTrajectoryMagic, sizeof kTrajectoryMagic) != 0)
     throw std::runtime_error(path + ": not a saltation trajectory (no SALTTRJ1 header)");
-  in_.read(reinterpret_cast<char*>(&version), sizeof version);
-  in_.read(reinterpret_cast<char*>(&length), sizeof length);
-  if (!in_ || version != kTrajectoryVersion)
+  in_.read(head.data() + 8, 8);
+  if (!in_) throw std::runtime_error(path + ": header cut short");
+  const auto version = load<std::uint32_t>(head.data() + 8);
+  const auto length = load<std::uint32_t>(head.data() + 12);
+  // Version 1 files are refused rather than read without checks: a damaged one would be used
+  // silently, and a run records its trajectory again bit for bit.
+  if (version == 1)
+    throw std::runtime_error(
+        path +
+        ": trajectory format version 1, written by an older saltation "
+        "without checksums; record it again with this saltation (saltation run "
+        "SCENE --trajectory FILE)");
+  if (version != kTrajectoryVersion)
     throw std::runtime_error(path + ": trajectory format version " + std::to_string(version) +
                              " (this build reads " + std::to_string(kTrajectoryVersion) + ")");
-  if (length > bytes_left())
-    throw std::runtime_error(path + ": header cut short (" + std::to_string(length) +
+  // Bounded by the file's size, so a damaged length allocates nothing huge.
+  if (std::uint64_t{length} + 8 > bytes_left())
+    throw std::runtime_error(path + ": header cut short or damaged (" + std::to_string(length) +
                              " bytes announced, " + std::to_string(bytes_left()) + " in the file)");
-  std::string text(length, '\0');
-  in_.read(text.data(), length);
+  head.resize(16 + std::size_t{length});
+  in_.read(head.data() + 16, length);
+  std::uint64_t sum = 0;
+  in_.read(reinterpret_cast<char*>(&sum), sizeof sum);
   if (!in_) throw std::runtime_error(path + ": header cut short");
+  if (fingerprint(head) != sum)
+    throw std::runtime_error(path +
+                             ": damaged trajectory: the header does not match its checksum "
+                             "(the file was changed after it was written)");
   try {
-    header_ = nlohmann::json::parse(text);
+    header_ = nlohmann::json::parse(head.substr(16));
     width_ = header_.at("width").get<double>();
     height_ = header_.at("height").get<double>();
     d_mean_ = header_.at("d_mean").get<double>();
@@ -235,6 +268,18 @@ TrajectoryReader::TrajectoryReader(const std::string& path)
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(path + ": bad trajectory header: " + e.what());
   }
+
+  // Every frame is checked now, so that a damaged one refuses the file before a replay or an
+  // export has written anything from it.
+  const auto first = in_.tellg();
+  Snapshot scratch;
+  Read r;
+  while ((r = read_frame()) == Read::kFrame) parse_frame(scratch);
+  truncated_ = r == Read::kCut;
+  frames_ = frames_read_;
+  frames_read_ = 0;
+  in_.clear();
+  in_.seekg(first);
 }
 
 std::uint64_t TrajectoryReader::bytes_left() {
@@ -243,26 +288,40 @@ std::uint64_t TrajectoryReader::bytes_left() {
                 : file_size_ - std::min<std::uint64_t>(file_size_, static_cast<std::uint64_t>(at));
 }
 
-bool TrajectoryReader::next(Snapshot& s) {
-  if (truncated_) return false;
-  char tag[4];
-  std::uint32_t length = 0;
-  in_.read(tag, sizeof tag);
-  if (in_.gcount() == 0) return false;  // the clean end
-  in_.read(reinterpret_cast<char*>(&length), sizeof length);
-  // A length beyond the end of the file is a cut or damaged frame: not read, never allocated.
-  if (!in_ || std::memcmp(tag, "FRAM", 4) != 0 || length > bytes_left()) {
-    truncated_ = true;
-    return false;
-  }
-  std::string payload(length, '\0');
-  in_.read(payload.data(), length);
-  if (!in_) {
-    truncated_ = true;
-    return false;
-  }
+std::runtime_error TrajectoryReader::damaged(const std::string& why) const {
+  return std::runtime_error(path_ + ": damaged trajectory: frame " + std::to_string(frames_read_) +
+                            " (at byte " + std::to_string(frame_at_) + ") " + why +
+                            " (the file was changed after it was written)");
+}
+
+TrajectoryReader::Read TrajectoryReader::read_frame() {
+  frame_at_ = static_cast<std::uint64_t>(in_.tellg());
+  const std::uint64_t left = bytes_left();
+  if (left == 0) return Read::kEnd;
+  if (left < kFrameHead) return Read::kCut;
+  frame_.resize(kFrameHead);
+  in_.read(frame_.data(), kFrameHead);
+  if (!in_) return Read::kCut;
+  const auto length = load<std::uint32_t>(frame_.data() + 4);
+  if (std::memcmp(frame_.data(), "FRAM", 4) != 0) throw damaged("does not start with its FRAM tag");
+  if (load<std::uint32_t>(frame_.data() + 8) != ~length)
+    throw damaged("has two lengths that disagree");
+  // The two lengths agree, so a frame that runs past the end of the file was cut short (a run
+  // killed while writing it), not damaged; it is never allocated.
+  if (std::uint64_t{length} + 8 > bytes_left()) return Read::kCut;
+  frame_.resize(kFrameHead + std::size_t{length});
+  in_.read(frame_.data() + kFrameHead, length);
+  std::uint64_t sum = 0;
+  in_.read(reinterpret_cast<char*>(&sum), sizeof sum);
+  if (!in_) return Read::kCut;
+  if (fingerprint(frame_) != sum) throw damaged("does not match its checksum");
+  ++frames_read_;
+  return Read::kFrame;
+}
+
+void TrajectoryReader::parse_frame(Snapshot& s) const {
   try {
-    Cursor c(payload);
+    Cursor c(frame_, kFrameHead);
     s = Snapshot{};
     s.frame = static_cast<long>(c.get<std::int64_t>());
     s.t = c.get<double>();
@@ -280,10 +339,20 @@ bool TrajectoryReader::next(Snapshot& s) {
     const std::size_t m = c.get<std::uint32_t>();
     for (auto* a : {&s.profile_y, &s.wind_u, &s.wind_u_log, &s.concentration, &s.momentum})
       c.get_array(*a, m);
-  } catch (const std::runtime_error&) {
-    truncated_ = true;
-    return false;
+    if (!c.at_end()) throw std::runtime_error("frame payload too long");
+  } catch (const std::runtime_error& e) {
+    // Only a writer that disagrees with this reader gets here: the checksum matched.
+    throw std::runtime_error(path_ + ": bad trajectory frame " + std::to_string(frames_read_ - 1) +
+                             ": " + e.what());
   }
+}
+
+bool TrajectoryReader::next(Snapshot& s) {
+  if (frames_read_ == frames_) return false;
+  if (read_frame() != Read::kFrame)
+    throw std::runtime_error(path_ + ": frame " + std::to_string(frames_read_) +
+                             " is gone (the file changed while it was read)");
+  parse_frame(s);
   return true;
 }
 

@@ -61,13 +61,13 @@ Trajectory read_trajectory(const fs::path& path) {
   pos += 4;
   Trajectory tr;
   tr.header = nlohmann::json::parse(b.substr(pos, len));
-  pos += len;
+  pos += len + 8;  // the header's checksum
   auto get = [&](void* dst, std::size_t n) {
     std::memcpy(dst, b.data() + pos, n);
     pos += n;
   };
-  while (pos + 8 <= b.size()) {
-    pos += 8;  // "FRAM", size
+  while (pos + 12 <= b.size()) {
+    pos += 12;  // "FRAM", size, size inverted
     Frame f;
     std::int64_t index = 0;
     double u_star = 0;
@@ -83,7 +83,7 @@ Trajectory read_trajectory(const fs::path& path) {
     f.fixed.resize(n);
     get(f.fixed.data(), n);
     get(&m, 4);
-    pos += 5 * 4 * static_cast<std::size_t>(m);
+    pos += 5 * 4 * static_cast<std::size_t>(m) + 8;  // the profiles, the frame's checksum
     tr.frames.push_back(std::move(f));
   }
   return tr;
