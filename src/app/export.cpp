@@ -13,6 +13,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The columns of an XYZ block (export.h describes them).
+constexpr const char* kXyzProperties = "species:S:1:pos:R:3:velo:R:3:radius:R:1:id:I:1:role:S:1";
+
 // float32 values round-trip through 9 significant digits; doubles through 17.
 std::string f32(float v) {
   char s[32];
@@ -49,15 +52,16 @@ long export_xyz(TrajectoryReader& reader, const std::string& path) {
     block.clear();
     block += std::to_string(n) + "\n";
     block += "Lattice=\"" + f64(s.width) + " 0 0 0 " + f64(s.height) + " 0 0 0 " + f64(depth) +
-             "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time=" + f64(s.t) +
+             "\" Properties=" + std::string(kXyzProperties) + " Time=" + f64(s.t) +
              " frame=" + std::to_string(s.frame) + " theta=" + f64(s.theta) +
              " u_star=" + f64(s.u_star) + " q_tilde=" + f64(s.q_tilde) + " h0=" + f64(s.h0) +
              " pbc=\"T F F\"\n";
-    for (std::size_t i = 0; i < n; ++i) {
-      block += s.fixed[i] ? "floor " : "sand ";
-      block += f32(s.x[i]) + " " + f32(s.y[i]) + " 0 " + f32(s.vx[i]) + " " + f32(s.vy[i]) + " 0 " +
-               f32(0.5f * s.d[i]) + "\n";
-    }
+    // Every grain is quartz (Si: ASE takes only element symbols); the role tells the
+    // floor's fixed grains from the mobile ones. A grain's index is its id in every frame.
+    for (std::size_t i = 0; i < n; ++i)
+      block += "Si " + f32(s.x[i]) + " " + f32(s.y[i]) + " 0 " + f32(s.vx[i]) + " " + f32(s.vy[i]) +
+               " 0 " + f32(0.5f * s.d[i]) + " " + std::to_string(i) +
+               (s.fixed[i] ? " fixed\n" : " mobile\n");
     out << block;
     ++frames;
   }

@@ -134,7 +134,7 @@ TEST_F(Export, ExtendedXyzHasOneBlockPerFrameAndTheValuesRoundTrip) {
     ASSERT_TRUE(std::getline(in, line));
     std::smatch m;
     ASSERT_TRUE(std::regex_search(line, m, props)) << line;
-    EXPECT_EQ(m[1], "species:S:1:pos:R:3:velo:R:3:radius:R:1");
+    EXPECT_EQ(m[1], "species:S:1:pos:R:3:velo:R:3:radius:R:1:id:I:1:role:S:1");
     ASSERT_TRUE(std::regex_search(line, m, lattice)) << line;
     std::istringstream cell(m[1]);
     std::vector<double> v(9);
@@ -149,12 +149,15 @@ TEST_F(Export, ExtendedXyzHasOneBlockPerFrameAndTheValuesRoundTrip) {
     for (std::size_t i = 0; i < f.x.size(); ++i) {
       ASSERT_TRUE(std::getline(in, line));
       std::istringstream row(line);
-      std::string species;
+      std::string species, role;
       double x, y, z, vx, vy, vz, r;
-      ASSERT_TRUE(row >> species >> x >> y >> z >> vx >> vy >> vz >> r) << line;
+      std::size_t id;
+      ASSERT_TRUE(row >> species >> x >> y >> z >> vx >> vy >> vz >> r >> id >> role) << line;
       std::string extra;
-      EXPECT_FALSE(row >> extra) << "9 columns: " << line;
-      EXPECT_EQ(species, f.fixed[i] ? "floor" : "sand");
+      EXPECT_FALSE(row >> extra) << "11 columns: " << line;
+      EXPECT_EQ(species, "Si");  // an element symbol: quartz
+      EXPECT_EQ(id, i);
+      EXPECT_EQ(role, f.fixed[i] ? "fixed" : "mobile");
       expect_float(x, f.x[i], "x");
       expect_float(y, f.y[i], "y");
       expect_float(vx, f.vx[i], "vx");
