@@ -1,6 +1,7 @@
 // `saltation export`: extended XYZ and legacy VTK files carry the recorded frames — counts,
 // the properties line, fields — and the values read back equal the trajectory's float32 values.
-// Each format is read by a small reader written here, as OVITO and ParaView would read it.
+// Each format is read by a small reader written here, as OVITO and ParaView would read it, and
+// the XYZ file by ASE itself when python3-ase is installed.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -278,4 +279,55 @@ TEST_F(Export, AnUnknownFormatIsRefused) {
   std::string log;
   EXPECT_EQ(saltation("export " + traj_.string() + " --format pdb", &log), 2);
   EXPECT_NE(log.find("pdb"), std::string::npos) << log;
+}
+
+// ASE (3.22, Debian 12's python3-ase) reads the file: frames, grains, cell, periodicity, ids,
+// roles and values; before the species were element symbols it stopped with KeyError: 'Floor'.
+TEST_F(Export, AseReadsTheExtendedXyz) {
+  // Debian's python3-ase is in /usr/bin/python3's packages; a python3 earlier on PATH (pyenv, a
+  // virtual environment) may not see it.
+  std::string python;
+  for (const char* p : {"python3", "/usr/bin/python3"})
+    if (std::system((std::string(p) + " -c 'import ase.io' > /dev/null 2>&1").c_str()) == 0) {
+      python = p;
+      break;
+    }
+  if (python.empty()) GTEST_SKIP() << "python3-ase is not installed (scripts/install-deps.sh)";
+  const fs::path out = dir_ / "ase", script = dir_ / "read.py", json = dir_ / "ase.json";
+  std::string log;
+  ASSERT_EQ(saltation("export " + traj_.string() + " --format xyz --out " + out.string(), &log), 0)
+      << log;
+  std::ofstream(script) << R"(import ase.io, json, sys
+frames = ase.io.read(sys.argv[1], index=":", format="extxyz")
+json.dump([{"n": len(a), "cell": a.cell.array.tolist(), "pbc": a.pbc.tolist(),
+            "symbols": sorted(set(a.get_chemical_symbols())), "id": a.arrays["id"].tolist(),
+            "role": a.arrays["role"].tolist(), "x": a.positions[:, 0].tolist(),
+            "vy": a.arrays["velo"][:, 1].tolist(), "radius": a.arrays["radius"].tolist(),
+            "time": float(a.info["Time"])} for a in frames], open(sys.argv[2], "w"))
+)";
+  const std::string cmd = python + " " + script.string() + " " + (out / "small.xyz").string() +
+                          " " + json.string() + " > " + (dir_ / "ase.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir_ / "ase.log");
+  nlohmann::json frames;
+  std::ifstream(json) >> frames;
+  ASSERT_EQ(frames.size(), trajectory_.frames.size());
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const Frame& f = trajectory_.frames[k];
+    const nlohmann::json& a = frames[k];
+    ASSERT_EQ(a["n"].get<std::size_t>(), f.x.size());
+    EXPECT_DOUBLE_EQ(a["time"].get<double>(), f.t);
+    EXPECT_DOUBLE_EQ(a["cell"][0][0].get<double>(), trajectory_.header["width"].get<double>());
+    EXPECT_DOUBLE_EQ(a["cell"][1][1].get<double>(), trajectory_.header["height"].get<double>());
+    EXPECT_DOUBLE_EQ(a["cell"][2][2].get<double>(), trajectory_.header["d_mean"].get<double>());
+    EXPECT_EQ(a["cell"][0][1], 0.0);
+    EXPECT_EQ(a["pbc"], nlohmann::json({true, false, false}));
+    EXPECT_EQ(a["symbols"], nlohmann::json({"Si"}));
+    for (std::size_t i = 0; i < f.x.size(); ++i) {
+      EXPECT_EQ(a["id"][i], i);
+      EXPECT_EQ(a["role"][i], f.fixed[i] ? "fixed" : "mobile");
+      expect_float(a["x"][i].get<double>(), f.x[i], "x");
+      expect_float(a["vy"][i].get<double>(), f.vy[i], "vy");
+      expect_float(a["radius"][i].get<double>(), 0.5f * f.d[i], "radius");
+    }
+  }
 }
