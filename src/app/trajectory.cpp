@@ -207,43 +207,42 @@ T load(const char* at) {
 
 TrajectoryReader::TrajectoryReader(const std::string& path)
     : path_(path), in_(path, std::ios::binary) {
-  if (!in_) throw std::runtime_error(path + ": cannot open");
+  if (!in_) throw InputError(path + ": cannot open");
   std::error_code ec;
   file_size_ = std::filesystem::file_size(path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot open (" + ec.message() + ")");
+  if (ec) throw InputError(path + ": cannot open (" + ec.message() + ")");
   // The header's bytes as read, for its checksum: magic, version, length, JSON.
   std::string head(16, '\0');
   in_.read(head.data(), 8);
   if (!in_ || std::memcmp(head.data(), kTrajectoryMagic, sizeof kTrajectoryMagic) != 0)
-    throw std::runtime_error(path + ": not a saltation trajectory (no SALTTRJ1 header)");
+    throw InputError(path + ": not a saltation trajectory (no SALTTRJ1 header)");
   in_.read(head.data() + 8, 8);
-  if (!in_) throw std::runtime_error(path + ": header cut short");
+  if (!in_) throw InputError(path + ": header cut short");
   const auto version = load<std::uint32_t>(head.data() + 8);
   const auto length = load<std::uint32_t>(head.data() + 12);
   // Version 1 files are refused rather than read without checks: a damaged one would be used
   // silently, and a run records its trajectory again bit for bit.
   if (version == 1)
-    throw std::runtime_error(
-        path +
-        ": trajectory format version 1, written by an older saltation "
-        "without checksums; record it again with this saltation (saltation run "
-        "SCENE --trajectory FILE)");
+    throw InputError(path +
+                     ": trajectory format version 1, written by an older saltation "
+                     "without checksums; record it again with this saltation (saltation run "
+                     "SCENE --trajectory FILE)");
   if (version != kTrajectoryVersion)
-    throw std::runtime_error(path + ": trajectory format version " + std::to_string(version) +
-                             " (this build reads " + std::to_string(kTrajectoryVersion) + ")");
+    throw InputError(path + ": trajectory format version " + std::to_string(version) +
+                     " (this build reads " + std::to_string(kTrajectoryVersion) + ")");
   // Bounded by the file's size, so a damaged length allocates nothing huge.
   if (std::uint64_t{length} + 8 > bytes_left())
-    throw std::runtime_error(path + ": header cut short or damaged (" + std::to_string(length) +
-                             " bytes announced, " + std::to_string(bytes_left()) + " in the file)");
+    throw InputError(path + ": header cut short or damaged (" + std::to_string(length) +
+                     " bytes announced, " + std::to_string(bytes_left()) + " in the file)");
   head.resize(16 + std::size_t{length});
   in_.read(head.data() + 16, length);
   std::uint64_t sum = 0;
   in_.read(reinterpret_cast<char*>(&sum), sizeof sum);
-  if (!in_) throw std::runtime_error(path + ": header cut short");
+  if (!in_) throw InputError(path + ": header cut short");
   if (fingerprint(head) != sum)
-    throw std::runtime_error(path +
-                             ": damaged trajectory: the header does not match its checksum "
-                             "(the file was changed after it was written)");
+    throw InputError(path +
+                     ": damaged trajectory: the header does not match its checksum "
+                     "(the file was changed after it was written)");
   try {
     header_ = nlohmann::json::parse(head.substr(16));
     width_ = header_.at("width").get<double>();
@@ -252,21 +251,20 @@ TrajectoryReader::TrajectoryReader(const std::string& path)
     // The keys the replay reads later, checked here, so a bad one is a bad file, not a crash.
     for (const char* key : {"parameters", "render"})
       if (header_.contains(key) && !header_[key].is_object())
-        throw std::runtime_error(std::string("\"") + key + "\" must be an object");
+        throw InputError(std::string("\"") + key + "\" must be an object");
     if (header_.contains("scene")) {
       // The scene's name names the replay's outputs: it must not lead out of their folder.
       const auto& scene = header_["scene"];
       if (!scene.is_string() || scene.get<std::string>().empty() ||
           scene.get<std::string>().find_first_of("/\\") != std::string::npos ||
           scene.get<std::string>() == "." || scene.get<std::string>() == "..")
-        throw std::runtime_error("\"scene\" must be a name without / or \\ (got " + scene.dump() +
-                                 ")");
+        throw InputError("\"scene\" must be a name without / or \\ (got " + scene.dump() + ")");
     }
     u_star_max_ = header_.value("parameters", nlohmann::json::object()).value("u_star_max", 0.0);
   } catch (const std::runtime_error& e) {
-    throw std::runtime_error(path + ": bad trajectory header: " + e.what());
+    throw InputError(path + ": bad trajectory header: " + e.what());
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path + ": bad trajectory header: " + e.what());
+    throw InputError(path + ": bad trajectory header: " + e.what());
   }
 
   // Every frame is checked now, so that a damaged one refuses the file before a replay or an
@@ -288,10 +286,10 @@ std::uint64_t TrajectoryReader::bytes_left() {
                 : file_size_ - std::min<std::uint64_t>(file_size_, static_cast<std::uint64_t>(at));
 }
 
-std::runtime_error TrajectoryReader::damaged(const std::string& why) const {
-  return std::runtime_error(path_ + ": damaged trajectory: frame " + std::to_string(frames_read_) +
-                            " (at byte " + std::to_string(frame_at_) + ") " + why +
-                            " (the file was changed after it was written)");
+InputError TrajectoryReader::damaged(const std::string& why) const {
+  return InputError(path_ + ": damaged trajectory: frame " + std::to_string(frames_read_) +
+                    " (at byte " + std::to_string(frame_at_) + ") " + why +
+                    " (the file was changed after it was written)");
 }
 
 TrajectoryReader::Read TrajectoryReader::read_frame() {
@@ -339,19 +337,19 @@ void TrajectoryReader::parse_frame(Snapshot& s) const {
     const std::size_t m = c.get<std::uint32_t>();
     for (auto* a : {&s.profile_y, &s.wind_u, &s.wind_u_log, &s.concentration, &s.momentum})
       c.get_array(*a, m);
-    if (!c.at_end()) throw std::runtime_error("frame payload too long");
+    if (!c.at_end()) throw InputError("frame payload too long");
   } catch (const std::runtime_error& e) {
     // Only a writer that disagrees with this reader gets here: the checksum matched.
-    throw std::runtime_error(path_ + ": bad trajectory frame " + std::to_string(frames_read_ - 1) +
-                             ": " + e.what());
+    throw InputError(path_ + ": bad trajectory frame " + std::to_string(frames_read_ - 1) + ": " +
+                     e.what());
   }
 }
 
 bool TrajectoryReader::next(Snapshot& s) {
   if (frames_read_ == frames_) return false;
   if (read_frame() != Read::kFrame)
-    throw std::runtime_error(path_ + ": frame " + std::to_string(frames_read_) +
-                             " is gone (the file changed while it was read)");
+    throw InputError(path_ + ": frame " + std::to_string(frames_read_) +
+                     " is gone (the file changed while it was read)");
   parse_frame(s);
   return true;
 }

@@ -68,12 +68,12 @@ std::unique_ptr<SnapshotSink> make_trajectory_sink(const std::string& path, cons
 class TrajectoryReader {
  public:
   /// Opens the file, reads its header and checks every frame's checksum, so that a damaged file
-  /// is refused before any of it is used. Throws std::runtime_error (naming the file, and the
+  /// is refused before any of it is used. Throws InputError (naming the file, and the
   /// frame when one is damaged) when it is not an intact trajectory of this format version.
   explicit TrajectoryReader(const std::string& path);
   const nlohmann::json& header() const { return header_; }
   /// The next frame into `s` (width, height and d_mean from the header); false at the end.
-  /// Throws std::runtime_error when the frame no longer matches its checksum (the file changed
+  /// Throws InputError when the frame no longer matches its checksum (the file changed
   /// after it was opened).
   bool next(Snapshot& s);
   /// True when the file ended inside a frame (the part was ignored).
@@ -88,7 +88,7 @@ class TrajectoryReader {
   /// The frame in frame_ into `s`; throws when its payload does not add up.
   void parse_frame(Snapshot& s) const;
   /// The error for the frame being read: the file, the frame's position and `why`.
-  std::runtime_error damaged(const std::string& why) const;
+  InputError damaged(const std::string& why) const;
   /// Bytes from the read position to the end of the file.
   std::uint64_t bytes_left();
 
