@@ -24,8 +24,9 @@ endif()
 
 # The commands (sweeps, studies, live sessions, ...) in a library of their own, so the app tests
 # can call them directly; main.cpp only parses the command line.
-file(GLOB SALTATION_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
-list(REMOVE_ITEM SALTATION_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
+# One folder per part of the app (docs/ARCHITECTURE.md); cli/main.cpp is the executable's.
+file(GLOB_RECURSE SALTATION_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+list(REMOVE_ITEM SALTATION_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/main.cpp)
 add_library(saltation_app STATIC ${SALTATION_APP_SOURCES})
 target_link_libraries(saltation_app PUBLIC saltation_core CLI11::CLI11 Threads::Threads)
 if(TARGET saltation_render)
@@ -34,7 +35,7 @@ if(TARGET saltation_render)
 endif()
 saltation_warnings(saltation_app)
 
-add_executable(saltation app/main.cpp)
+add_executable(saltation app/cli/main.cpp)
 target_link_libraries(saltation PRIVATE saltation_app)
 saltation_warnings(saltation)
 set_target_properties(saltation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -26,10 +26,12 @@ target_compile_definitions(saltation_core_tests PRIVATE ${SALTATION_TEST_DEFS})
 saltation_discover(saltation_core_tests core. physics
                    "Scene.*:SceneError.*:ScenePreset.*:Model.*:Provenance.*:AtomicFile.*:Errors.*")
 
-file(GLOB APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+file(GLOB_RECURSE APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 if(APP_TESTS)
   add_executable(saltation_app_tests ${APP_TESTS})
   target_link_libraries(saltation_app_tests PRIVATE saltation_app GTest::gtest_main)
+  # The CLI tests' shared harness: #include "app/cli_harness.h".
+  target_include_directories(saltation_app_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(saltation_app_tests PRIVATE ${SALTATION_TEST_DEFS}
                              SALTATION_EXE="$<TARGET_FILE:saltation>")
   add_dependencies(saltation_app_tests saltation)

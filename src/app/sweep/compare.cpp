@@ -1,0 +1,839 @@
+#include "app/sweep/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+
+#include "app/sweep/figures.h"
+#include "app/plot/plot.h"
+#include "core/errors.h"
+
+namespace fs = std::filesystem;
+
+namespace saltation::sweep {
+
+using plot::Figure;
+using plot::Marker;
+using plot::Panel;
+using plot::Series;
+
+namespace {
+
+const char* const kVerdictRule =
+    "n = q0 / sigma(q0), both from the fit of q~ = q~0 + A (theta - theta_c) theta^(1/2) to the "
+    "sustained points; n >= 2: \"q~0 > 0 at n σ\" (a jump at the onset); |n| < 2: \"q~0 "
+    "consistent with 0 (continuous onset)\"; n <= -2: \"q~0 < 0 at |n| σ\" (the law does not "
+    "describe the points). q~0 and theta_c are strongly correlated when the data lie above "
+    "theta_c only: read the verdict with the thresholds taken off the runs.";
+
+// Keys of summary.json "parameters" that change from run to run of one sweep: never a label.
+const std::set<std::string> kPerRun = {"theta", "theta_final", "u_star", "seed"};
+
+std::string fmt(const char* format, double v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+std::string text(const nlohmann::json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number()) return fmt("%.4g", v.get<double>());
+  return v.dump();
+}
+
+// 1e4, 2.5e5: how the scenes write a stiffness ("%g" would give 10000 next to 1e+05).
+std::string scientific(double v) {
+  if (!(std::abs(v) >= 1e4) || !std::isfinite(v)) return fmt("%.4g", v);
+  const int e = static_cast<int>(std::floor(std::log10(std::abs(v))));
+  return fmt("%.4g", v / std::pow(10.0, e)) + "e" + std::to_string(e);
+}
+
+double number(const nlohmann::json& p, const char* key) {
+  const auto it = p.find(key);
+  return it != p.end() && it->is_number() ? it->get<double>() : kNaN;
+}
+
+// What a folder's runs were, in the words of a legend. The inputs a sweep varies come first;
+// quantities derived from them (k, gamma, t_c, the wall restitution, ...) follow a change of
+// k_hat or the restitution, so they name a folder only when no input differs.
+struct LabelKey {
+  std::string key;
+  std::function<std::string(const nlohmann::json&)> format;  // "" when the run does not say
+};
+
+const std::vector<LabelKey>& primary_keys() {
+  auto in_d = [](const char* key, const char* word) {
+    return [key, word](const nlohmann::json& p) {
+      const double v = number(p, key) / number(p, "d_mean");
+      return std::isfinite(v) ? std::string(word) + " " + fmt("%.4g", v) + " D" : std::string();
+    };
+  };
+  auto plain = [](const char* key, std::string before, std::string after) {
+    return [key, before, after](const nlohmann::json& p) {
+      const auto it = p.find(key);
+      return it == p.end() ? std::string() : before + text(*it) + after;
+    };
+  };
+  static const std::vector<LabelKey> kKeys = {
+      {"width", in_d("width", "width")},
+      {"height", in_d("height", "height")},
+      {"N", plain("N", "", " grains")},
+      {"d_mean",
+       [](const nlohmann::json& p) {
+         const double d = number(p, "d_mean");
+         return std::isfinite(d) ? "D " + fmt("%.4g", d * 1e6) + " µm" : std::string();
+       }},
+      {"restitution",
+       [](const nlohmann::json& p) {
+         const double e = number(p, "restitution");
+         return std::isfinite(e) ? "restitution " + fmt("%.3g", e) : std::string();
+       }},
+      {"k_hat",
+       [](const nlohmann::json& p) {
+         const double k = number(p, "k_hat");
+         return std::isfinite(k) ? "k_hat " + scientific(k) : std::string();
+       }},
+      {"damping", plain("damping", "damping ", "")},
+      {"contact_mass", plain("contact_mass", "contact mass ", "")},
+      {"floor", plain("floor", "", " floor")},
+      {"dt_over_t_c", plain("dt_over_t_c", "dt ", " t_c")},
+  };
+  return kKeys;
+}
+
+std::string folder_name(const std::string& dir) {
+  fs::path p = fs::path(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "a/b/" normalizes to "a/b/"
+  std::string name = p.filename().string();
+  if (name.empty() || name == "." || name == "..") {
+    std::error_code ec;
+    name = fs::weakly_canonical(fs::absolute(dir), ec).filename().string();
+  }
+  return name.empty() ? dir : name;
+}
+
+// A CSV cell: quoted when it holds a comma, a quote or a line break (labels join with ", ").
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+struct Folder {
+  std::string dir, name, label, label_source;
+  std::vector<Cell> cells;  // of the compared branch
+  int runs = 0;
+  std::string first_run;      // relative to dir
+  nlohmann::json parameters;  // of the first run; null when it has no summary.json
+  FitResult fit;
+  int points = 0;
+  Thresholds thr;
+  // The flux where the runs start to keep going: the mean q~ of the sustained seeds at the
+  // lowest theta with a sustained run, the size of a jump as the runs show it (no fit).
+  double onset_q = kNaN, onset_q_err = kNaN;
+  double sigmas = kNaN;  // q~0 / sigma(q~0)
+  std::string verdict;
+  JumpAtOnset jump;      // with theta_c from the runs (retired)
+  LiveOnset live;        // the onset from the live flux (app/analysis/onset_estimator.h)
+  double width = kNaN;   // D_mean, of the compared branch's runs
+  std::set<std::string> builds;  // "commit build_type" of its runs
+};
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+plot::Color palette(std::size_t i) {
+  static const std::vector<plot::Color> kColors = {
+      {200, 35, 35, 255}, {35, 75, 205, 255}, {25, 140, 45, 255}, {135, 55, 165, 255},
+      {225, 125, 0, 255}, {0, 150, 160, 255}, {120, 80, 40, 255}, {90, 90, 90, 255}};
+  return kColors[i % kColors.size()];
+}
+
+Marker marker(std::size_t i) {
+  static const std::vector<Marker> kMarkers = {Marker::kCircle, Marker::kSquare, Marker::kTriangle,
+                                               Marker::kDiamond};
+  return kMarkers[i % kMarkers.size()];
+}
+
+Panel compare_panel(const std::vector<Folder>& folders, const std::string& branch) {
+  Panel p;
+  p.title = "Saturated flux against the Shields number (" + branch + " branch)";
+  p.x.label = "Shields number θ";
+  p.y.label = "saturated flux q̃";
+  p.x.min = 0;
+  p.y.min = 0;
+  bool any_stopped = false, any_fit = false;
+  std::vector<std::string> fit_notes;
+  for (std::size_t i = 0; i < folders.size(); ++i) {
+    const Folder& f = folders[i];
+    Series kept, stopped;
+    kept.label = f.label;
+    kept.color = stopped.color = palette(i);
+    kept.marker = stopped.marker = marker(i);
+    stopped.hollow = true;
+    double tmax = 0;
+    for (const Cell& c : f.cells) {
+      tmax = std::max(tmax, c.theta);
+      if (c.sustained > 0) {
+        kept.x.push_back(c.theta);
+        kept.y.push_back(c.q_mean);
+        kept.yerr.push_back(c.q_err);
+      }
+      if (c.sustained < c.runs - c.failed) {
+        stopped.x.push_back(c.theta);
+        stopped.y.push_back(0);
+      }
+    }
+    // A folder with stopped runs only still gets its legend entry.
+    if (kept.x.empty()) std::swap(kept.label, stopped.label);
+    if (!kept.x.empty()) p.series.push_back(kept);
+    if (!stopped.x.empty()) p.series.push_back(stopped), any_stopped = true;
+    if (!f.fit.ok) {
+      fit_notes.push_back(f.label + ": no fit (" + f.fit.message + ")");
+      continue;
+    }
+    any_fit = true;
+    const Eigen::VectorXd& q = f.fit.p;
+    const Eigen::VectorXd& s = f.fit.sigma;
+    Series curve;
+    curve.color = palette(i);
+    curve.marker = Marker::kNone;
+    curve.line_width = 2.2;
+    curve.sets_range = false;
+    const double t0 = std::max(q(2), 1e-9);
+    for (int k = 0; k <= 200; ++k) {
+      const double t = t0 + (tmax - t0) * k / 200.0;
+      curve.x.push_back(t);
+      curve.y.push_back(flux_law(t, q(0), q(1), q(2)));
+    }
+    p.series.push_back(curve);
+    // The verdict in a few words (compare.json has the sentence); the plot font has no σ.
+    std::string jump;
+    if (std::isfinite(f.sigmas))
+      jump = " (" + fmt("%.1f", f.sigmas) +
+             " standard errors: " +
+             (f.sigmas >= kJumpSigmas    ? "a jump"
+              : f.sigmas > -kJumpSigmas ? "consistent with 0"
+                                        : "below 0, the law misfits") +
+             ")";
+    fit_notes.push_back(f.label + ": θc = " + format_plus_minus(q(2), s(2)) +
+                        ", q̃₀ = " + format_plus_minus(q(0), s(0)) + jump);
+  }
+  if (any_stopped)
+    p.notes.push_back(
+        "Open markers at q̃ = 0: runs whose flux stopped.  Error bars: standard error over seeds "
+        "(or block averages).");
+  if (any_fit)
+    p.notes.push_back(
+        "Lines: fits of q̃ = q̃₀ + A (θ − θc) θ½ to the sustained points of each "
+        "folder:");
+  p.notes.insert(p.notes.end(), fit_notes.begin(), fit_notes.end());
+  return p;
+}
+
+// A folder's saturated flux against the first folder's at each theta where both have sustained
+// runs: the difference, its error (the two errors in quadrature) and the difference in units of
+// it. The invariance check of the paper (same theta and Re, another grain size) and the
+// one-at-a-time sensitivity sweeps read this.
+struct Versus {
+  double theta, ratio, difference, error, sigmas;
+};
+
+std::vector<Versus> against(const Folder& f, const Folder& first) {
+  std::vector<Versus> out;
+  for (const Cell& c : f.cells) {
+    if (c.sustained == 0) continue;
+    for (const Cell& b : first.cells) {
+      if (b.theta != c.theta || b.sustained == 0) continue;
+      const double e = std::hypot(c.q_err, b.q_err), d = c.q_mean - b.q_mean;
+      out.push_back({c.theta, c.q_mean / b.q_mean, d, e, e > 0 ? d / e : kNaN});
+    }
+  }
+  return out;
+}
+
+// Panel (b): the onset region of panel (a), where the folders' onsets and the flux at which
+// their runs start to keep going can be told apart. Up to twice the highest theta from which a
+// folder's runs all kept going; nullopt when no folder has a sustained run.
+std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::string& branch) {
+  double zoom = 0;
+  for (const Folder& f : folders)
+    if (std::isfinite(f.thr.lowest_all_sustained)) zoom = std::max(zoom, f.thr.lowest_all_sustained);
+  if (!(zoom > 0)) return std::nullopt;
+  zoom *= 2;
+  Panel p = compare_panel(folders, branch);
+  p.title = "The onset region";
+  p.x.max = zoom;
+  for (Series& s : p.series) {
+    Series kept = s;
+    kept.x.clear(), kept.y.clear(), kept.yerr.clear();
+    for (std::size_t k = 0; k < s.x.size(); ++k) {
+      if (s.x[k] > zoom) continue;
+      kept.x.push_back(s.x[k]);
+      kept.y.push_back(s.y[k]);
+      if (k < s.yerr.size()) kept.yerr.push_back(s.yerr[k]);
+    }
+    // A fitted curve within the panel sets the flux range too, so that it is not cut off.
+    if (!kept.x.empty() && !kept.sets_range) kept.sets_range = true;
+    s = std::move(kept);
+  }
+  p.notes.clear();
+  p.notes.push_back("Per folder: the highest θ with a stopped run, the θ from which every run kept "
+                    "going, and q̃ at the lowest θ with a sustained run:");
+  for (const Folder& f : folders) {
+    std::string line = f.label + ": stopped up to θ = " + fmt("%.4g", f.thr.highest_stopped) +
+                       ", all kept going from θ = " + fmt("%.4g", f.thr.lowest_all_sustained);
+    if (std::isfinite(f.onset_q))
+      line += ", q̃ = " + format_plus_minus(f.onset_q, f.onset_q_err) + " at θ = " +
+              fmt("%.4g", f.thr.lowest_sustained);
+    p.notes.push_back(line);
+  }
+  return p;
+}
+
+// The live flux (q~ while saltation lived) against theta, a series per folder with the line of
+// the jump estimator through its lowest living theta; open markers at 0 where no run lived.
+std::optional<Panel> live_panel(const std::vector<Folder>& folders) {
+  Panel p;
+  p.title = "Flux while saltation lives, from established saltation";
+  p.x.label = "Shields number θ";
+  p.y.label = "live flux q̃ (mean while alive)";
+  p.x.min = 0;
+  bool any = false;
+  for (std::size_t i = 0; i < folders.size(); ++i) {
+    const Folder& f = folders[i];
+    Series alive, dead;
+    alive.label = f.label;
+    alive.color = dead.color = palette(i);
+    alive.marker = dead.marker = marker(i);
+    dead.hollow = true;
+    double top = 0;
+    for (const Cell& c : f.cells) {
+      if (c.lifetimes.runs == 0) continue;
+      if (c.live.runs > 0 && std::isfinite(c.live.error)) {  // as the estimator reads it
+        alive.x.push_back(c.theta);
+        alive.y.push_back(c.live.mean);
+        alive.yerr.push_back(c.live.error);
+        top = std::max(top, c.theta);
+      } else {
+        dead.x.push_back(c.theta);
+        dead.y.push_back(0);
+      }
+    }
+    if (alive.x.empty()) continue;
+    any = true;
+    p.series.push_back(alive);
+    if (!dead.x.empty()) p.series.push_back(dead);
+    if (f.live.verdict == OnsetVerdict::kCannotTell || !std::isfinite(f.live.theta_zero)) continue;
+    Series line;
+    line.color = palette(i);
+    line.marker = Marker::kNone;
+    line.line_width = 1.8;
+    line.dash = 8;
+    line.sets_range = false;
+    const double from = f.live.theta_zero, to = std::min(top, 2 * f.live.theta_alive);
+    line.x = {from, to};
+    line.y = {0, f.live.slope * (to - from)};
+    p.series.push_back(line);
+  }
+  if (!any) return std::nullopt;
+  p.notes.push_back("Open markers at 0: no run lived 2 s at that θ.  Dashed: the line through "
+                    "the lowest living θ, to its zero θ₀.  Error bars: 1 standard error.");
+  return p;
+}
+
+// The exponential lifetime against the box width, a series per theta with its 95% interval;
+// where no run died the interval's lower end is drawn open (the lifetime is above it).
+std::optional<Panel> lifetime_panel(const std::vector<Folder>& folders) {
+  std::set<double> widths;
+  for (const Folder& f : folders)
+    if (std::isfinite(f.width)) widths.insert(f.width);
+  if (widths.size() < 2) return std::nullopt;
+  std::map<double, std::vector<std::pair<const Folder*, const Cell*>>> by_theta;
+  for (const Folder& f : folders)
+    for (const Cell& c : f.cells)
+      if (c.lifetimes.runs > 0 && std::isfinite(f.width)) by_theta[c.theta].push_back({&f, &c});
+  Panel p;
+  p.title = "Lifetime of established saltation against the box width";
+  p.x.label = "box width [D]";
+  p.x.log = true;
+  p.y.label = "lifetime [s] (exponential fit, 95% interval)";
+  p.y.log = true;
+  // The transition only: theta at which some box's runs died and some box's runs lived.
+  std::size_t k = 0;
+  for (const auto& [theta, list] : by_theta) {
+    bool died = false, lived = false;
+    for (const auto& [f, c] : list) died |= c->lifetimes.deaths > 0, lived |= c->live.runs > 0;
+    if (list.size() < 2 || !died || !lived || k >= 6) continue;
+    Series mid, open;
+    mid.label = "θ = " + fmt("%.4g", theta);
+    mid.color = open.color = palette(k);
+    mid.marker = open.marker = marker(k);
+    mid.line_width = 1.5;
+    open.hollow = true;
+    for (const auto& [f, c] : list) {
+      const Survival& s = c->lifetimes;
+      if (std::isfinite(s.tau)) {
+        mid.x.push_back(f->width);
+        mid.y.push_back(std::max(s.tau, 1e-3));
+        Series bar;
+        bar.color = palette(k);
+        bar.marker = Marker::kNone;
+        bar.line_width = 1.5;
+        bar.x = {f->width, f->width};
+        bar.y = {std::max(s.tau_lo, 1e-3), std::isfinite(s.tau_hi) ? s.tau_hi : s.tau * 10};
+        p.series.push_back(bar);
+      } else {
+        open.x.push_back(f->width);
+        open.y.push_back(s.tau_lo);
+      }
+    }
+    if (!mid.x.empty()) p.series.push_back(mid);
+    if (!open.x.empty()) {
+      if (mid.x.empty()) open.label = mid.label + " (no run died)";
+      p.series.push_back(open);
+    }
+    ++k;
+  }
+  if (k == 0) return std::nullopt;
+  p.notes.push_back("The θ at which some box's runs died and another's lived.  Open markers: no run "
+                    "died within the cap; the lifetime is above the marker (95%).");
+  return p;
+}
+
+nlohmann::json value_json(const FitResult& f, Eigen::Index k) {
+  if (f.p.size() <= k) return {{"value", nullptr}, {"uncertainty", nullptr}};
+  return {{"value", f.p(k)}, {"uncertainty", f.sigma.size() > k ? f.sigma(k) : kNaN}};
+}
+
+// Parameter k of a fit and its uncertainty as two CSV cells (empty when there is no fit).
+std::string value_cells(const FitResult& f, Eigen::Index k) {
+  if (f.p.size() <= k) return ",";
+  return format_double(f.p(k)) + "," + format_double(f.sigma.size() > k ? f.sigma(k) : kNaN);
+}
+
+double chi2_per_dof(const FitResult& f) {
+  return f.p.size() > 0 && f.dof > 0 ? f.chi2 / f.dof : kNaN;
+}
+
+int bad_input(const std::string& message) {
+  std::fprintf(stderr, "saltation compare: %s\n", message.c_str());
+  return kExitBadInput;
+}
+
+}  // namespace
+
+std::string jump_verdict(double q0, double sigma) {
+  if (!std::isfinite(q0)) return "no fit";
+  if (!std::isfinite(sigma) || !(sigma > 0))
+    return "q~0 = " + fmt("%.3g", q0) + " without an uncertainty (no scatter about the fit)";
+  const double n = q0 / sigma;
+  if (n >= kJumpSigmas) return "q~0 > 0 at " + fmt("%.1f", n) + " σ";
+  if (n <= -kJumpSigmas)
+    return "q~0 < 0 at " + fmt("%.1f", -n) + " σ (the flux law does not describe these points)";
+  return "q~0 consistent with 0 (continuous onset)";
+}
+
+std::vector<std::string> default_labels(const std::vector<nlohmann::json>& parameters,
+                                        const std::vector<std::string>& names) {
+  const std::size_t n = names.size();
+  std::vector<std::size_t> with;  // folders that have parameters
+  for (std::size_t i = 0; i < n; ++i)
+    if (i < parameters.size() && parameters[i].is_object()) with.push_back(i);
+  std::vector<std::vector<std::string>> parts(n);
+  // The values of one key in every folder that has parameters; true when they are all there and
+  // not all alike.
+  auto differs = [&](const std::function<std::string(const nlohmann::json&)>& format,
+                     std::vector<std::string>& values) {
+    values.clear();
+    for (std::size_t i : with) {
+      values.push_back(format(parameters[i]));
+      if (values.back().empty()) return false;
+    }
+    return std::any_of(values.begin(), values.end(),
+                       [&](const std::string& v) { return v != values.front(); });
+  };
+  // Sweeps that each vary one thing from a common baseline name only what they changed; the
+  // baseline (which shares every value with the majority) is named by all of them.
+  std::vector<std::vector<std::string>> all(n);
+  auto add = [&](const std::vector<std::string>& values) {
+    std::map<std::string, std::size_t> count;
+    for (const std::string& v : values) ++count[v];
+    std::string mode;
+    for (const auto& [v, c] : count)
+      if (2 * c > values.size()) mode = v;
+    for (std::size_t j = 0; j < with.size(); ++j) {
+      all[with[j]].push_back(values[j]);
+      if (values[j] != mode) parts[with[j]].push_back(values[j]);
+    }
+  };
+  if (with.size() >= 2) {
+    std::vector<std::string> values;
+    bool any = false;
+    for (const LabelKey& k : primary_keys()) {
+      if (!differs(k.format, values)) continue;
+      any = true;
+      add(values);
+    }
+    if (!any) {
+      // No input differs: name the folders by the first few other keys that do.
+      std::set<std::string> skip = kPerRun;
+      for (const LabelKey& k : primary_keys()) skip.insert(k.key);
+      int used = 0;
+      for (const auto& [key, value] : parameters[with.front()].items()) {
+        if (skip.count(key) || used == 3) continue;
+        const std::string name = key;
+        if (!differs(
+                [&name](const nlohmann::json& p) {
+                  const auto it = p.find(name);
+                  return it == p.end() ? std::string() : name + " " + text(*it);
+                },
+                values))
+          continue;
+        ++used;
+        add(values);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (parts[i].empty()) parts[i] = all[i];
+  std::vector<std::string> labels(n);
+  for (std::size_t i = 0; i < n; ++i)
+    labels[i] = parts[i].empty() ? names[i] : join(parts[i], ", ");
+  // A legend whose entries repeat says nothing: add the folder's name to those.
+  std::map<std::string, int> count;
+  for (const std::string& l : labels) ++count[l];
+  for (std::size_t i = 0; i < n; ++i)
+    if (count[labels[i]] > 1 && labels[i] != names[i]) labels[i] += " (" + names[i] + ")";
+  return labels;
+}
+
+int compare_sweeps(const CompareOptions& o) {
+  if (o.dirs.empty()) return bad_input("no folders to compare");
+  if (o.labels.size() > o.dirs.size())
+    return bad_input(std::to_string(o.labels.size()) + " labels for " +
+                     std::to_string(o.dirs.size()) + " folders (one --label per folder, in order)");
+  // Read and check everything before OUT appears.
+  std::vector<Folder> folders;
+  std::set<std::string> all_branches;
+  std::vector<std::vector<std::string>> branches_of;
+  for (const std::string& dir : o.dirs) {
+    Folder f;
+    f.dir = dir;
+    f.name = folder_name(dir);
+    const fs::path csv = fs::path(dir) / "results.csv";
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) return bad_input(dir + ": no such folder");
+    if (!fs::is_regular_file(csv, ec))
+      return bad_input(dir + ": no results.csv (a merged sweep folder has one: saltation merge " +
+                       dir + ")");
+    std::vector<ResultRow> rows;
+    try {
+      rows = read_results(csv.string());
+    } catch (const std::exception& e) {
+      return bad_input(e.what());
+    }
+    if (rows.empty()) return bad_input(csv.string() + ": no runs");
+    std::vector<std::string> branches;
+    for (const ResultRow& r : rows) {
+      if (std::find(branches.begin(), branches.end(), r.branch) == branches.end())
+        branches.push_back(r.branch);
+      if (r.branch != o.branch) continue;
+      ++f.runs;
+      if (f.first_run.empty()) f.first_run = r.run;
+      if (std::isnan(f.width) && r.width > 0) f.width = r.width;
+      f.builds.insert(r.commit.empty() ? "unrecorded" : r.commit + " " + r.build_type);
+    }
+    all_branches.insert(branches.begin(), branches.end());
+    branches_of.push_back(branches);
+    for (const Cell& c : aggregate(rows))
+      if (c.branch == o.branch) f.cells.push_back(c);
+    folders.push_back(std::move(f));
+  }
+  if (!all_branches.count(o.branch))
+    return bad_input(
+        "unknown branch " + o.branch + " (the folders have " +
+        join(std::vector<std::string>(all_branches.begin(), all_branches.end()), ", ") + ")");
+  for (std::size_t i = 0; i < folders.size(); ++i)
+    if (folders[i].runs == 0)
+      return bad_input((fs::path(folders[i].dir) / "results.csv").string() +
+                       ": no runs of branch " + o.branch + " (it has " +
+                       join(branches_of[i], ", ") + ")");
+
+  // Labels: the user's, else what differs between the folders' first runs.
+  std::vector<nlohmann::json> parameters;
+  std::vector<std::string> names;
+  for (Folder& f : folders) {
+    const fs::path summary = fs::path(f.dir) / f.first_run / "summary.json";
+    std::ifstream in(summary);
+    if (in) {
+      try {
+        nlohmann::json j;
+        in >> j;
+        if (j.contains("parameters") && j["parameters"].is_object()) f.parameters = j["parameters"];
+      } catch (const std::exception& e) {
+        if (!o.quiet)
+          std::fprintf(stderr, "saltation compare: %s: %s (labelled by its folder's name)\n",
+                       summary.c_str(), e.what());
+      }
+    }
+    parameters.push_back(f.parameters);
+    names.push_back(f.name);
+  }
+  const std::vector<std::string> labels = default_labels(parameters, names);
+  for (std::size_t i = 0; i < folders.size(); ++i) {
+    Folder& f = folders[i];
+    if (i < o.labels.size()) {
+      f.label = o.labels[i];
+      f.label_source = "--label";
+    } else {
+      f.label = labels[i];
+      f.label_source = labels[i] == f.name ? "folder name" : "parameters";
+    }
+  }
+
+  // Fits, thresholds, verdicts: the functions behind `saltation figures`.
+  for (Folder& f : folders) {
+    f.fit = fit_branch_flux(f.cells, o.branch, &f.points);
+    f.thr = thresholds(f.cells, o.branch);
+    f.jump = jump_at_onset(f.cells, o.branch);
+    f.live = live_onset(live_points(f.cells, o.branch));
+    for (const Cell& c : f.cells)
+      if (c.theta == f.thr.lowest_sustained) f.onset_q = c.q_mean, f.onset_q_err = c.q_err;
+    if (f.fit.ok) {
+      const double s = f.fit.sigma.size() > 0 ? f.fit.sigma(0) : kNaN;
+      f.sigmas = s > 0 ? f.fit.p(0) / s : kNaN;
+      f.verdict = jump_verdict(f.fit.p(0), s);
+    } else {
+      f.verdict = "no fit: " + f.fit.message;
+      // Said even with --quiet: a row without a fit is easy to miss in a table.
+      std::fprintf(stderr, "saltation compare: %s (%s): no fit of the %s branch: %s\n",
+                   f.label.c_str(), f.dir.c_str(), o.branch.c_str(), f.fit.message.c_str());
+    }
+  }
+
+  // The finite-size test: the flux where saltation stops, box by box (folders of one width
+  // each; with one width there is nothing to test).
+  std::vector<BoxOnset> boxes;
+  std::set<double> box_widths;
+  for (const Folder& f : folders)
+    if (f.live.verdict == OnsetVerdict::kMeasured && std::isfinite(f.width) &&
+        box_widths.insert(f.width).second)
+      boxes.push_back({f.width, f.live.q_stop, f.live.q_stop_error, f.live.grid_spread});
+  const FiniteSizeOnset finite = finite_size_onset(boxes);
+
+  const fs::path out = o.out.empty() ? fs::path("out/compare") : fs::path(o.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return bad_input("cannot create output folder " + out.string() + ": " + ec.message());
+
+  {
+    std::ofstream csv(out / "compare.csv");
+    csv << "label,folder,branch,theta,runs,sustained,q_tilde_mean,q_tilde_error,"
+           "ratio_to_first,difference_to_first,difference_error,difference_sigmas,width,"
+           "live_q_tilde,live_error,live_runs,live_seconds,airborne,lifetime_runs,deaths,"
+           "exposure,tau,tau_lo,tau_hi,km_median\n";
+    for (const Folder& f : folders) {
+      const std::vector<Versus> vs = against(f, folders.front());
+      for (const Cell& c : f.cells) {
+        Versus v{c.theta, kNaN, kNaN, kNaN, kNaN};
+        for (const Versus& x : vs)
+          if (x.theta == c.theta) v = x;
+        csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << o.branch << ','
+            << format_double(c.theta) << ',' << c.runs << ',' << c.sustained << ','
+            << format_double(c.q_mean) << ',' << format_double(c.q_err) << ','
+            << format_double(v.ratio) << ',' << format_double(v.difference) << ','
+            << format_double(v.error) << ',' << format_double(v.sigmas) << ','
+            << format_double(f.width) << ',' << format_double(c.live.mean) << ','
+            << format_double(c.live.error) << ',' << c.live.runs << ','
+            << format_double(c.live.seconds) << ',' << format_double(c.live.airborne) << ','
+            << c.lifetimes.runs << ',' << c.lifetimes.deaths << ','
+            << format_double(c.lifetimes.exposure) << ',' << format_double(c.lifetimes.tau)
+            << ',' << format_double(c.lifetimes.tau_lo) << ','
+            << format_double(c.lifetimes.tau_hi) << ',' << format_double(c.lifetimes.km_median)
+            << '\n';
+      }
+    }
+  }
+  {
+    std::ofstream csv(out / "compare_fits.csv");
+    csv << "label,folder,branch,runs,points,ok,theta_c,theta_c_error,q0,q0_error,A,A_error,"
+           "chi2_per_dof,dof,highest_theta_stopped,lowest_theta_sustained,q0_sigmas,verdict,"
+           "message,lowest_theta_all_sustained,q_tilde_at_onset,q_tilde_at_onset_error,"
+           "highest_theta_all_stopped,jump_q0,jump_q0_error,jump_verdict\n";
+    for (const Folder& f : folders)
+      csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << o.branch << ',' << f.runs << ','
+          << f.points << ',' << (f.fit.ok ? "true" : "false") << ',' << value_cells(f.fit, 2) << ','
+          << value_cells(f.fit, 0) << ',' << value_cells(f.fit, 1) << ','
+          << format_double(chi2_per_dof(f.fit)) << ',' << (f.fit.p.size() > 0 ? f.fit.dof : 0)
+          << ',' << format_double(f.thr.highest_stopped) << ','
+          << format_double(f.thr.lowest_sustained) << ',' << format_double(f.sigmas) << ','
+          << csv_cell(f.verdict) << ',' << csv_cell(f.fit.message) << ','
+          << format_double(f.thr.lowest_all_sustained) << ',' << format_double(f.onset_q) << ','
+          << format_double(f.onset_q_err) << ',' << format_double(f.thr.highest_all_stopped)
+          << ',' << format_double(f.jump.ok ? f.jump.lo.p(0) : kNaN) << ','
+          << format_double(f.jump.ok ? f.jump.lo.sigma(0) : kNaN) << ','
+          << csv_cell(jump_at_onset_verdict(f.jump)) << '\n';
+  }
+  {
+    nlohmann::json j;
+    j["branch"] = o.branch;
+    j["verdict_rule"] = kVerdictRule;
+    j["jump_sigmas"] = kJumpSigmas;
+    j["uncertainties"] = "1 sigma from the covariance (J^T W J)^-1 scaled by chi2/dof";
+    j["finite_size"] = finite_size_json(finite);
+    j["folders"] = nlohmann::json::array();
+    for (const Folder& f : folders) {
+      nlohmann::json e;
+      e["label"] = f.label;
+      e["label_from"] = f.label_source;
+      e["folder"] = f.dir;
+      e["runs"] = f.runs;
+      e["points"] = f.points;
+      nlohmann::json fit;
+      fit["ok"] = f.fit.ok;
+      if (!f.fit.message.empty()) fit["message"] = f.fit.message;
+      fit["theta_c"] = value_json(f.fit, 2);
+      fit["q0"] = value_json(f.fit, 0);
+      fit["A"] = value_json(f.fit, 1);
+      fit["chi2"] = f.fit.p.size() > 0 ? f.fit.chi2 : kNaN;
+      fit["dof"] = f.fit.p.size() > 0 ? f.fit.dof : 0;
+      fit["chi2_per_dof"] = chi2_per_dof(f.fit);
+      e["fit"] = fit;
+      e["thresholds"] = {{"highest_theta_with_a_stopped_run", f.thr.highest_stopped},
+                         {"lowest_theta_with_a_sustained_run", f.thr.lowest_sustained},
+                         {"lowest_theta_from_which_all_runs_were_sustained",
+                          f.thr.lowest_all_sustained}};
+      e["onset"] = {{"theta", f.thr.lowest_sustained},
+                    {"q_tilde", f.onset_q},
+                    {"error", f.onset_q_err},
+                    {"meaning",
+                     "mean q~ of the sustained seeds at the lowest theta with a sustained run"}};
+      if (&f != &folders.front()) {
+        // The flux against the first folder's, theta by theta, and in one number: chi2 of the
+        // differences over the common theta (about 1 per theta when the two agree).
+        nlohmann::json list = nlohmann::json::array();
+        double chi2 = 0;
+        int n = 0;
+        for (const Versus& v : against(f, folders.front())) {
+          list.push_back({{"theta", v.theta}, {"ratio", v.ratio}, {"difference", v.difference},
+                          {"error", v.error}, {"sigmas", v.sigmas}});
+          if (std::isfinite(v.sigmas)) chi2 += v.sigmas * v.sigmas, ++n;
+        }
+        e["against_first"] = {{"folder", folders.front().dir},
+                              {"thetas", list},
+                              {"chi2", chi2},
+                              {"n", n},
+                              {"chi2_per_theta", n > 0 ? chi2 / n : kNaN}};
+      }
+      e["jump_at_onset"] = jump_json(f.jump);
+      e["width"] = f.width;
+      e["builds"] = f.builds;
+      e["live_onset"] = live_onset_json(f.live);
+      nlohmann::json life = nlohmann::json::array();
+      for (const Cell& c : f.cells) {
+        if (c.lifetimes.runs == 0) continue;
+        const Survival& sv = c.lifetimes;
+        life.push_back({{"theta", c.theta},
+                        {"runs", sv.runs},
+                        {"deaths", sv.deaths},
+                        {"exposure", sv.exposure},
+                        {"tau", std::isinf(sv.tau) ? nlohmann::json("inf") : nlohmann::json(sv.tau)},
+                        {"tau_95", {sv.tau_lo, std::isinf(sv.tau_hi) ? nlohmann::json("inf")
+                                                                    : nlohmann::json(sv.tau_hi)}},
+                        {"km_median", sv.km_median},
+                        {"longest", sv.longest},
+                        {"live_q_tilde", c.live.mean},
+                        {"live_error", c.live.error},
+                        {"live_runs", c.live.runs},
+                        {"airborne", c.live.airborne}});
+      }
+      e["lifetimes"] = life;
+      e["q0_sigmas"] = f.sigmas;
+      e["jump"] = std::isfinite(f.sigmas) ? nlohmann::json(f.sigmas >= kJumpSigmas)
+                                          : nlohmann::json(nullptr);
+      e["verdict"] = f.verdict;
+      e["first_run"] = f.first_run;
+      e["parameters"] = f.parameters;
+      j["folders"].push_back(e);
+    }
+    std::ofstream(out / "compare.json") << j.dump(2) << '\n';
+  }
+  if (o.png) {
+    Figure fig;
+    fig.width = 1400;  // room for the labels in the legend and the caption
+    fig.panels.push_back(compare_panel(folders, o.branch));
+    if (auto onset = onset_panel(folders, o.branch)) fig.panels.push_back(std::move(*onset));
+    // Room for the caption lines under the panels (all panels are one height).
+    std::size_t notes = 0;
+    for (const Panel& p : fig.panels) notes = std::max(notes, p.notes.size());
+    fig.panel_height += 25 * static_cast<int>(notes);
+    const std::string err = plot::write_png(fig, (out / "compare.png").string());
+    if (!err.empty() && !o.quiet)
+      std::fprintf(stderr, "saltation compare: compare.png: %s\n", err.c_str());
+    Figure life;
+    life.width = 1400;
+    if (auto p = live_panel(folders)) life.panels.push_back(std::move(*p));
+    if (auto p = lifetime_panel(folders)) life.panels.push_back(std::move(*p));
+    if (!life.panels.empty()) {
+      life.panel_height += 50;
+      const std::string e = plot::write_png(life, (out / "lifetimes.png").string());
+      if (!e.empty() && !o.quiet)
+        std::fprintf(stderr, "saltation compare: lifetimes.png: %s\n", e.c_str());
+    }
+  }
+  if (!o.quiet) {
+    for (const Folder& f : folders) {
+      if (!f.fit.ok) continue;
+      std::fprintf(stderr, "saltation compare: %s: theta_c = %s, q~0 = %s; %s\n", f.label.c_str(),
+                   format_plus_minus(f.fit.p(2), f.fit.sigma(2)).c_str(),
+                   format_plus_minus(f.fit.p(0), f.fit.sigma(0)).c_str(), f.verdict.c_str());
+    }
+    for (const Folder& f : folders)
+      if (f.live.verdict != OnsetVerdict::kCannotTell || f.live.message != "no theta with a live flux")
+        std::fprintf(stderr, "saltation compare: %s: %s\n", f.label.c_str(),
+                     live_onset_verdict(f.live).c_str());
+    if (boxes.size() >= 2)
+      std::fprintf(stderr, "saltation compare: finite size: %s\n",
+                   finite_size_verdict(finite).c_str());
+    std::fprintf(stderr, "saltation compare: %zu folders -> %s/\n", folders.size(), out.c_str());
+  }
+  return 0;
+}
+
+CompareCommand::CompareCommand(CLI::App& app) {
+  command_ = app.add_subcommand(
+      "compare", "Sweeps side by side: q~ against theta per folder, the fits and the jump q~0");
+  command_->add_option("dirs", options_.dirs, "Merged sweep folders (each with results.csv)")
+      ->required();
+  command_->add_option("--out", options_.out, "Output folder (default: out/compare/)");
+  // One value per --label, so a label never swallows the folders after it.
+  command_
+      ->add_option("--label", options_.labels,
+                   "Legend entry of a folder, in the order of the folders (repeatable; default: "
+                   "the parameters that differ between them, else the folder's name)")
+      ->allow_extra_args(false);
+  command_->add_option("--branch", options_.branch, "Branch to compare (default: trigger)");
+  command_->add_flag("--no-png", no_png_, "The CSVs and the JSON only, no PNG");
+  command_->add_flag("-q,--quiet", options_.quiet, "Print only errors");
+}
+
+int CompareCommand::execute() const {
+  if (!command_->parsed()) return -1;
+  CompareOptions o = options_;
+  o.png = !no_png_;
+  return compare_sweeps(o);
+}
+
+}  // namespace saltation::sweep

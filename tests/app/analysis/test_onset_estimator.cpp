@@ -1,0 +1,252 @@
+// The jump estimators (app/analysis/onset_estimator.h) on synthetic sweeps with the real data's grid (the
+// lifetime plans' theta), seed count (4), cap (20 s) and noise (per-run live flux scattered by
+// 7% + 2e-5, as the 250-1000 D runs near the onset scatter; more for short lives), in boxes of
+// 250, 500 and 1000 D: they must tell a continuous onset from a jump, or say they cannot. A
+// continuous onset here dies out the way a small population does: its lifetime grows with the
+// number of grains airborne, and one grain's flux per width falls as 1 / width.
+#include "app/analysis/onset_estimator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <random>
+
+#include "app/sweep/figures.h"
+#include "app/analysis/lifetime.h"
+
+namespace saltation::sweep {
+namespace {
+
+const std::vector<double> kGrid = {0.003, 0.0035, 0.004, 0.0045, 0.005, 0.0055,
+                                   0.006, 0.0065, 0.007, 0.008,  0.01};
+constexpr int kSeeds = 4;
+constexpr double kCap = 20;       // s at the target
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kOneGrain250 = 2e-4;  // q~ of one airborne grain in 250 D (q~ 0.0015: 7.5 grains)
+
+// Either law: q = q0 + slope (theta - theta_c) from theta_c up. Continuous (q0 = 0): a
+// population of n = q / kOneGrain grains lives 0.5 s (e^(n/2) - 1) on average (exponentially
+// distributed) and a fraction of a grain hardly at all. Jump (q0 > 0): the living state never dies above theta_c, below it established
+// saltation dies within 0.3 s.
+struct Law {
+  double q0, slope, theta_c;
+};
+
+
+std::vector<RunLifetime> runs_at(const Law& law, double theta, double width, std::mt19937_64& rng) {
+  std::vector<RunLifetime> runs;
+  const double kOneGrain = kOneGrain250 * 250 / width;
+  const double q = law.q0 + law.slope * (theta - law.theta_c);
+  const bool exists = theta >= law.theta_c && q > 0;
+  const double tau = !exists ? 0.3 : law.q0 > 0 ? 1e9 : 0.5 * std::expm1(0.5 * q / kOneGrain);
+  std::exponential_distribution<double> death(1 / tau);
+  std::normal_distribution<double> unit;
+  const LiveWindow w;
+  for (int s = 0; s < kSeeds; ++s) {
+    RunLifetime r;
+    const double t = death(rng);
+    r.censored = t > kCap;
+    r.lifetime = std::min(t, kCap);
+    r.live_seconds = r.censored ? kCap - w.skip : r.lifetime - w.skip - w.tail;
+    if (exists && r.live_seconds >= w.min_length) {
+      const double sigma = (0.07 * q + 2e-5) * std::sqrt((kCap - w.skip) / r.live_seconds);
+      r.live_q = q + sigma * unit(rng);
+      r.live_error = r.live_seconds >= 2 * w.block ? sigma : kNaN;  // as run_lifetime: 2 blocks
+      r.airborne = q / kOneGrain;
+    } else {
+      r.live_seconds = 0;
+    }
+    runs.push_back(r);
+  }
+  return runs;
+}
+
+std::vector<LivePoint> sweep(const Law& law, double width, std::mt19937_64& rng,
+                             std::vector<Cell>* cells = nullptr) {
+  std::vector<LivePoint> points;
+  for (double theta : kGrid) {
+    const std::vector<RunLifetime> runs = runs_at(law, theta, width, rng);
+    const PooledFlux p = pool_live(runs);
+    std::vector<Observation> life;
+    for (const RunLifetime& r : runs) life.push_back({r.lifetime, r.censored});
+    points.push_back({theta, p.mean, p.error, p.airborne, survival(life).tau_hi, p.runs, kSeeds});
+    if (cells) {
+      // What the retired estimator saw: a run is "sustained" when it was alive at the cap.
+      Cell c;
+      c.branch = "down";
+      c.theta = theta;
+      c.runs = kSeeds;
+      std::vector<double> q;
+      for (const RunLifetime& r : runs)
+        if (r.censored && std::isfinite(r.live_q)) q.push_back(r.live_q);
+      c.sustained = static_cast<int>(q.size());
+      if (!q.empty()) {
+        double m = 0, ss = 0;
+        for (double v : q) m += v;
+        m /= static_cast<double>(q.size());
+        for (double v : q) ss += (v - m) * (v - m);
+        c.q_mean = m;
+        c.q_err = q.size() > 1 ? std::sqrt(ss / (q.size() - 1.0) / q.size()) : 0.07 * m + 2e-5;
+      }
+      cells->push_back(c);
+    }
+  }
+  return points;
+}
+
+struct Tally {
+  int continuous = 0, jump = 0, unknown = 0, n = 0;
+  std::vector<double> bounds;  // the bound on a jump of each sweep that has one
+  double bound_quantile(double q) const {
+    std::vector<double> b = bounds;
+    std::sort(b.begin(), b.end());
+    return b.empty() ? kNaN : b[static_cast<std::size_t>(q * static_cast<double>(b.size() - 1))];
+  }
+};
+
+// The finite-size verdict over boxes of 250, 500 and 1000 D, n times.
+Tally run_many(const Law& law, int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Tally t;
+  for (int k = 0; k < n; ++k) {
+    std::vector<BoxOnset> boxes;
+    for (double width : {250.0, 500.0, 1000.0}) {
+      const LiveOnset o = live_onset(sweep(law, width, rng));
+      if (o.verdict == OnsetVerdict::kMeasured) boxes.push_back({width, o.q_stop, o.q_stop_error, o.grid_spread});
+    }
+    const FiniteSizeOnset f = finite_size_onset(boxes);
+    ++t.n;
+    t.continuous += f.verdict == FiniteSizeVerdict::kContinuous;
+    t.jump += f.verdict == FiniteSizeVerdict::kJump;
+    t.unknown += f.verdict == FiniteSizeVerdict::kCannotTell;
+    if (std::isfinite(f.jump_bound)) t.bounds.push_back(f.jump_bound);
+  }
+  return t;
+}
+
+TEST(OnsetEstimator, AContinuousOnsetIsNotCalledAJump) {
+  // The law the 250 D data fit (q~ = 0.39 (theta - 0.0034)), and the zero moved across a grid
+  // step so that it falls anywhere between two theta.
+  for (double zero : {0.0034, 0.0037, 0.0041, 0.0048}) {
+    const Tally t = run_many({0, 0.39, zero}, 300, 11);
+    SCOPED_TRACE("theta_0 = " + std::to_string(zero));
+    // Never a jump, and where it cannot tell, the bound on a jump is well below the 0.0012 the
+    // retired estimator reported.
+    EXPECT_LE(t.jump, 0.05 * t.n);
+    std::printf("theta_0 = %.4f: %d continuous, %d jump, %d not yet known of %d; bound on a jump: "
+                "median %.2g, 90%% below %.2g\n",
+                zero, t.continuous, t.jump, t.unknown, t.n, t.bound_quantile(0.5),
+                t.bound_quantile(0.9));
+    // The jump the retired estimator reported for these boxes is excluded in 90% of sweeps.
+    EXPECT_LT(t.bound_quantile(0.9), 0.0012);
+  }
+}
+
+TEST(OnsetEstimator, ATrueJumpIsFound) {
+  // The size the retired estimator reported for the 500 D box, at theta_c on and between grid
+  // points.
+  for (double theta_c : {0.006, 0.0062, 0.0049}) {
+    const Tally t = run_many({0.0012, 0.39, theta_c}, 300, 12);
+    SCOPED_TRACE("theta_c = " + std::to_string(theta_c));
+    std::printf("theta_c = %.4f: %d jump, %d continuous, %d not yet known of %d\n", theta_c,
+                t.jump, t.continuous, t.unknown, t.n);
+    EXPECT_GE(t.jump, 0.9 * t.n);
+    EXPECT_LE(t.continuous, 0.05 * t.n);
+  }
+}
+
+TEST(OnsetEstimator, OneBoxBoundsTheJump) {
+  // A true jump lies between the line at theta_dead and the live flux at theta_alive (+ 2 sigma):
+  // the lower bound (- 2 sigma) is below it and the upper bound above it in 95% of the sweeps.
+  for (double q0 : {3e-4, 0.0012}) {
+    std::mt19937_64 rng(13);
+    int n = 0, below = 0, above = 0;
+    for (int k = 0; k < 300; ++k) {
+      const LiveOnset o = live_onset(sweep({q0, 0.39, 0.006}, 500, rng));
+      if (o.verdict != OnsetVerdict::kMeasured) continue;
+      ++n;
+      below += o.q_dead - 2 * o.q_dead_error <= q0;
+      above += o.jump_upper >= q0;
+    }
+    SCOPED_TRACE("q0 = " + std::to_string(q0));
+    EXPECT_GE(n, 290);
+    EXPECT_GE(below, 0.95 * n);
+    EXPECT_GE(above, 0.95 * n);
+  }
+}
+
+TEST(OnsetEstimator, TheRetiredExtrapolationCallsAContinuousOnsetAJump) {
+  // Why jump_at_onset is no longer a headline: with "sustained" meaning "alive at the cap", the
+  // continuous law's finite lifetimes push the bracket up, and the law fixed at its lower end
+  // reports q~0 > 0 at 2 sigma or more in most 250 D sweeps.
+  std::mt19937_64 rng(14);
+  int old_jump = 0, n = 0;
+  for (int k = 0; k < 200; ++k) {
+    std::vector<Cell> cells;
+    sweep({0, 0.39, 0.0034}, 250, rng, &cells);
+    const JumpAtOnset j = jump_at_onset(cells, "down");
+    ++n;
+    old_jump += j.ok && j.sigmas >= 2;
+  }
+  EXPECT_GE(old_jump, 0.8 * n);
+}
+
+TEST(OnsetEstimator, FiniteSizeLawsByHand) {
+  // q_stop halving with each doubling of the width: the continuous law exactly.
+  FiniteSizeOnset f = finite_size_onset({{250, 8e-4, 5e-5}, {500, 4e-4, 5e-5}, {1000, 2e-4, 5e-5}});
+  EXPECT_EQ(f.verdict, FiniteSizeVerdict::kContinuous);
+  EXPECT_NEAR(f.continuous_c, 8e-4, 1e-12);
+  EXPECT_NEAR(f.continuous_chi2, 0, 1e-12);
+  // The same flux in every box: the jump law; c is the weighted mean, its error 5e-5 / sqrt(3).
+  f = finite_size_onset({{250, 1e-3, 5e-5}, {500, 1e-3, 5e-5}, {1000, 1e-3, 5e-5}});
+  EXPECT_EQ(f.verdict, FiniteSizeVerdict::kJump);
+  EXPECT_NEAR(f.jump_c, 1e-3, 1e-12);
+  EXPECT_NEAR(f.jump_c_error, 5e-5 / std::sqrt(3.0), 1e-12);
+  // Errors too large to choose.
+  f = finite_size_onset({{250, 8e-4, 5e-4}, {500, 6e-4, 5e-4}});
+  EXPECT_EQ(f.verdict, FiniteSizeVerdict::kCannotTell);
+  EXPECT_EQ(finite_size_onset({{250, 8e-4, 5e-5}}).verdict, FiniteSizeVerdict::kCannotTell);
+}
+
+TEST(OnsetEstimator, SaysWhenItCannotTell) {
+  // Alive at the lowest theta of the grid: no bracket.
+  std::vector<LivePoint> p;
+  for (double t : kGrid) p.push_back({t, 0.39 * (t - 0.002), 5e-5, 1, kInf, 1, 4});
+  LiveOnset o = live_onset(p);
+  EXPECT_EQ(o.verdict, OnsetVerdict::kCannotTell);
+  EXPECT_NE(live_onset_verdict(o).find("does not reach below"), std::string::npos);
+  // Two living theta only.
+  p = {{0.004, kNaN, kNaN, kNaN, 0.5, 0, 4},
+       {0.005, 1e-3, 1e-4, 5, kInf, 4, 4},
+       {0.006, 1.3e-3, 1e-4, 6, kInf, 4, 4}};
+  o = live_onset(p);
+  EXPECT_EQ(o.verdict, OnsetVerdict::kCannotTell);
+  EXPECT_EQ(o.points, 2);
+  // Nothing alive.
+  EXPECT_EQ(live_onset({{0.004, kNaN, kNaN, kNaN, 0.5, 0, 4}}).verdict, OnsetVerdict::kCannotTell);
+}
+
+TEST(OnsetEstimator, ExactLineByHand) {
+  // q = 0.4 (theta - 0.004) exactly at 0.005, 0.006, 0.007 with equal errors; dead at 0.0045.
+  std::vector<LivePoint> p = {{0.0045, kNaN, kNaN, kNaN, 0.5, 0, 4},
+                              {0.005, 4e-4, 2e-5, 2, kInf, 4, 4},
+                              {0.006, 8e-4, 2e-5, 4, kInf, 4, 4},
+                              {0.007, 1.2e-3, 2e-5, 6, kInf, 4, 4}};
+  const LiveOnset o = live_onset(p);
+  EXPECT_EQ(o.verdict, OnsetVerdict::kMeasured);
+  EXPECT_NEAR(o.slope, 0.4, 1e-9);
+  EXPECT_NEAR(o.theta_zero, 0.004, 1e-9);
+  EXPECT_EQ(o.theta_dead, 0.0045);
+  EXPECT_EQ(o.theta_alive, 0.005);
+  EXPECT_NEAR(o.one_grain, 2e-4, 1e-12);
+  EXPECT_NEAR(o.q_dead, 2e-4, 1e-9);  // the line at 0.0045: one grain's flux
+  EXPECT_NEAR(o.n_dead, 1, 1e-6);
+  EXPECT_NEAR(o.jump_upper, 4e-4 + 2 * 2e-5, 1e-12);
+  // A line that reaches 0 above a living theta misfits (here: 0.4 (theta - 0.0055) exactly).
+  p[1].q = -2e-4, p[2].q = 2e-4, p[3].q = 6e-4;
+  EXPECT_EQ(live_onset(p).verdict, OnsetVerdict::kMisfit);
+}
+
+}  // namespace
+}  // namespace saltation::sweep

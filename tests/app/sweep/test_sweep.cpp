@@ -1,0 +1,776 @@
+// Sweeps as a user meets them (the binary SALTATION_EXE): the reduced plan runs and merges into a
+// row per run; a killed sweep restarts without losing or repeating a run; two shards cover every
+// run once and merge to bit-identical results; and the fits behind Fig. 3 return known
+// parameters, with honest uncertainties, from synthetic data.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "app/sweep/figures.h"
+#include "app/sweep/sweep.h"
+#include "app/cli_harness.h"
+
+namespace fs = std::filesystem;
+using saltation::sweep::fit_flux;
+using saltation::sweep::fit_settling;
+using saltation::sweep::flux_law;
+using saltation::sweep::settling_law;
+
+namespace {
+
+fs::path temp(const std::string& name) {
+  return saltation::testing::cli::temp("sweep", name);
+}
+
+// One bed cache (and one sweep of the reduced plan) for the whole test binary, removed at the end.
+struct BedCache : ::testing::Environment {
+  void TearDown() override {
+    fs::remove_all(temp("beds"));
+    fs::remove_all(temp("reduced"));
+  }
+};
+const auto* const kBedCacheEnvironment = ::testing::AddGlobalTestEnvironment(new BedCache);
+
+std::string bed_cache() {
+  return " --bed-cache " + temp("beds").string();
+}
+
+using saltation::testing::cli::read_text;
+using saltation::testing::cli::Result;
+using saltation::testing::cli::source;
+using saltation::testing::cli::spawn;
+using saltation::testing::cli::wait_for;
+
+Result run_saltation(const std::string& args) {
+  return saltation::testing::cli::run(args);
+}
+
+/// results.csv as rows of named cells, keyed by "branch theta seed".
+std::map<std::string, std::map<std::string, std::string>> results(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream h(line);
+    std::string cell;
+    while (std::getline(h, cell, ',')) header.push_back(cell);
+  }
+  std::map<std::string, std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream l(line);
+    std::string cell;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; std::getline(l, cell, ','); ++i)
+      if (i < header.size()) row[header[i]] = cell;
+    rows[row["branch"] + " " + row["theta"] + " " + row["seed"]] = row;
+  }
+  return rows;
+}
+
+/// Finished run folders (relative, e.g. runs/trigger/theta_0.1/seed_1) of a sweep folder.
+std::set<std::string> finished_runs(const fs::path& dir) {
+  std::set<std::string> out;
+  if (!fs::exists(dir / "runs")) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "runs"))
+    if (e.path().filename() == "summary.json" &&
+        e.path().parent_path().filename().string().find(".tmp-") == std::string::npos)
+      out.insert(fs::relative(e.path().parent_path(), dir).string());
+  return out;
+}
+
+std::vector<fs::path> temporary_runs(const fs::path& dir) {
+  std::vector<fs::path> out;
+  if (!fs::exists(dir / "runs")) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "runs"))
+    if (e.is_directory() && e.path().filename().string().find(".tmp-") != std::string::npos)
+      out.push_back(e.path());
+  return out;
+}
+
+const std::vector<std::string> kReducedRuns = {
+    "trigger 0.005 1", "trigger 0.02 1", "trigger 0.05 1", "trigger 0.1 1",
+    "down 0.005 1",    "down 0.02 1",    "down 0.05 1",    "down 0.1 1"};
+
+// The reduced plan, swept once per test process.
+const fs::path& reduced_sweep() {
+  static const fs::path dir = [] {
+    const fs::path d = temp("reduced");
+    fs::remove_all(d);
+    const auto start = std::chrono::steady_clock::now();
+    const Result r = run_saltation("sweep " + source("assets/plans/reduced.toml") + " --out " +
+                                   d.string() + " --jobs 2" + bed_cache());
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("reduced plan: %.1f s wall\n", wall);
+    EXPECT_EQ(r.status, 0) << r.output;
+    return d;
+  }();
+  return dir;
+}
+
+}  // namespace
+
+TEST(Sweep, ReducedPlanRunsAndMergesARowPerRun) {
+  const fs::path& dir = reduced_sweep();
+  const auto rows = results(dir / "results.csv");
+  ASSERT_EQ(rows.size(), kReducedRuns.size());
+  for (const std::string& key : kReducedRuns) {
+    ASSERT_TRUE(rows.count(key)) << key;
+    const auto& row = rows.at(key);
+    EXPECT_EQ(row.at("status"), "ok") << key;
+    for (const char* file : {"summary.json", "timeseries.csv", "profiles.csv", "run.json"})
+      EXPECT_TRUE(fs::exists(dir / row.at("run") / file)) << key << ": " << file;
+    EXPECT_EQ(row.at("t_target"), key.rfind("down", 0) == 0 ? "0.5" : "0") << key;
+  }
+  EXPECT_TRUE(temporary_runs(dir).empty());
+  // Strong wind keeps the flux going; far below onset it stops, and the run says when.
+  EXPECT_EQ(rows.at("trigger 0.1 1").at("sustained"), "true");
+  EXPECT_GT(std::stod(rows.at("trigger 0.1 1").at("q_tilde")), 0.01);
+  EXPECT_EQ(rows.at("trigger 0.005 1").at("settled"), "true");
+  EXPECT_GT(std::stod(rows.at("trigger 0.005 1").at("settling_time")), 0.0);
+  // A down run starts saltating at theta = 0.1 and ends at its target.
+  const std::string ts = read_text(dir / rows.at("down 0.02 1").at("run") / "timeseries.csv");
+  std::istringstream lines(ts);
+  std::string line, first, last;
+  std::getline(lines, line);
+  std::getline(lines, first);
+  while (std::getline(lines, line))
+    if (!line.empty()) last = line;
+  EXPECT_NEAR(std::stod(first.substr(first.rfind(',') + 1)), 0.1, 1e-12);
+  EXPECT_NEAR(std::stod(last.substr(last.rfind(',') + 1)), 0.02, 1e-12);
+  EXPECT_GT(std::stoi(rows.at("down 0.02 1").at("airborne_at_target")), 0);
+  // Figures and the CSVs behind them.
+  for (const char* f : {"fig3.csv", "fits.csv", "fits.json", "fig2.csv"})
+    EXPECT_TRUE(fs::exists(dir / "figures" / f)) << f;
+  for (const char* f : {"fig2.png", "fig3a.png", "fig3b.png", "fig3c.png"})
+    EXPECT_TRUE(fs::exists(dir / "figures" / f)) << f;
+  // A second sweep of a finished folder runs nothing and changes nothing.
+  const std::string before = read_text(dir / "results.csv");
+  const Result again = run_saltation("sweep " + source("assets/plans/reduced.toml") + " --out " +
+                                     dir.string() + bed_cache());
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("ran 0 runs"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("8 finished before"), std::string::npos) << again.output;
+  const auto rows2 = results(dir / "results.csv");
+  for (const std::string& key : kReducedRuns)
+    EXPECT_EQ(rows2.at(key).at("q_tilde"), rows.at(key).at("q_tilde"));
+}
+
+TEST(Sweep, KilledSweepRestartsWithoutLosingOrRepeatingARun) {
+  const fs::path plan = temp("tiny.toml"), dir = temp("killed"), log = temp("killed.log");
+  fs::remove_all(dir);
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1, 0.08, 0.06, 0.04]\nseeds = [1]\nduration = "
+                         "0.25\nbranches = [\"trigger\"]\n";
+  const std::vector<std::string> args = {
+      "sweep",  plan.string(), "--out",       dir.string(),
+      "--jobs", "1",           "--bed-cache", temp("beds").string()};
+  const pid_t child = spawn(args, log);
+  // Kill it as soon as its first run is finished.
+  std::set<std::string> done;
+  for (int i = 0; i < 6000 && done.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    done = finished_runs(dir);
+  }
+  ::kill(child, SIGKILL);
+  EXPECT_EQ(wait_for(child), -1);  // killed, not exited
+  done = finished_runs(dir);
+  ASSERT_GE(done.size(), 1u) << read_text(log);
+  ASSERT_LT(done.size(), 4u) << "the sweep finished before it was killed";
+  std::map<std::string, fs::file_time_type> stamps;
+  for (const auto& run : done) stamps[run] = fs::last_write_time(dir / run / "summary.json");
+  // A half run is never taken for a finished one.
+  const Result merged = run_saltation("merge " + dir.string() + " --no-figures");
+  ASSERT_EQ(merged.status, 0) << merged.output;
+  EXPECT_EQ(results(dir / "results.csv").size(), done.size());
+
+  const Result restart = run_saltation("sweep " + plan.string() + " --out " + dir.string() +
+                                       " --jobs 1" + bed_cache());
+  ASSERT_EQ(restart.status, 0) << restart.output;
+  EXPECT_NE(restart.output.find(std::to_string(done.size()) + " finished before"),
+            std::string::npos)
+      << restart.output;
+  EXPECT_NE(restart.output.find("ran " + std::to_string(4 - done.size()) + " run"),
+            std::string::npos)
+      << restart.output;
+  EXPECT_EQ(finished_runs(dir).size(), 4u);
+  EXPECT_TRUE(temporary_runs(dir).empty());
+  for (const auto& [run, stamp] : stamps) {
+    EXPECT_EQ(fs::last_write_time(dir / run / "summary.json"), stamp) << run << " was run again";
+    nlohmann::json info;
+    std::ifstream(dir / run / "run.json") >> info;
+    EXPECT_EQ(info["pid"].get<long>(), static_cast<long>(child)) << run;
+  }
+  EXPECT_EQ(results(dir / "results.csv").size(), 4u);
+  fs::remove_all(dir);
+  fs::remove(plan);
+  fs::remove(log);
+}
+
+TEST(Sweep, TwoShardsCoverEveryRunOnceAndMergeToTheSameResults) {
+  const fs::path& full = reduced_sweep();
+  const fs::path a = temp("shard0"), b = temp("shard1"), merged = temp("merged");
+  for (const auto& d : {a, b, merged}) fs::remove_all(d);
+  const std::string plan = source("assets/plans/reduced.toml");
+  // Both at once, sharing the bed cache.
+  const pid_t p0 = spawn({"sweep", plan, "--shard", "0/2", "--jobs", "1", "--out", a.string(),
+                          "--bed-cache", temp("beds").string()},
+                         temp("s0.log"));
+  const pid_t p1 = spawn({"sweep", plan, "--shard", "1/2", "--jobs", "1", "--out", b.string(),
+                          "--bed-cache", temp("beds").string()},
+                         temp("s1.log"));
+  ASSERT_EQ(wait_for(p0), 0) << read_text(temp("s0.log"));
+  ASSERT_EQ(wait_for(p1), 0) << read_text(temp("s1.log"));
+  const auto ra = finished_runs(a), rb = finished_runs(b);
+  EXPECT_EQ(ra.size() + rb.size(), kReducedRuns.size());
+  for (const auto& run : ra) EXPECT_FALSE(rb.count(run)) << run << " ran in both shards";
+  std::set<std::string> all(ra);
+  all.insert(rb.begin(), rb.end());
+  EXPECT_EQ(all, finished_runs(full));
+  EXPECT_FALSE(fs::exists(a / "results.csv")) << "a shard alone does not merge";
+
+  const Result r =
+      run_saltation("merge " + a.string() + " " + b.string() + " --out " + merged.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto m = results(merged / "results.csv"), f = results(full / "results.csv");
+  ASSERT_EQ(m.size(), f.size());
+  for (const auto& [key, row] : f) {
+    ASSERT_TRUE(m.count(key)) << key;
+    for (const char* col :
+         {"q_tilde", "error", "settled", "settling_time", "t_end", "steps", "q_tilde_at_target"})
+      EXPECT_EQ(m.at(key).at(col), row.at(col)) << key << ": " << col;
+    EXPECT_TRUE(fs::exists(merged / m.at(key).at("run") / "timeseries.csv")) << m.at(key).at("run");
+  }
+  EXPECT_TRUE(fs::exists(merged / "figures" / "fits.json"));
+  // Merging a folder with itself counts each run once.
+  const Result twice = run_saltation("merge " + a.string() + " " + a.string() + " --out " +
+                                     merged.string() + " --no-figures");
+  EXPECT_NE(twice.output.find("found twice"), std::string::npos) << twice.output;
+  EXPECT_EQ(results(merged / "results.csv").size(), ra.size());
+  for (const auto& d : {a, b, merged}) fs::remove_all(d);
+  fs::remove(temp("s0.log"));
+  fs::remove(temp("s1.log"));
+}
+
+/// The tiny plan of the tests below: 4 runs of 0.25 s of the small bed.
+fs::path tiny_plan(const std::string& name) {
+  const fs::path plan = temp(name + ".toml");
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1, 0.08, 0.06, 0.04]\nseeds = [1]\nduration = "
+                         "0.25\nbranches = [\"trigger\"]\n";
+  return plan;
+}
+
+/// Run folders with a whole record, set-aside copies not counted.
+std::set<std::string> kept_runs(const fs::path& dir) {
+  std::set<std::string> out;
+  for (const std::string& run : finished_runs(dir))
+    if (run.find(".damaged-") == std::string::npos) out.insert(run);
+  return out;
+}
+
+void cut_in_half(const fs::path& file) {
+  const std::string text = read_text(file);
+  std::ofstream(file) << text.substr(0, text.size() / 2);
+}
+
+// A finished run whose record is damaged was once counted as finished but missing from
+// results.csv (summary.json cut short), rerun at every restart with its result dropped
+// (summary.json deleted), or called "a finished run of another plan" (run.json cut short). Each
+// is now said, made again, and the damaged folder set aside, not deleted.
+TEST(Sweep, DamagedRecordsAreMadeAgainAndSetAside) {
+  const fs::path plan = tiny_plan("damaged"), dir = temp("damaged");
+  fs::remove_all(dir);
+  const std::string sweep =
+      "sweep " + plan.string() + " --out " + dir.string() + " --jobs 2" + bed_cache();
+  const Result first = run_saltation(sweep);
+  ASSERT_EQ(first.status, 0) << first.output;
+  const std::set<std::string> runs = kept_runs(dir);
+  ASSERT_EQ(runs.size(), 4u);
+  auto run = runs.begin();
+  const fs::path cut_summary = dir / *run++, lost_summary = dir / *run++, cut_info = dir / *run++;
+  cut_in_half(cut_summary / "summary.json");
+  fs::remove(lost_summary / "summary.json");
+  cut_in_half(cut_info / "run.json");
+
+  const Result merged = run_saltation("merge " + dir.string() + " --no-figures");
+  EXPECT_EQ(merged.status, 0) << merged.output;
+  EXPECT_NE(merged.output.find(cut_summary.string() + ": summary.json is damaged"),
+            std::string::npos)
+      << merged.output;
+  EXPECT_EQ(results(dir / "results.csv").size(), 1u);
+
+  const Result again = run_saltation(sweep);
+  ASSERT_EQ(again.status, 0) << again.output;
+  for (const std::string& said : {cut_summary.string() + ": summary.json is damaged",
+                                  lost_summary.string() + ": summary.json is missing",
+                                  cut_info.string() + ": run.json is damaged",
+                                  std::string("ran 3 runs"), std::string("1 finished before")})
+    EXPECT_NE(again.output.find(said), std::string::npos) << said << "\n" << again.output;
+  EXPECT_EQ(kept_runs(dir), runs);
+  EXPECT_EQ(results(dir / "results.csv").size(), 4u);
+  for (const fs::path& damaged : {cut_summary, lost_summary, cut_info})
+    EXPECT_TRUE(fs::exists(damaged.string() + ".damaged-1")) << damaged;
+  fs::remove_all(dir);
+  fs::remove(plan);
+}
+
+// Two sweeps into one folder once both made every run. They now share the runs: each run is made
+// once, by one of them, and both end with the whole plan merged.
+TEST(Sweep, TwoSweepsIntoOneFolderShareTheRuns) {
+  const fs::path plan = tiny_plan("shared"), dir = temp("shared");
+  fs::remove_all(dir);
+  const std::vector<std::string> args = {
+      "sweep",  plan.string(), "--out",       dir.string(),
+      "--jobs", "1",           "--bed-cache", temp("beds").string()};
+  const fs::path log_a = temp("shared_a.log"), log_b = temp("shared_b.log");
+  const pid_t a = spawn(args, log_a), b = spawn(args, log_b);
+  const int status_a = wait_for(a), status_b = wait_for(b);
+  const std::string out_a = read_text(log_a), out_b = read_text(log_b);
+  ASSERT_EQ(status_a, 0) << out_a;
+  ASSERT_EQ(status_b, 0) << out_b;
+  auto ran = [](const std::string& log) {
+    const auto at = log.find(": ran ");
+    return at == std::string::npos ? -1 : std::stoi(log.substr(at + 6));
+  };
+  EXPECT_EQ(ran(out_a) + ran(out_b), 4) << out_a << "\n" << out_b;
+  EXPECT_EQ(kept_runs(dir).size(), 4u);
+  EXPECT_EQ(results(dir / "results.csv").size(), 4u);
+  for (const std::string& run : kept_runs(dir)) {
+    nlohmann::json info;
+    std::ifstream(dir / run / "run.json") >> info;
+    const long pid = info["pid"].get<long>();
+    EXPECT_TRUE(pid == a || pid == b) << run;
+  }
+  fs::remove_all(dir);
+  fs::remove(plan), fs::remove(log_a), fs::remove(log_b);
+}
+
+TEST(Sweep, BadPlansAndShardsAreRefused) {
+  const fs::path plan = temp("bad.toml"), dir = temp("bad-out");
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1]\nduration = 0.1\nbranchs = [\"trigger\"]\n";
+  Result r = run_saltation("sweep " + plan.string() + " --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(plan.string() + ":5: plan.branchs: unknown key"), std::string::npos)
+      << r.output;
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1]\nduration = 0.1\nbranches = [\"trigger\"]\nset = "
+                         "[\"wind.shelds=1\"]\n";
+  r = run_saltation("sweep " + plan.string() + " --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("did you mean wind.shields"), std::string::npos) << r.output;
+  // A shard index past the count, no index, a count past an int, trailing text.
+  for (const char* shard : {"2/2", "/2", "0/4294967297", "1/2x", "-1/2"}) {
+    r = run_saltation("sweep " + source("assets/plans/reduced.toml") + " --shard " + shard +
+                      " --out " + dir.string());
+    EXPECT_EQ(r.status, 2) << shard << "\n" << r.output;
+    EXPECT_NE(r.output.find("--shard"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  // Merging a folder that is no sweep (a typo) is refused, and makes no folder.
+  r = run_saltation("merge " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("no sweep folder"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir));
+  fs::remove(plan);
+}
+
+// The runs of a sweep use the scene as it was when the plan was read: an edit of the file while
+// the sweep runs (a key that binary does not know, a changed value) touches none of them. It
+// once failed 39 of 44 runs of a 13-hour sweep.
+TEST(Sweep, RunsUseTheSceneAsReadWithThePlan) {
+  const fs::path scene = temp("frozen_scene.toml"), plan = temp("frozen_plan.toml");
+  fs::copy_file(source("assets/scenes/test_small_bed.toml"), scene,
+                fs::copy_options::overwrite_existing);
+  std::ofstream(plan) << "[plan]\nscene = \"" << scene.string()
+                      << "\"\nshields = [0.1]\nduration = 0.1\nbranches = [\"trigger\"]\n";
+  const saltation::sweep::Plan p = saltation::sweep::load_plan(plan.string());
+  const auto runs = saltation::sweep::expand(p, {});
+  ASSERT_FALSE(runs.empty());
+  const saltation::Scene before = saltation::sweep::scene_for(p, runs[0]);
+  std::ofstream(scene, std::ios::app) << "\n[render]\nno_such_key = 1\n";
+  const saltation::Scene after = saltation::sweep::scene_for(p, runs[0]);
+  EXPECT_EQ(after.grains.count, before.grains.count);
+  EXPECT_FALSE(after.render.enabled);
+  // A plan read now sees the edit, and says so.
+  EXPECT_THROW(saltation::sweep::scene_for(saltation::sweep::load_plan(plan.string()), runs[0]),
+               saltation::SceneError);
+  fs::remove(scene);
+  fs::remove(plan);
+}
+
+// A sweep resumed over an edited base scene refuses to mix its runs with the old ones; one
+// resumed over the same text reuses them.
+TEST(Sweep, ResumedOverAnEditedSceneRefusesTheRunsMadeFromTheOldOne) {
+  const fs::path scene = temp("edited_scene.toml"), plan = temp("edited_plan.toml");
+  const fs::path out = temp("edited_out");
+  fs::copy_file(source("assets/scenes/test_small_bed.toml"), scene,
+                fs::copy_options::overwrite_existing);
+  std::ofstream(plan) << "[plan]\nscene = \"" << scene.string()
+                      << "\"\nshields = [0.1]\nseeds = [1]\nduration = 0.02\n"
+                         "branches = [\"trigger\"]\n";
+  const std::string sweep = "sweep " + plan.string() + " --jobs 1 --out " + out.string();
+  Result r = run_saltation(sweep);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_saltation(sweep);
+  EXPECT_EQ(r.status, 0) << r.output;  // the same text: the finished run is reused
+
+  std::ofstream(scene, std::ios::app) << "\n# an edit between sessions\n";
+  r = run_saltation(sweep);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("another text of the base scene"), std::string::npos) << r.output;
+  fs::remove_all(out);
+  fs::remove(scene);
+  fs::remove(plan);
+}
+
+// Every committed plan (the ones docs/reproduction.md quotes) parses, and so do the scene and the
+// overrides of each of its runs: --list loads them all without running anything.
+TEST(Sweep, EveryCommittedPlanLists) {
+  int plans = 0;
+  for (const auto& entry : fs::directory_iterator(source("assets/plans"))) {
+    if (entry.path().extension() != ".toml") continue;
+    ++plans;
+    const fs::path out = temp("list-" + entry.path().stem().string());
+    const Result r = run_saltation("sweep " + entry.path().string() + " --list --out " +
+                                   out.string());
+    EXPECT_EQ(r.status, 0) << entry.path() << "\n" << r.output;
+    EXPECT_NE(r.output.find("runs (0 finished)"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out / "results.csv")) << "--list must not run anything";
+    fs::remove_all(out);
+  }
+  EXPECT_GE(plans, 10);
+}
+
+// scripts/reproduce-quick.sh (the command behind docs/reproduction.md) is valid bash and runs
+// committed plans only: each name in its plans=(...) list is a file of assets/plans/.
+TEST(Sweep, ReproduceScriptRunsCommittedPlans) {
+  const std::string script = source("scripts/reproduce-quick.sh");
+  EXPECT_EQ(std::system(("bash -n " + script).c_str()), 0);
+  std::ifstream in(script);
+  std::stringstream all;
+  all << in.rdbuf();
+  const std::string text = all.str();
+  const auto open = text.find("plans=(");
+  ASSERT_NE(open, std::string::npos);
+  const auto close = text.find(')', open);
+  std::istringstream names(text.substr(open + 7, close - open - 7));
+  int n = 0;
+  for (std::string name; names >> name; ++n)
+    EXPECT_TRUE(fs::exists(source("assets/plans/" + name + ".toml"))) << name;
+  EXPECT_GE(n, 10);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fits.
+
+TEST(Fit, FluxLawReturnsKnownParametersWithHonestUncertainties) {
+  const double q0 = 0.01, a = 1.52, tc = 0.048, noise = 5e-4;
+  std::vector<double> theta;
+  for (double t = 0.05; t <= 0.2001; t += 0.01) theta.push_back(t);
+  std::vector<double> sigma(theta.size(), noise), exact;
+  for (double t : theta) exact.push_back(flux_law(t, q0, a, tc));
+  // Exact data: the parameters themselves.
+  const auto e = fit_flux(theta, exact, sigma);
+  ASSERT_TRUE(e.ok) << e.message;
+  EXPECT_NEAR(e.p(0), q0, 1e-9);
+  EXPECT_NEAR(e.p(1), a, 1e-7);
+  EXPECT_NEAR(e.p(2), tc, 1e-9);
+  // Noisy data: unbiased, and the reported uncertainty matches the scatter of the estimates.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0, noise);
+  const int trials = 400;
+  std::vector<std::vector<double>> est(3), unc(3);
+  for (int k = 0; k < trials; ++k) {
+    std::vector<double> y = exact;
+    for (double& v : y) v += gauss(rng);
+    const auto f = fit_flux(theta, y, sigma);
+    ASSERT_TRUE(f.ok) << f.message;
+    for (int i = 0; i < 3; ++i) est[i].push_back(f.p(i)), unc[i].push_back(f.sigma(i));
+  }
+  const double truth[3] = {q0, a, tc};
+  for (int i = 0; i < 3; ++i) {
+    double m = 0, ss = 0;
+    for (double v : est[i]) m += v / trials;
+    for (double v : est[i]) ss += (v - m) * (v - m);
+    const double sd = std::sqrt(ss / (trials - 1));
+    std::sort(unc[i].begin(), unc[i].end());
+    const double median = unc[i][trials / 2];
+    EXPECT_NEAR(m, truth[i], 4 * sd / std::sqrt(trials)) << "parameter " << i;
+    EXPECT_NEAR(median / sd, 1.0, 0.15)
+        << "parameter " << i << ": reported " << median << ", scatter " << sd;
+  }
+}
+
+TEST(Fit, FluxLawAtAFixedOnsetIsExactOnExactDataAndRefusesTooFewPoints) {
+  using saltation::sweep::fit_flux_at;
+  std::vector<double> x = {0.006, 0.008, 0.01, 0.015}, y, s(4, 1e-4);
+  for (double t : x) y.push_back(flux_law(t, 0.003, 2.0, 0.004));
+  const auto f = fit_flux_at(x, y, s, 0.004);
+  ASSERT_TRUE(f.ok) << f.message;
+  EXPECT_NEAR(f.p(0), 0.003, 1e-12);
+  EXPECT_NEAR(f.p(1), 2.0, 1e-9);
+  EXPECT_EQ(f.dof, 2);
+  EXPECT_LT(f.sigma(0), 1e-9);  // exact data: no scatter, no uncertainty
+  // theta_c fixed elsewhere: the law cannot follow, the scatter says so.
+  const auto g = fit_flux_at(x, y, s, 0.005);
+  EXPECT_GT(g.sigma(0), 1e-7);
+  EXPECT_FALSE(fit_flux_at({0.01}, {0.002}, {1e-4}, 0.004).ok);
+}
+
+TEST(Fit, SettlingLawReturnsKnownParametersWithHonestUncertainties) {
+  const double t0 = 0.524, tc = 0.048, p = 1.5, rel = 0.05;
+  const std::vector<double> theta = {0.030, 0.033, 0.036, 0.039, 0.041, 0.043, 0.044, 0.045, 0.046};
+  std::vector<double> exact, sigma;
+  for (double t : theta)
+    exact.push_back(settling_law(t, t0, tc, p)), sigma.push_back(rel * exact.back());
+  const auto e = fit_settling(theta, exact, sigma);
+  ASSERT_TRUE(e.ok) << e.message;
+  EXPECT_NEAR(e.p(0), t0, 1e-7);
+  EXPECT_NEAR(e.p(1), tc, 1e-9);
+  EXPECT_NEAR(e.p(2), p, 1e-7);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0, 1);
+  const int trials = 400;
+  std::vector<std::vector<double>> est(3), unc(3);
+  for (int k = 0; k < trials; ++k) {
+    std::vector<double> y = exact;
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] += sigma[i] * gauss(rng);
+    const auto f = fit_settling(theta, y, sigma);
+    ASSERT_TRUE(f.ok) << f.message;
+    for (int i = 0; i < 3; ++i) est[i].push_back(f.p(i)), unc[i].push_back(f.sigma(i));
+  }
+  const double truth[3] = {t0, tc, p};
+  for (int i = 0; i < 3; ++i) {
+    double m = 0, ss = 0;
+    for (double v : est[i]) m += v / trials;
+    for (double v : est[i]) ss += (v - m) * (v - m);
+    const double sd = std::sqrt(ss / (trials - 1));
+    std::sort(unc[i].begin(), unc[i].end());
+    const double median = unc[i][trials / 2];
+    // A nonlinear fit is slightly biased at this noise; allow a tenth of the scatter besides.
+    EXPECT_NEAR(m, truth[i], 4 * sd / std::sqrt(trials) + 0.1 * sd) << "parameter " << i;
+    EXPECT_NEAR(median / sd, 1.0, 0.2)
+        << "parameter " << i << ": reported " << median << ", scatter " << sd;
+  }
+}
+
+TEST(Fit, FiguresCommandFitsSyntheticResults) {
+  // A results.csv as a sweep would merge it: 4 seeds per theta, the paper's laws plus noise.
+  const fs::path dir = temp("synthetic");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss(0, 1);
+  std::ofstream csv(dir / "results.csv");
+  csv.precision(17);
+  csv << "branch,theta,seed,status,sustained,q_tilde,error,settled,settling_time\n";
+  const double q0 = 0.01, a = 1.52, tc = 0.048, t0 = 0.524, p = 1.5;
+  for (double t :
+       {0.030, 0.034, 0.038, 0.041, 0.043, 0.045, 0.046, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1, 0.12}) {
+    for (int seed = 1; seed <= 4; ++seed) {
+      if (t > tc)
+        csv << "trigger," << t << ',' << seed << ",ok,true,"
+            << flux_law(t, q0, a, tc) + 3e-4 * gauss(rng) << ",3e-4,false,nan\n";
+      else
+        csv << "trigger," << t << ',' << seed << ",ok,false,0,0,true,"
+            << settling_law(t, t0, tc, p) * (1 + 0.1 * gauss(rng)) << '\n';
+    }
+  }
+  // Just below theta_c two of four runs were still going at the end: the two that settled, early
+  // (0.3 s where the law gives ~170 s), say nothing of the mean, so they stay out of the fit.
+  csv << "trigger,0.047,1,ok,false,0,0,true,0.3\ntrigger,0.047,2,ok,false,0,0,true,0.31\n"
+         "trigger,0.047,3,ok,false,0.002,3e-4,false,nan\ntrigger,0.047,4,ok,false,0.002,3e-4,"
+         "false,nan\n";
+  csv.close();
+  const Result r = run_saltation("figures " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  nlohmann::json fits;
+  std::ifstream(dir / "figures" / "fits.json") >> fits;
+  auto check = [&](const char* fig, const char* name, double truth) {
+    const auto& par = fits[fig]["trigger"]["parameters"][name];
+    const double v = par["value"].get<double>(), u = par["uncertainty"].get<double>();
+    EXPECT_TRUE(std::isfinite(u) && u > 0) << fig << " " << name;
+    EXPECT_NEAR(v, truth, 3.5 * u) << fig << " " << name << " = " << v << " +- " << u;
+    EXPECT_LT(u, 0.5 * std::abs(truth)) << fig << " " << name;
+  };
+  ASSERT_TRUE(fits["fig3a"]["trigger"]["ok"].get<bool>()) << fits.dump(2);
+  check("fig3a", "q0", q0);
+  check("fig3a", "A", a);
+  check("fig3a", "theta_c", tc);
+  // With data above theta_c only, q~0 and theta_c trade off against each other: the covariance
+  // says so (a jump found higher comes with a higher onset).
+  const auto& cov = fits["fig3a"]["trigger"]["covariance"];
+  EXPECT_GT(cov[0][2].get<double>() / std::sqrt(cov[0][0].get<double>() * cov[2][2].get<double>()),
+            0.9);
+  ASSERT_TRUE(fits["fig3c"]["trigger"]["ok"].get<bool>()) << fits.dump(2);
+  check("fig3c", "t0", t0);
+  check("fig3c", "theta_c", tc);
+  check("fig3c", "p", p);
+  EXPECT_EQ(fits["fig3c"]["trigger"]["points"].get<int>(), 7);  // 0.030 ... 0.046, not 0.047
+  {
+    std::ifstream in(dir / "figures" / "fig3.csv");
+    std::string line;
+    bool seen = false;
+    while (std::getline(in, line))
+      if (line.rfind("trigger,0.047,", 0) == 0) {
+        EXPECT_EQ(line.substr(line.rfind(',') + 1), "false") << line;
+        seen = true;
+      } else if (line.rfind("trigger,0.03,", 0) == 0) {
+        EXPECT_EQ(line.substr(line.rfind(',') + 1), "true") << line;
+      }
+    EXPECT_TRUE(seen);
+  }
+  EXPECT_EQ(fits["thresholds"]["trigger"]["highest_theta_with_a_stopped_run"].get<double>(), 0.047);
+  EXPECT_EQ(fits["thresholds"]["trigger"]["lowest_theta_with_a_sustained_run"].get<double>(), 0.05);
+  if (r.output.find("without the renderer") == std::string::npos)
+    for (const char* f : {"fig3a.png", "fig3b.png", "fig3c.png"})
+      EXPECT_TRUE(fs::exists(dir / "figures" / f)) << f;
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, ARunKeptAsRunJsonAndSummaryAloneMergesWithItsLifetime) {
+  // What scripts/keep-runs.sh commits: no time series, the lifetime recorded in run.json.
+  const fs::path dir = temp("compact");
+  fs::remove_all(dir);
+  const fs::path run = dir / "runs" / "down" / "theta_0.005" / "seed_1";
+  fs::create_directories(run);
+  const nlohmann::json info = {{"branch", "down"}, {"theta", 0.005}, {"seed", 1}, {"t_target", 5.0},
+                               {"flowing_fraction", 1.0},
+                               {"lifetime", {{"lifetime", 7.25}, {"censored", false},
+                                             {"live_q_tilde", 0.0011}, {"live_error", 4e-5},
+                                             {"live_seconds", 6.25}, {"airborne", 5.5}}}};
+  std::ofstream(run / "run.json") << info.dump(2);
+  const nlohmann::json summary = {
+      {"status", "ok"}, {"settled", true}, {"settling_time", 12.25}, {"t_end", 12.75},
+      {"saturated_flux", {{"q_tilde", 0.001}, {"error", 5e-5}, {"t_start", 7.0}, {"t_end", 12.7}}},
+      {"parameters", {{"N", 1000}, {"width", 0.1}, {"d_mean", 0.0002}}}};
+  std::ofstream(run / "summary.json") << summary.dump(2);
+  const auto rows = saltation::sweep::merge_runs({dir.string()}, dir.string(), true);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_DOUBLE_EQ(rows[0].lifetime, 7.25);
+  EXPECT_FALSE(rows[0].lifetime_censored);
+  EXPECT_DOUBLE_EQ(rows[0].live_q_tilde, 0.0011);
+  EXPECT_DOUBLE_EQ(rows[0].live_seconds, 6.25);
+  EXPECT_DOUBLE_EQ(rows[0].airborne_mean, 5.5);
+  EXPECT_DOUBLE_EQ(rows[0].width, 500);
+  // The results file reads back the same.
+  const auto back = saltation::sweep::read_results((dir / "results.csv").string());
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_DOUBLE_EQ(back[0].lifetime, 7.25);
+  EXPECT_DOUBLE_EQ(back[0].live_error, 4e-5);
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, MergeRecordsTheLifetimeOfAnOlderRunInItsRunJson) {
+  // A run of an earlier version: no lifetime in run.json, a time series that stops at t = 9 s.
+  const fs::path dir = temp("older");
+  fs::remove_all(dir);
+  const fs::path run = dir / "runs" / "down" / "theta_0.005" / "seed_1";
+  fs::create_directories(run);
+  std::ofstream(run / "run.json")
+      << nlohmann::json{{"branch", "down"}, {"theta", 0.005}, {"seed", 1}, {"t_target", 4.0}}.dump();
+  std::ofstream(run / "summary.json")
+      << nlohmann::json{{"status", "ok"},
+                        {"saturated_flux", {{"q_tilde", 0.001}, {"error", 5e-5}}},
+                        {"parameters", {{"N", 500}, {"width", 0.05}, {"d_mean", 0.0002}}}}
+             .dump();
+  {
+    std::ofstream ts(run / "timeseries.csv");
+    ts << "t,q,q_tilde,q_tilde_air,airborne,h0,kinetic_energy,theta\n";
+    for (int k = 0; k <= 950; ++k) {
+      const double t = k * 0.01;
+      const bool alive = t < 9.0 - 1e-9;
+      ts << t << ",0," << (alive ? 0.002 : 0.0) << ",0," << (alive ? 4 : 0) << ",0,0,0.005\n";
+    }
+  }
+  const auto rows = saltation::sweep::merge_runs({dir.string()}, dir.string(), true);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NEAR(rows[0].lifetime, 5.0, 1e-9);
+  EXPECT_NEAR(rows[0].live_q_tilde, 0.002, 1e-12);
+  nlohmann::json info;
+  std::ifstream(run / "run.json") >> info;
+  ASSERT_TRUE(info.contains("lifetime"));
+  EXPECT_NEAR(info["lifetime"]["lifetime"].get<double>(), 5.0, 1e-9);
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, RestartBranchPerturbsABedAtRestOnce) {
+  using namespace saltation::sweep;
+  const Plan plan = load_plan(source("assets/plans/restart_w250.toml"));
+  const std::vector<RunSpec> runs = expand(plan, {});
+  ASSERT_FALSE(runs.empty());
+  const RunSpec& r = runs.front();
+  EXPECT_EQ(r.branch, "restart");
+  EXPECT_DOUBLE_EQ(r.t_target, 0.2);
+  EXPECT_NE(std::find(r.sets.begin(), r.sets.end(), "trigger.count=0"), r.sets.end());
+  EXPECT_NE(std::find(r.sets.begin(), r.sets.end(), "perturbation.probability=0"), r.sets.end());
+  const saltation::Scene scene = scene_for(plan, r);
+  int perturbs = 0;
+  for (const saltation::Event& e : scene.events)
+    if (e.kind == saltation::EventKind::kPerturb) {
+      ++perturbs;
+      EXPECT_DOUBLE_EQ(e.t, 0.2);
+      EXPECT_DOUBLE_EQ(e.probability, 0.2);
+    }
+  EXPECT_EQ(perturbs, 1);
+  EXPECT_EQ(scene.trigger.count, 0);
+  EXPECT_TRUE(r.identity().contains("perturb"));
+  // The other branches keep the identity their finished runs have on disk.
+  for (const RunSpec& q : expand(load_plan(source("assets/plans/quick.toml")), {}))
+    EXPECT_FALSE(q.identity().contains("perturb")) << q.rel;
+}
+
+TEST(Sweep, FiguresNeverOverwriteCommittedFilesUnlessAsked) {
+  // docs/reproduction/onset_250/figures is committed; its runs' folders are not, so a redraw
+  // there would replace the figures with fewer rows.
+  const std::string committed = source("docs/reproduction/onset_250");
+  if (!saltation::sweep::holds_committed_files(committed + "/figures"))
+    GTEST_SKIP() << "not a git checkout";
+  const fs::path fits = fs::path(committed) / "figures" / "fits.json";
+  const auto before = fs::last_write_time(fits);
+  Result r = run_saltation("figures " + committed + " --no-png");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("holds committed files"), std::string::npos) << r.output;
+  EXPECT_EQ(fs::last_write_time(fits), before);
+  // Elsewhere, from the committed results alone: Fig. 3 and, from the lifetimes, Fig. 3c's law.
+  const fs::path out = temp("redraw");
+  fs::remove_all(out);
+  r = run_saltation("figures " + source("docs/reproduction/lifetime_w250") + " --no-png --out " +
+                    out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "fig3.csv"));
+  nlohmann::json j;
+  std::ifstream(out / "fits.json") >> j;
+  ASSERT_TRUE(j.contains("fig3c_lifetimes")) << j.dump(2);
+  EXPECT_GT(j["fig3c_lifetimes"]["down"]["runs"].get<int>(), 0);
+  fs::remove_all(out);
+}
+
+TEST(Sweep, RedrawScriptDrawsFromTheCommittedResultsAlone) {
+  const fs::path out = temp("redraw-all");
+  fs::remove_all(out);
+  const std::string cmd = "SALTATION=" + std::string(SALTATION_EXE) + " " +
+                          source("scripts/redraw-figures.sh") + " " + out.string() +
+                          " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::exists(out / "onset_250" / "fits.json"));
+  EXPECT_TRUE(fs::exists(out / "lifetime_w250" / "fig3.csv"));
+  EXPECT_TRUE(fs::exists(out / "lifetime" / "compare.json"));
+  fs::remove_all(out);
+}
