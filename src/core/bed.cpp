@@ -4,6 +4,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -199,6 +200,16 @@ Grains make_bed(const Scene& sc, const Model& m, const std::string& cache_dir, B
     if (!s.fixed) all.add(s.x, s.y, s.vx, s.vy, s.d > 0 ? s.d : m.d_mean, m.rho_s, false);
   if (info_out) *info_out = info;
   return all;
+}
+
+std::string default_bed_cache() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("SALTATION_BED_CACHE")) return env;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"))
+    return (fs::path(xdg) / "saltation" / "beds").string();
+  if (const char* home = std::getenv("HOME"))
+    return (fs::path(home) / ".cache" / "saltation" / "beds").string();
+  return "";
 }
 
 }  // namespace saltation

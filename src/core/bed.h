@@ -27,4 +27,8 @@ Grains make_bed(const Scene& scene, const Model& model, const std::string& cache
 /// The parameters that define a bed, as text (its cache key).
 std::string bed_key(const Scene& scene, const Model& model);
 
+/// The folder of settled beds when none is given: $SALTATION_BED_CACHE, else
+/// $XDG_CACHE_HOME/saltation/beds, else ~/.cache/saltation/beds ("" without a home: no cache).
+std::string default_bed_cache();
+
 }  // namespace saltation

@@ -20,6 +20,8 @@
 #include <sstream>
 #include <utility>
 
+#include "core/text.h"
+
 namespace saltation {
 
 // Lines in key_lines are 1-based; 0 marks a key whose value came from --set (see apply_override).
@@ -80,12 +82,6 @@ std::string type_name(const toml::node& n) {
     default:
       return "nothing";
   }
-}
-
-std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
-  std::string out;
-  for (const auto& item : items) out += (out.empty() ? "" : sep) + item;
-  return out;
 }
 
 // ---------------------------------------------------------------------------------------------

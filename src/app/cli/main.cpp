@@ -9,12 +9,13 @@
 #include <memory>
 #include <optional>
 
-#include "app/sweep/compare.h"
 #include "app/live/live.h"
-#include "app/study/study.h"
-#include "app/sweep/sweep.h"
 #include "app/live/terminal.h"
 #include "app/replay/trajectory.h"
+#include "app/study/study.h"
+#include "app/sweep/compare.h"
+#include "app/sweep/sweep.h"
+#include "core/bed.h"
 #include "core/errors.h"
 #include "core/run.h"
 #include "core/scene.h"
@@ -26,13 +27,6 @@ namespace fs = std::filesystem;
 using namespace saltation;
 
 namespace {
-
-std::string default_bed_cache() {
-  if (const char* env = std::getenv("SALTATION_BED_CACHE")) return env;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME")) return (fs::path(xdg) / "saltation" / "beds").string();
-  if (const char* home = std::getenv("HOME")) return (fs::path(home) / ".cache" / "saltation" / "beds").string();
-  return "";
-}
 
 void print_progress(const Progress& p) {
   const double rate = p.wall > 0 ? p.t / p.wall : 0;

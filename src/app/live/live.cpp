@@ -25,8 +25,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "app/replay/export.h"
 #include "app/live/terminal.h"
+#include "app/replay/export.h"
 #include "app/replay/trajectory.h"
 #include "core/bed.h"
 #include "core/errors.h"
@@ -35,6 +35,7 @@
 #include "core/output.h"
 #include "core/run.h"
 #include "core/scene.h"
+#include "core/text.h"
 #include "core/world.h"
 #ifdef SALTATION_HAVE_RENDER
 #include "render/frame_sink.h"
@@ -57,21 +58,6 @@ constexpr double kPerturbOn = 0.2;      // periodic perturbation probability whe
 constexpr int kStatusLines = 3;         // status, keys, message/caption
 constexpr int kMinCols = 40, kMinRows = 8;
 constexpr int kSupersample = 2;  // half-block frames: rendered 2x, averaged
-
-std::string default_bed_cache() {
-  if (const char* env = std::getenv("SALTATION_BED_CACHE")) return env;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"))
-    return (fs::path(xdg) / "saltation" / "beds").string();
-  if (const char* home = std::getenv("HOME"))
-    return (fs::path(home) / ".cache" / "saltation" / "beds").string();
-  return "";
-}
-
-std::string format(const char* pattern, double v) {
-  char s[64];
-  std::snprintf(s, sizeof s, pattern, v);
-  return s;
-}
 
 bool parse_number(const std::string& text, double& out) {
   if (text.empty()) return false;
@@ -106,12 +92,6 @@ std::vector<std::string> split_overlays(const std::string& text) {
     if (item.empty()) continue;
     out.push_back(item);
   }
-  return out;
-}
-
-std::string join(const std::vector<std::string>& v, const char* sep) {
-  std::string out;
-  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
   return out;
 }
 

@@ -33,6 +33,7 @@
 #include "core/neighbors.h"
 #include "core/run.h"
 #include "core/scene.h"
+#include "core/text.h"
 #include "core/world.h"
 
 namespace saltation {
@@ -49,12 +50,6 @@ constexpr double kLayer = 30;            // D_mean above h0: the layer of the wi
 std::string num(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
 
@@ -479,15 +474,15 @@ void compare_to_reference(Result& r, const Result& ref) {
 
 // The value of one knob of a point, as shown ("1/20", "1e5", "10", "0.001", "0.3", "0.25").
 std::string knob_text(const Knobs& k, const std::string& knob) {
-  if (knob == "dt_fraction") return "1/" + fmt("%.0f", 1.0 / k.dt_fraction);
+  if (knob == "dt_fraction") return "1/" + format("%.0f", 1.0 / k.dt_fraction);
   if (knob == "stiffness") {
     const int e = static_cast<int>(std::floor(std::log10(k.stiffness) + 1e-9));
-    return fmt("%g", k.stiffness / std::pow(10.0, e)) + "e" + std::to_string(e);
+    return format("%g", k.stiffness / std::pow(10.0, e)) + "e" + std::to_string(e);
   }
   if (knob == "update_interval") return std::to_string(k.update_interval);
-  if (knob == "relaxation") return fmt("%g", k.relaxation);
-  if (knob == "skin") return fmt("%g", k.skin);
-  if (knob == "grid") return fmt("%g", k.grid);
+  if (knob == "relaxation") return format("%g", k.relaxation);
+  if (knob == "skin") return format("%g", k.skin);
+  if (knob == "grid") return format("%g", k.grid);
   if (knob == "dilute_steps") return std::to_string(k.dilute_steps);
   return "";
 }
@@ -528,10 +523,10 @@ void write_csv(const fs::path& path, const std::vector<Result>& results) {
 }
 
 std::string pct(double v, const char* f = "%+.1f%%") {
-  return std::isfinite(v) ? fmt(f, 100 * v) : "–";
+  return std::isfinite(v) ? format(f, 100 * v) : "–";
 }
 std::string sci(double v) {
-  return std::isfinite(v) ? fmt("%.2g", v) : "–";
+  return std::isfinite(v) ? format("%.2g", v) : "–";
 }
 
 struct Style {
@@ -752,10 +747,11 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
            contact, true, false))
     rest.series.push_back(std::move(s));
 
-  plot::Panel energy = log_panel(
-      "Energy drift of an undamped gas (100 grains, " + fmt("%g", plan.gas_contact_times) + " t_c)",
-      "worst |dE / E|",
-      "e = 1 at grains and walls, no gravity; depends on dt/t_c (and the overlap)");
+  plot::Panel energy =
+      log_panel("Energy drift of an undamped gas (100 grains, " +
+                    format("%g", plan.gas_contact_times) + " t_c)",
+                "worst |dE / E|",
+                "e = 1 at grains and walls, no gravity; depends on dt/t_c (and the overlap)");
   energy.series = series_of(
       results,
       [&](const Result& r) {
@@ -776,8 +772,9 @@ const Result* find(const std::vector<Result>& results, const std::string& knob,
 }
 
 std::string preset_knobs(const Knobs& k) {
-  return "dt = t_c/" + fmt("%.0f", 1.0 / k.dt_fraction) + ", wind.update_interval = " +
-         std::to_string(k.update_interval) + ", wind.grid = " + fmt("%g", k.grid) + " D";
+  return "dt = t_c/" + format("%.0f", 1.0 / k.dt_fraction) +
+         ", wind.update_interval = " + std::to_string(k.update_interval) +
+         ", wind.grid = " + format("%g", k.grid) + " D";
 }
 
 // "dt_fraction 1/10": the grid point a preset shares its numerics with.
@@ -810,7 +807,7 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
   char date[32];
   std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
   md << "# Accuracy against cost\n\n"
-     << "Made by `" << o.command << "` in " << fmt("%.1f", wall_minutes) << " min of wall time ("
+     << "Made by `" << o.command << "` in " << format("%.1f", wall_minutes) << " min of wall time ("
      << jobs << " jobs on a " << std::thread::hardware_concurrency()
      << "-core machine shared with other work; saltation " << SALTATION_VERSION << ", " << date
      << ").\nFigure: [accuracy.png](accuracy.png); every number: [accuracy.csv](accuracy.csv).\n\n";
@@ -855,15 +852,15 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
       md << "failed: " << r.error << " | | | | | | | | |\n";
       return;
     }
-    md << fmt("%.4f", r.q) << " ± " << fmt("%.4f", r.q_err) << " | ";
+    md << format("%.4f", r.q) << " ± " << format("%.4f", r.q_err) << " | ";
     if (&r == &ref)
       md << "(reference) | – | ";
     else
       md << pct(r.flux_diff) << " ± " << pct(r.flux_diff_err, "%.1f%%") << " | " << sci(r.wind_rms)
          << " | ";
     md << pct(c.e_grain, "%+.2f%%") << " | " << pct(c.e_grain_spread, "%.1f%%") << " | "
-       << pct(c.e_wall, "%+.2f%%") << " | " << sci(c.energy) << " | " << fmt("%.2f", r.cost)
-       << " | " << fmt("%.3g", r.speed) << " |\n";
+       << pct(c.e_wall, "%+.2f%%") << " | " << sci(c.energy) << " | " << format("%.2f", r.cost)
+       << " | " << format("%.3g", r.speed) << " |\n";
   };
   row(ref, "**reference**", "preset");
   row(def, "**default**", "standard");
@@ -911,8 +908,8 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
       return x->point->knobs.skin < y->point->knobs.skin;
     });
     for (std::size_t i = 0; i < skins.size(); ++i)
-      md << (i ? ", " : " ") << fmt("%g", skins[i]->point->knobs.skin) << " D: "
-         << fmt("%.3g", skins[i]->speed);
+      md << (i ? ", " : " ") << format("%g", skins[i]->point->knobs.skin)
+         << " D: " << format("%.3g", skins[i]->speed);
     md << ".\n";
   }
 
@@ -929,12 +926,12 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
   for (const auto& [name, r] : std::vector<std::pair<std::string, const Result*>>{
            {"draft", draft}, {"standard (default)", &def}, {"reference", &ref}}) {
     if (!r) continue;
-    md << "| " << name << " | " << preset_knobs(r->point->knobs) << " | " << fmt("%.2f", r->cost)
-       << " | " << fmt("%.3g", r->speed) << " | " << fmt("%.1fx", ref.cost / r->cost) << " | "
+    md << "| " << name << " | " << preset_knobs(r->point->knobs) << " | " << format("%.2f", r->cost)
+       << " | " << format("%.3g", r->speed) << " | " << format("%.1fx", ref.cost / r->cost) << " | "
        << (r == &ref ? "(reference)" : pct(r->flux_diff) + " ± " + pct(r->flux_diff_err, "%.1f%%"))
        << " | " << (r == &ref ? "–" : sci(r->wind_rms)) << " | "
-       << pct(r->contact->e_grain, "%+.2f%%") << " / " << pct(r->contact->e_wall, "%+.2f%%") << " | "
-       << sci(r->contact->energy) << " |\n";
+       << pct(r->contact->e_grain, "%+.2f%%") << " / " << pct(r->contact->e_wall, "%+.2f%%")
+       << " | " << sci(r->contact->energy) << " |\n";
   }
   for (const Result& r : results)
     if (r.point->knob == "preset" && r.point->same_as >= 0)
@@ -957,12 +954,12 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
   std::sort(ok.begin(), ok.end(), [](const Result* x, const Result* y) { return x->cost < y->cost; });
   for (std::size_t i = 0; i < ok.size(); ++i)
     md << (i ? "; " : " ") << ok[i]->point->knob << " " << value_text(*ok[i]) << " ("
-       << fmt("%.2f", ok[i]->cost) << " s/sim s, " << pct(ok[i]->flux_diff) << " ± "
+       << format("%.2f", ok[i]->cost) << " s/sim s, " << pct(ok[i]->flux_diff) << " ± "
        << pct(ok[i]->flux_diff_err, "%.1f%%") << ")";
   if (ok.empty()) md << " none";
   md << ". The stiffness and T_w axes are left out (they change the model, not its numerics).\n\n"
      << "The default: " << pct(def.flux_diff) << " ± " << pct(def.flux_diff_err, "%.1f%%") << " at "
-     << fmt("%.2f", def.cost) << " s per simulated second ("
+     << format("%.2f", def.cost) << " s per simulated second ("
      << (within_tolerance(def) ? "within" : "**outside**") << " the bound).\n";
   if (!notes.empty()) md << "\n" << notes;
 }

@@ -11,9 +11,10 @@
 #include <set>
 #include <stdexcept>
 
-#include "app/sweep/figures.h"
 #include "app/plot/plot.h"
+#include "app/sweep/figures.h"
 #include "core/errors.h"
+#include "core/text.h"
 
 namespace fs = std::filesystem;
 
@@ -36,23 +37,17 @@ const char* const kVerdictRule =
 // Keys of summary.json "parameters" that change from run to run of one sweep: never a label.
 const std::set<std::string> kPerRun = {"theta", "theta_final", "u_star", "seed"};
 
-std::string fmt(const char* format, double v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
-
 std::string text(const nlohmann::json& v) {
   if (v.is_string()) return v.get<std::string>();
-  if (v.is_number()) return fmt("%.4g", v.get<double>());
+  if (v.is_number()) return format("%.4g", v.get<double>());
   return v.dump();
 }
 
 // 1e4, 2.5e5: how the scenes write a stiffness ("%g" would give 10000 next to 1e+05).
 std::string scientific(double v) {
-  if (!(std::abs(v) >= 1e4) || !std::isfinite(v)) return fmt("%.4g", v);
+  if (!(std::abs(v) >= 1e4) || !std::isfinite(v)) return format("%.4g", v);
   const int e = static_cast<int>(std::floor(std::log10(std::abs(v))));
-  return fmt("%.4g", v / std::pow(10.0, e)) + "e" + std::to_string(e);
+  return format("%.4g", v / std::pow(10.0, e)) + "e" + std::to_string(e);
 }
 
 double number(const nlohmann::json& p, const char* key) {
@@ -72,7 +67,7 @@ const std::vector<LabelKey>& primary_keys() {
   auto in_d = [](const char* key, const char* word) {
     return [key, word](const nlohmann::json& p) {
       const double v = number(p, key) / number(p, "d_mean");
-      return std::isfinite(v) ? std::string(word) + " " + fmt("%.4g", v) + " D" : std::string();
+      return std::isfinite(v) ? std::string(word) + " " + format("%.4g", v) + " D" : std::string();
     };
   };
   auto plain = [](const char* key, std::string before, std::string after) {
@@ -88,12 +83,12 @@ const std::vector<LabelKey>& primary_keys() {
       {"d_mean",
        [](const nlohmann::json& p) {
          const double d = number(p, "d_mean");
-         return std::isfinite(d) ? "D " + fmt("%.4g", d * 1e6) + " µm" : std::string();
+         return std::isfinite(d) ? "D " + format("%.4g", d * 1e6) + " µm" : std::string();
        }},
       {"restitution",
        [](const nlohmann::json& p) {
          const double e = number(p, "restitution");
-         return std::isfinite(e) ? "restitution " + fmt("%.3g", e) : std::string();
+         return std::isfinite(e) ? "restitution " + format("%.3g", e) : std::string();
        }},
       {"k_hat",
        [](const nlohmann::json& p) {
@@ -146,12 +141,6 @@ struct Folder {
   double width = kNaN;   // D_mean, of the compared branch's runs
   std::set<std::string> builds;  // "commit build_type" of its runs
 };
-
-std::string join(const std::vector<std::string>& v, const std::string& sep) {
-  std::string s;
-  for (const std::string& x : v) s += (s.empty() ? "" : sep) + x;
-  return s;
-}
 
 plot::Color palette(std::size_t i) {
   static const std::vector<plot::Color> kColors = {
@@ -221,9 +210,8 @@ Panel compare_panel(const std::vector<Folder>& folders, const std::string& branc
     // The verdict in a few words (compare.json has the sentence); the plot font has no σ.
     std::string jump;
     if (std::isfinite(f.sigmas))
-      jump = " (" + fmt("%.1f", f.sigmas) +
-             " standard errors: " +
-             (f.sigmas >= kJumpSigmas    ? "a jump"
+      jump = " (" + format("%.1f", f.sigmas) + " standard errors: " +
+             (f.sigmas >= kJumpSigmas   ? "a jump"
               : f.sigmas > -kJumpSigmas ? "consistent with 0"
                                         : "below 0, the law misfits") +
              ")";
@@ -292,11 +280,11 @@ std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::
   p.notes.push_back("Per folder: the highest θ with a stopped run, the θ from which every run kept "
                     "going, and q̃ at the lowest θ with a sustained run:");
   for (const Folder& f : folders) {
-    std::string line = f.label + ": stopped up to θ = " + fmt("%.4g", f.thr.highest_stopped) +
-                       ", all kept going from θ = " + fmt("%.4g", f.thr.lowest_all_sustained);
+    std::string line = f.label + ": stopped up to θ = " + format("%.4g", f.thr.highest_stopped) +
+                       ", all kept going from θ = " + format("%.4g", f.thr.lowest_all_sustained);
     if (std::isfinite(f.onset_q))
-      line += ", q̃ = " + format_plus_minus(f.onset_q, f.onset_q_err) + " at θ = " +
-              fmt("%.4g", f.thr.lowest_sustained);
+      line += ", q̃ = " + format_plus_minus(f.onset_q, f.onset_q_err) +
+              " at θ = " + format("%.4g", f.thr.lowest_sustained);
     p.notes.push_back(line);
   }
   return p;
@@ -377,7 +365,7 @@ std::optional<Panel> lifetime_panel(const std::vector<Folder>& folders) {
     for (const auto& [f, c] : list) died |= c->lifetimes.deaths > 0, lived |= c->live.runs > 0;
     if (list.size() < 2 || !died || !lived || k >= 6) continue;
     Series mid, open;
-    mid.label = "θ = " + fmt("%.4g", theta);
+    mid.label = "θ = " + format("%.4g", theta);
     mid.color = open.color = palette(k);
     mid.marker = open.marker = marker(k);
     mid.line_width = 1.5;
@@ -437,11 +425,11 @@ int bad_input(const std::string& message) {
 std::string jump_verdict(double q0, double sigma) {
   if (!std::isfinite(q0)) return "no fit";
   if (!std::isfinite(sigma) || !(sigma > 0))
-    return "q~0 = " + fmt("%.3g", q0) + " without an uncertainty (no scatter about the fit)";
+    return "q~0 = " + format("%.3g", q0) + " without an uncertainty (no scatter about the fit)";
   const double n = q0 / sigma;
-  if (n >= kJumpSigmas) return "q~0 > 0 at " + fmt("%.1f", n) + " σ";
+  if (n >= kJumpSigmas) return "q~0 > 0 at " + format("%.1f", n) + " σ";
   if (n <= -kJumpSigmas)
-    return "q~0 < 0 at " + fmt("%.1f", -n) + " σ (the flux law does not describe these points)";
+    return "q~0 < 0 at " + format("%.1f", -n) + " σ (the flux law does not describe these points)";
   return "q~0 consistent with 0 (continuous onset)";
 }
 

@@ -606,15 +606,6 @@ std::vector<ResultRow> merge_runs(const std::vector<std::string>& dirs, const st
 
 namespace {
 
-std::string default_bed_cache() {
-  if (const char* env = std::getenv("SALTATION_BED_CACHE")) return env;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"))
-    return (fs::path(xdg) / "saltation" / "beds").string();
-  if (const char* home = std::getenv("HOME"))
-    return (fs::path(home) / ".cache" / "saltation" / "beds").string();
-  return "";
-}
-
 std::string duration_text(double s) {
   char buf[64];
   if (!std::isfinite(s) || s < 0) return "?";
