@@ -132,6 +132,10 @@ struct OutputSection {
   bool grains = false;     // write grains.csv
 };
 
+/// The words render.color_by and render.overlays take.
+inline const std::vector<std::string> kColorByNames = {"speed", "vx", "vy", "height"};
+inline const std::vector<std::string> kOverlayNames = {"wind", "concentration", "momentum", "h0"};
+
 /// The render table (consumed by the renderer; present when the scene has [render]).
 struct RenderSection {
   bool enabled = false;

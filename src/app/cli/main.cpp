@@ -11,6 +11,7 @@
 
 #include "app/live/live.h"
 #include "app/live/terminal.h"
+#include "app/replay/replay.h"
 #include "app/replay/trajectory.h"
 #include "app/study/study.h"
 #include "app/sweep/compare.h"
@@ -257,7 +258,8 @@ int main(int argc, char** argv) {
 
   saltation::sweep::SweepCommands sweep_commands(app);  // sweep, merge, figures
   const saltation::sweep::CompareCommand compare_command(app);
-  const SessionCommands session_commands = add_session_commands(app);  // live, render, export
+  const LiveCommand live_command = add_live_command(app);
+  const ReplayCommands replay_commands = add_replay_commands(app);  // render, export
 
   refuse_empty_paths(app);
   try {
@@ -267,7 +269,8 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kExitBadInput;
   }
   if (run->parsed()) return run_command(ra);
-  if (session_commands.parsed()) return session_commands.run();
+  if (live_command.parsed()) return live_command.run();
+  if (replay_commands.parsed()) return replay_commands.run();
   if (const int status = sweep_commands.execute(); status >= 0) return status;
   if (const int status = compare_command.execute(); status >= 0) return status;
   if (accuracy->parsed()) {

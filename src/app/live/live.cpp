@@ -1,4 +1,4 @@
-// `saltation live`, `saltation render` (replay) and `saltation export`.
+// `saltation live`: the session, its interactive view in the terminal and its scripts.
 //
 // The live session drives the same run loop as `saltation run` (core::Run, open-ended): the
 // recorder samples on the same schedule and the outputs are the same files. Switches act on the
@@ -25,6 +25,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "app/live/script.h"
 #include "app/live/terminal.h"
 #include "app/replay/export.h"
 #include "app/replay/trajectory.h"
@@ -59,22 +60,6 @@ constexpr int kStatusLines = 3;         // status, keys, message/caption
 constexpr int kMinCols = 40, kMinRows = 8;
 constexpr int kSupersample = 2;  // half-block frames: rendered 2x, averaged
 
-bool parse_number(const std::string& text, double& out) {
-  if (text.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(text.c_str(), &end);
-  return end && *end == '\0' && std::isfinite(out);
-}
-
-std::optional<bool> parse_bool(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  if (text == "true" || text == "on" || text == "1" || text == "yes") return true;
-  if (text == "false" || text == "off" || text == "0" || text == "no") return false;
-  return std::nullopt;
-}
-
-const std::vector<std::string> kColorBy = {"speed", "vx", "vy", "height"};
 const std::vector<std::vector<std::string>> kOverlayCycle = {
     {},
     {"wind"},
@@ -83,107 +68,7 @@ const std::vector<std::vector<std::string>> kOverlayCycle = {
     {"momentum"},
     {"wind", "concentration", "momentum", "h0"}};
 
-std::vector<std::string> split_overlays(const std::string& text) {
-  std::vector<std::string> out;
-  if (text == "none" || text.empty()) return out;
-  std::stringstream s(text);
-  std::string item;
-  while (std::getline(s, item, ',')) {
-    if (item.empty()) continue;
-    out.push_back(item);
-  }
-  return out;
-}
-
 }  // namespace
-
-// ---- Scripts -------------------------------------------------------------------------------
-
-std::vector<ScriptCommand> parse_script(const std::string& text, const std::string& source) {
-  std::vector<ScriptCommand> out;
-  std::istringstream in(text);
-  std::string raw;
-  int line = 0;
-  auto fail = [&](const std::string& what) {
-    throw std::runtime_error(source + ":" + std::to_string(line) + ": " + what);
-  };
-  while (std::getline(in, raw)) {
-    ++line;
-    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-    const std::size_t first = raw.find_first_not_of(" \t");
-    if (first == std::string::npos || raw[first] == '#') continue;
-    std::string body = raw.substr(first);
-    const std::size_t name_end = body.find_first_of(" \t");
-    ScriptCommand c;
-    c.line = line;
-    c.name = body.substr(0, name_end);
-    std::string rest = name_end == std::string::npos ? "" : body.substr(name_end);
-    const std::size_t rest_start = rest.find_first_not_of(" \t");
-    rest = rest_start == std::string::npos ? "" : rest.substr(rest_start);
-    while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t')) rest.pop_back();
-    if (c.name == "caption" || c.name == "snapshot") {
-      if (!rest.empty()) c.args.push_back(rest);
-    } else {
-      // Words, up to a trailing comment.
-      std::istringstream words(rest);
-      std::string w;
-      while (words >> w) {
-        if (w[0] == '#') break;
-        c.args.push_back(w);
-      }
-    }
-    const auto nargs = c.args.size();
-    double v = 0;
-    if (c.name == "set") {
-      if (nargs != 2) fail("set takes a key and a value, e.g. 'set wind.shields 0.05'");
-      const std::string& key = c.args[0];
-      const std::string& value = c.args[1];
-      if (key == "wind.shields" || key == "wind.lift") {
-        if (!parse_number(value, v) || v < 0)
-          fail(key + ": expected a number >= 0 (got '" + value + "')");
-      } else if (key == "perturbation.probability") {
-        if (!parse_number(value, v) || v < 0 || v > 1)
-          fail(key + ": expected a probability in [0, 1] (got '" + value + "')");
-      } else if (key == "perturbation.interval") {
-        if (!parse_number(value, v) || v <= 0)
-          fail(key + ": expected seconds > 0 (got '" + value + "')");
-      } else if (key == "wind.feedback") {
-        if (!parse_bool(value)) fail(key + ": expected true or false (got '" + value + "')");
-      } else if (key == "render.color_by") {
-        if (std::find(kColorBy.begin(), kColorBy.end(), value) == kColorBy.end())
-          fail(key + ": expected speed, vx, vy or height (got '" + value + "')");
-      } else if (key == "render.overlays") {
-        for (const auto& o : split_overlays(value))
-          if (o != "wind" && o != "concentration" && o != "momentum" && o != "h0")
-            fail(key + ": unknown overlay '" + o +
-                 "' (a comma list of wind, concentration, momentum, h0, or none)");
-      } else {
-        fail("set: unknown key '" + key +
-             "' (wind.shields, wind.lift, wind.feedback, perturbation.probability, "
-             "perturbation.interval, render.color_by, render.overlays)");
-      }
-    } else if (c.name == "perturb") {
-      if (nargs > 1 || (nargs == 1 && (!parse_number(c.args[0], v) || v < 0 || v > 1)))
-        fail("perturb takes an optional probability in [0, 1]");
-    } else if (c.name == "run") {
-      if (nargs != 1 || !parse_number(c.args[0], v) || v <= 0)
-        fail("run takes the simulated seconds to run, > 0 (e.g. 'run 0.5')");
-    } else if (c.name == "snapshot") {
-      if (nargs != 1) fail("snapshot takes a file name (e.g. 'snapshot start.png')");
-    } else if (c.name == "record") {
-      if (nargs != 1 || (c.args[0] != "on" && c.args[0] != "off")) fail("record takes on or off");
-    } else if (c.name == "print" || c.name == "quit") {
-      if (nargs != 0) fail(c.name + " takes no arguments");
-    } else if (c.name == "caption") {
-      // any text, or none to clear
-    } else {
-      fail("unknown command '" + c.name +
-           "' (set, perturb, run, snapshot, record, print, caption, quit; # for comments)");
-    }
-    out.push_back(std::move(c));
-  }
-  return out;
-}
 
 namespace {
 
@@ -411,10 +296,10 @@ class Session {
     message("overlays: " + (o.empty() ? std::string("none") : join(o, ", ")));
   }
   void cycle_color() {
-    auto it = std::find(kColorBy.begin(), kColorBy.end(), view_.color_by);
+    auto it = std::find(kColorByNames.begin(), kColorByNames.end(), view_.color_by);
     const std::size_t k =
-        it == kColorBy.end() ? 0 : static_cast<std::size_t>(it - kColorBy.begin()) + 1;
-    set_color_by(kColorBy[k % kColorBy.size()]);
+        it == kColorByNames.end() ? 0 : static_cast<std::size_t>(it - kColorByNames.begin()) + 1;
+    set_color_by(kColorByNames[k % kColorByNames.size()]);
   }
   void cycle_overlays() {
     std::size_t k = 0;
@@ -1440,166 +1325,26 @@ int live_command(const LiveArgs& a) {
   }
 }
 
-// ---- render (replay) -----------------------------------------------------------------------
-
-struct ReplayArgs {
-  std::string trajectory;
-  std::string out;
-  std::vector<std::string> sets;
-  bool quiet = false;
-};
-
-std::string toml_value(const json& v) {
-  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
-  if (v.is_number_integer()) return std::to_string(v.get<long long>());
-  if (v.is_number()) {
-    std::string s = v.dump();  // shortest round trip
-    if (s.find_first_of(".eE") == std::string::npos) s += ".0";
-    return s;
-  }
-  if (v.is_string()) return v.dump();  // JSON string escapes are TOML basic-string escapes
-  if (v.is_array()) {
-    std::string s = "[";
-    for (const auto& e : v) s += (s.size() > 1 ? ", " : "") + toml_value(e);
-    return s + "]";
-  }
-  return "\"\"";
-}
-
-int render_command(const ReplayArgs& a) {
-#ifndef SALTATION_HAVE_RENDER
-  (void)a;
-  std::fprintf(stderr, "saltation render: built without the renderer\n");
-  return kExitFailure;
-#else
-  std::unique_ptr<TrajectoryReader> reader;
-  RenderSection render;
-  try {
-    reader = std::make_unique<TrajectoryReader>(a.trajectory);
-    const json rj = reader->header().value("render", json::object());
-    for (const auto& set : a.sets)
-      if (set.rfind("render.", 0) != 0)
-        throw std::runtime_error(
-            "--set " + set + ": only render.* keys change a replay (the simulation is recorded)");
-    // The recorded render table as TOML, with the overrides checked by the scene reader.
-    std::string toml = "[render]\n";
-    for (const auto& [key, value] : rj.items())
-      if (key != "enabled") toml += key + " = " + toml_value(value) + "\n";
-    Scene scene = parse_scene(toml, a.trajectory + " (render table)", a.sets);
-    render = scene.render;
-    render.enabled = true;
-  } catch (const std::exception& e) {  // the trajectory or the render table is bad input
-    std::fprintf(stderr, "saltation render: %s\n", e.what());
-    return kExitBadInput;
-  }
-  const std::string scene_name = reader->header().value("scene", std::string("trajectory"));
-  const fs::path out = a.out.empty() ? fs::path("out") / (scene_name + "-replay") : fs::path(a.out);
-  long frames = 0;
-  bool movie_failed = false;
-  try {
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    auto sink = make_frame_sink(render, out.string(), /*beside_simulation=*/false);
-    Snapshot s;
-    while (reader->next(s)) {
-      sink->consume(std::move(s));
-      ++frames;
-    }
-    sink->finish();
-    // A failed movie costs the movie only (the frames are written), and the exit status says it.
-    if (auto* fsink = dynamic_cast<render::FrameSink*>(sink.get());
-        fsink && !render.movie.empty()) {
-      movie_failed = fsink->movie_failed();
-      if (!a.quiet || movie_failed)
-        std::fprintf(stderr, "saltation render: movie: %s\n", fsink->movie_status().c_str());
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "saltation render: %s\n", e.what());
-    return exit_status(e);
-  }
-  if (reader->truncated())
-    std::fprintf(
-        stderr,
-        "saltation render: warning: %s ends inside a frame (cut short); %ld whole frames read\n",
-        a.trajectory.c_str(), frames);
-  if (!a.quiet)
-    std::fprintf(stderr, "saltation render: %ld snapshots of %s rendered into %s/frames/\n", frames,
-                 a.trajectory.c_str(), out.c_str());
-  return movie_failed ? kExitFailure : kExitOk;
-#endif
-}
-
-// ---- export --------------------------------------------------------------------------------
-
-struct ExportArgs {
-  std::string trajectory;
-  std::string format;
-  std::string out;
-  bool quiet = false;
-};
-
-int export_command(const ExportArgs& a) {
-  std::unique_ptr<TrajectoryReader> reader;
-  try {
-    reader = std::make_unique<TrajectoryReader>(a.trajectory);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "saltation export: %s\n", e.what());
-    return kExitBadInput;
-  }
-  const fs::path traj(a.trajectory);
-  const fs::path out = a.out.empty() ? traj.parent_path() / (traj.stem().string() + "_" + a.format)
-                                     : fs::path(a.out);
-  long frames = 0;
-  std::string where;
-  try {
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (a.format == "xyz") {
-      where = (out / (traj.stem().string() + ".xyz")).string();
-      frames = export_xyz(*reader, where);
-    } else {
-      where = out.string() + "/frame_*.vtk";
-      frames = export_vtk(*reader, out.string());
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "saltation export: %s\n", e.what());
-    return exit_status(e);
-  }
-  if (reader->truncated())
-    std::fprintf(stderr, "saltation export: warning: %s ends inside a frame (cut short)\n",
-                 a.trajectory.c_str());
-  if (!a.quiet) std::fprintf(stderr, "saltation export: %ld frames to %s\n", frames, where.c_str());
-  return 0;
-}
-
 }  // namespace
 
 // ---- Registration --------------------------------------------------------------------------
 
-struct SessionCommands::State {
+struct LiveCommand::State {
   LiveArgs live;
-  ReplayArgs replay;
-  ExportArgs exp;
   CLI::App* live_app = nullptr;
-  CLI::App* render_app = nullptr;
-  CLI::App* export_app = nullptr;
 };
 
-bool SessionCommands::parsed() const {
-  return state &&
-         (state->live_app->parsed() || state->render_app->parsed() || state->export_app->parsed());
+bool LiveCommand::parsed() const {
+  return state && state->live_app->parsed();
 }
 
-int SessionCommands::run() const {
-  if (state->live_app->parsed()) return live_command(state->live);
-  if (state->render_app->parsed()) return render_command(state->replay);
-  if (state->export_app->parsed()) return export_command(state->exp);
-  return 0;
+int LiveCommand::run() const {
+  return live_command(state->live);
 }
 
-SessionCommands add_session_commands(CLI::App& app) {
-  SessionCommands c;
-  c.state = std::make_shared<SessionCommands::State>();
+LiveCommand add_live_command(CLI::App& app) {
+  LiveCommand c;
+  c.state = std::make_shared<LiveCommand::State>();
   auto& st = *c.state;
 
   CLI::App* live = app.add_subcommand(
@@ -1639,28 +1384,6 @@ SessionCommands add_session_commands(CLI::App& app) {
   }
   st.live_app = live;
 
-  CLI::App* rend = app.add_subcommand("render",
-                                      "Re-render a recorded trajectory (run --trajectory) through "
-                                      "the frame sink, without simulating");
-  rend->add_option("trajectory", st.replay.trajectory, "Trajectory file")->required();
-  rend->add_option("--out", st.replay.out, "Output folder (default: out/<scene name>-replay/)");
-  rend->add_option(
-      "--set", st.replay.sets,
-      "Override a render key, e.g. --set render.color_by=vx (default: the recorded run's table)");
-  rend->add_flag("-q,--quiet", st.replay.quiet, "Print only errors");
-  st.render_app = rend;
-
-  CLI::App* exp = app.add_subcommand(
-      "export",
-      "Convert a recorded trajectory to extended XYZ (OVITO) or legacy VTK polydata (ParaView)");
-  exp->add_option("trajectory", st.exp.trajectory, "Trajectory file")->required();
-  exp->add_option("--format", st.exp.format, "xyz or vtk")
-      ->required()
-      ->check(CLI::IsMember({"xyz", "vtk"}));
-  exp->add_option("--out", st.exp.out,
-                  "Output folder (default: next to the trajectory, <name>_<format>/)");
-  exp->add_flag("-q,--quiet", st.exp.quiet, "Print only errors");
-  st.export_app = exp;
   return c;
 }
 

@@ -1,0 +1,55 @@
+// The lesson scripts: commands, comments and their arguments, and errors that name the line.
+#include "app/live/script.h"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+using namespace saltation;
+
+TEST(Script, CommandsCommentsAndArguments) {
+  const auto c = parse_script(
+      "# a lesson\n\nset wind.shields 0.05  # gentle\r\ncaption  The wind rises  \nrun 0.5\n"
+      "set render.overlays wind,h0\nperturb\nquit\n",
+      "lesson.txt");
+  ASSERT_EQ(c.size(), 6u);
+  EXPECT_EQ(c[0].line, 3);
+  EXPECT_EQ(c[0].name, "set");
+  EXPECT_EQ(c[0].args, (std::vector<std::string>{"wind.shields", "0.05"}));
+  EXPECT_EQ(c[1].args, (std::vector<std::string>{"The wind rises"}));  // the rest, trimmed
+  EXPECT_EQ(c[2].args, (std::vector<std::string>{"0.5"}));
+  EXPECT_EQ(split_overlays(c[3].args[1]), (std::vector<std::string>{"wind", "h0"}));
+  EXPECT_TRUE(c[4].args.empty());
+  EXPECT_EQ(c[5].name, "quit");
+}
+
+TEST(Script, ErrorsNameTheSourceTheLineAndWhatIsAllowed) {
+  auto error = [](const std::string& text) {
+    try {
+      parse_script(text, "l.txt");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("run 1\nfly\n").rfind("l.txt:2: unknown command 'fly'", 0), 0u);
+  EXPECT_NE(error("set render.color_by red\n").find("expected speed, vx, vy or height"),
+            std::string::npos);
+  EXPECT_NE(error("set render.overlays wind,rain\n").find("unknown overlay 'rain'"),
+            std::string::npos);
+  EXPECT_NE(error("run nan\n").find("l.txt:1: run takes"), std::string::npos);
+  EXPECT_NE(error("perturb 1.5\n").find("optional probability in [0, 1]"), std::string::npos);
+}
+
+TEST(Script, NumbersAndSwitches) {
+  double v = 0;
+  EXPECT_TRUE(parse_number("2.5e-3", v));
+  EXPECT_EQ(v, 2.5e-3);
+  EXPECT_FALSE(parse_number("2.5x", v));
+  EXPECT_FALSE(parse_number("inf", v));
+  EXPECT_FALSE(parse_number("", v));
+  EXPECT_EQ(parse_bool("On"), true);
+  EXPECT_EQ(parse_bool("no"), false);
+  EXPECT_EQ(parse_bool("maybe"), std::nullopt);
+  EXPECT_TRUE(split_overlays("none").empty());
+}
