@@ -17,6 +17,7 @@ option(SALTATION_RENDER "Build the OSMesa renderer" ON)
 option(SALTATION_TESTS "Build the tests" ON)
 option(SALTATION_BENCH "Build the benchmarks" ON)
 option(SALTATION_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(SALTATION_WERROR "Treat warnings as errors (CI builds with it)" OFF)
 
 # Instruction set: x86-64-v3 (AVX2) when this machine runs it, so the drag pass vectorizes. The
 # results do not depend on it: no FMA contraction, and vector add/mul/div/sqrt round as scalar ones.
@@ -48,6 +49,9 @@ endif()
 function(saltation_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                            -Wno-sign-conversion)
+  if(SALTATION_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
 endfunction()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
