@@ -4,12 +4,52 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <random>
 #include <vector>
 
 #include "app/analysis/fits.h"
 
 using namespace saltation::sweep;
+
+namespace {
+
+/// Fits `trials` noisy copies of `exact` (Gaussian noise of sd sigma, seeded) and checks the
+/// estimates: their mean within 4 standard errors of the truth (plus `bias` x their scatter), and
+/// the median reported uncertainty within `spread` of their scatter.
+void check_noisy_fits(const std::function<FitResult(const std::vector<double>&)>& fit,
+                      const std::vector<double>& exact, const std::vector<double>& sigma,
+                      const std::vector<double>& truth, std::uint64_t seed, double bias,
+                      double spread) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0, 1);
+  const int trials = 400;
+  const std::size_t np = truth.size();
+  std::vector<std::vector<double>> est(np), unc(np);
+  for (int k = 0; k < trials; ++k) {
+    std::vector<double> y = exact;
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] += sigma[i] * gauss(rng);
+    const FitResult f = fit(y);
+    ASSERT_TRUE(f.ok) << f.message;
+    for (std::size_t i = 0; i < np; ++i)
+      est[i].push_back(f.p(static_cast<Eigen::Index>(i))),
+          unc[i].push_back(f.sigma(static_cast<Eigen::Index>(i)));
+  }
+  for (std::size_t i = 0; i < np; ++i) {
+    double m = 0, ss = 0;
+    for (double v : est[i]) m += v / trials;
+    for (double v : est[i]) ss += (v - m) * (v - m);
+    const double sd = std::sqrt(ss / (trials - 1));
+    std::sort(unc[i].begin(), unc[i].end());
+    const double median = unc[i][trials / 2];
+    EXPECT_NEAR(m, truth[i], 4 * sd / std::sqrt(trials) + bias * sd) << "parameter " << i;
+    EXPECT_NEAR(median / sd, 1.0, spread)
+        << "parameter " << i << ": reported " << median << ", scatter " << sd;
+  }
+}
+
+}  // namespace
 
 TEST(Fit, FluxLawReturnsKnownParametersWithHonestUncertainties) {
   const double q0 = 0.01, a = 1.52, tc = 0.048, noise = 5e-4;
@@ -24,29 +64,8 @@ TEST(Fit, FluxLawReturnsKnownParametersWithHonestUncertainties) {
   EXPECT_NEAR(e.p(1), a, 1e-7);
   EXPECT_NEAR(e.p(2), tc, 1e-9);
   // Noisy data: unbiased, and the reported uncertainty matches the scatter of the estimates.
-  std::mt19937_64 rng(11);
-  std::normal_distribution<double> gauss(0, noise);
-  const int trials = 400;
-  std::vector<std::vector<double>> est(3), unc(3);
-  for (int k = 0; k < trials; ++k) {
-    std::vector<double> y = exact;
-    for (double& v : y) v += gauss(rng);
-    const auto f = fit_flux(theta, y, sigma);
-    ASSERT_TRUE(f.ok) << f.message;
-    for (int i = 0; i < 3; ++i) est[i].push_back(f.p(i)), unc[i].push_back(f.sigma(i));
-  }
-  const double truth[3] = {q0, a, tc};
-  for (int i = 0; i < 3; ++i) {
-    double m = 0, ss = 0;
-    for (double v : est[i]) m += v / trials;
-    for (double v : est[i]) ss += (v - m) * (v - m);
-    const double sd = std::sqrt(ss / (trials - 1));
-    std::sort(unc[i].begin(), unc[i].end());
-    const double median = unc[i][trials / 2];
-    EXPECT_NEAR(m, truth[i], 4 * sd / std::sqrt(trials)) << "parameter " << i;
-    EXPECT_NEAR(median / sd, 1.0, 0.15)
-        << "parameter " << i << ": reported " << median << ", scatter " << sd;
-  }
+  check_noisy_fits([&](const std::vector<double>& y) { return fit_flux(theta, y, sigma); }, exact,
+                   sigma, {q0, a, tc}, 11, 0.0, 0.15);
 }
 
 TEST(Fit, FluxLawAtAFixedOnsetIsExactOnExactDataAndRefusesTooFewPoints) {
@@ -75,28 +94,7 @@ TEST(Fit, SettlingLawReturnsKnownParametersWithHonestUncertainties) {
   EXPECT_NEAR(e.p(0), t0, 1e-7);
   EXPECT_NEAR(e.p(1), tc, 1e-9);
   EXPECT_NEAR(e.p(2), p, 1e-7);
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> gauss(0, 1);
-  const int trials = 400;
-  std::vector<std::vector<double>> est(3), unc(3);
-  for (int k = 0; k < trials; ++k) {
-    std::vector<double> y = exact;
-    for (std::size_t i = 0; i < y.size(); ++i) y[i] += sigma[i] * gauss(rng);
-    const auto f = fit_settling(theta, y, sigma);
-    ASSERT_TRUE(f.ok) << f.message;
-    for (int i = 0; i < 3; ++i) est[i].push_back(f.p(i)), unc[i].push_back(f.sigma(i));
-  }
-  const double truth[3] = {t0, tc, p};
-  for (int i = 0; i < 3; ++i) {
-    double m = 0, ss = 0;
-    for (double v : est[i]) m += v / trials;
-    for (double v : est[i]) ss += (v - m) * (v - m);
-    const double sd = std::sqrt(ss / (trials - 1));
-    std::sort(unc[i].begin(), unc[i].end());
-    const double median = unc[i][trials / 2];
-    // A nonlinear fit is slightly biased at this noise; allow a tenth of the scatter besides.
-    EXPECT_NEAR(m, truth[i], 4 * sd / std::sqrt(trials) + 0.1 * sd) << "parameter " << i;
-    EXPECT_NEAR(median / sd, 1.0, 0.2)
-        << "parameter " << i << ": reported " << median << ", scatter " << sd;
-  }
+  // A nonlinear fit is slightly biased at this noise: a tenth of the scatter besides.
+  check_noisy_fits([&](const std::vector<double>& y) { return fit_settling(theta, y, sigma); },
+                   exact, sigma, {t0, tc, p}, 5, 0.1, 0.2);
 }
