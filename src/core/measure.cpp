@@ -23,12 +23,12 @@ void add_sphere_volume(std::vector<double>& bins, double bin, double y, double d
   }
 }
 
-Recorder::Recorder(const Scene& scene, const Model& model)
+Recorder::Recorder(const Model& model)
     : model_(model),
-      window_start_(scene.measure.start >= 0 ? scene.measure.start : 0.4 * scene.run.duration),
-      blocks_(scene.measure.blocks),
-      stop_flux_(scene.measure.stop_flux),
-      bin_(scene.measure.profile_bin * model.d_mean) {
+      window_start_(model.measure.window_start),
+      blocks_(model.measure.blocks),
+      stop_flux_(model.measure.stop_flux),
+      bin_(model.measure.profile_bin) {
   const std::size_t n = static_cast<std::size_t>(std::ceil(model.height / bin_));
   u_sum_.assign(n, 0.0);
   ulog_sum_.assign(n, 0.0);

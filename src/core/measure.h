@@ -64,7 +64,7 @@ void add_sphere_volume(std::vector<double>& bins, double bin, double y, double d
 
 class Recorder {
  public:
-  Recorder(const Scene& scene, const Model& model);
+  explicit Recorder(const Model& model);
 
   /// Appends a time-series row for the current state.
   void sample(World& world);

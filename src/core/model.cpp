@@ -177,6 +177,9 @@ Model resolve_model(const Scene& sc) {
   m.wind_update_interval = sc.wind.update_interval;
   m.seed = sc.run.seed;
   m.effects = resolve_effects(sc, m);
+  m.measure = {sc.measure.start >= 0 ? sc.measure.start : 0.4 * sc.run.duration,
+               sc.measure.profile_interval, sc.measure.profile_bin * m.d_mean, sc.measure.blocks,
+               sc.measure.stop_flux};
   return m;
 }
 

@@ -43,6 +43,16 @@ struct Effects {
   std::vector<Event> events;  // perturbations and Shields changes, by time (no captions)
 };
 
+/// What the recorder measures, and when (the scene's measure table).
+struct Measurement {
+  double window_start = 0;        // s, start of the stationary window (measure.start, or 0.4
+                                  // run.duration when not set)
+  double profile_interval = 1e-3; // s between profile samples in the window
+  double profile_bin = 0;         // m, height bin of the profiles
+  int blocks = 10;                // blocks for the error bar of the saturated flux
+  double stop_flux = 1e-4;        // q~ below which (no grain above h0) the flux has stopped
+};
+
 struct Model {
   // Grains and domain.
   double d_mean = 0;       // m
@@ -85,6 +95,7 @@ struct Model {
   int wind_update_interval = 1;  // steps between rebuilds of h0 and the profile
 
   Effects effects;
+  Measurement measure;
   std::uint64_t seed = 1;  // of the run's random numbers (triggers, perturbations)
 
   /// u* for a Shields number: sqrt(theta (s - 1) g D_mean).

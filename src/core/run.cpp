@@ -74,7 +74,7 @@ Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene), options
   if (!bed_.cache_problem.empty()) warnings_.push_back("bed cache: " + bed_.cache_problem);
   world_ = std::make_unique<World>(model_, std::move(grains));
   world_->release_triggers(scene_.trigger);
-  recorder_ = std::make_unique<Recorder>(scene_, model_);
+  recorder_ = std::make_unique<Recorder>(model_);
   // Open-ended, the window's start is known at the end: profiles are taken from the start.
   if (options_.open_ended && scene_.measure.start < 0) recorder_->set_window_start(0.0);
   const RenderSection& rs = scene_.render;
@@ -137,7 +137,7 @@ bool Run::due() {
   Recorder& rec = *recorder_;
   const double eps = 0.5 * model_.dt;
   const double out_dt = scene_.run.output_interval;
-  const double prof_dt = scene_.measure.profile_interval;
+  const double prof_dt = model_.measure.profile_interval;
   const RenderSection& rs = scene_.render;
   const double frame_dt = 1.0 / rs.fps;
   if (w.time() + eps >= static_cast<double>(next_out_) * out_dt) {
@@ -241,7 +241,7 @@ nlohmann::json Run::summary() const {
       {"width", model_.width},            {"height", model_.height},
       {"area", model_.area},              {"q_unit", model_.q_unit},
       {"floor", scene_.grains.floor == Floor::kRough ? "rough" : "flat"},
-      {"stop_flux", scene_.measure.stop_flux},
+      {"stop_flux", model_.measure.stop_flux},
       {"output_interval", scene_.run.output_interval},
   };
   j["effects"] = w.effects();

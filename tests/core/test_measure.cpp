@@ -34,7 +34,7 @@ TEST(Measure, SolidFractionOfASettledBedStaysBelowOne) {
                         {"measure.start=0"});
   Model m = resolve_model(sc);
   World w(m, make_bed(sc, m, ""));
-  Recorder rec(sc, m);
+  Recorder rec(m);
   rec.sample_profiles(w);
   const Profiles p = rec.profiles();
   double peak = 0;
@@ -50,7 +50,7 @@ TEST(Measure, SaturatedFluxUsesTheWindowAndSettlingTimeIsWhenTheFluxStoppedForGo
   Model m = resolve_model(sc);
   World w(m, make_bed(sc, m, ""));
   w.release_triggers(sc.trigger);
-  Recorder rec(sc, m);
+  Recorder rec(m);
   while (w.time() < 0.5) {
     rec.sample(w);
     for (int k = 0; k < 1000; ++k) w.step();

@@ -270,7 +270,7 @@ FluxRun flux_run(const std::string& scene_path, const Plan& plan, const Point& p
     const Profiles prof = run->recorder().profiles();
     r.u = prof.u;
     r.h0 = prof.h0_mean;
-    r.bin = scene.measure.profile_bin * run->model().d_mean;
+    r.bin = run->model().measure.profile_bin;
   } catch (const std::exception& e) {
     r.failed = true;
     r.error = e.what();

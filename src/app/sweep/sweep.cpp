@@ -1123,13 +1123,13 @@ int SweepCommands::sweep() const {
         for (const Sample& s : run->recorder().samples())
           if (s.t + 0.5 * run->model().dt >= run->recorder().window_start()) {
             ++window;
-            flowing += std::abs(s.q_tilde) >= scene.measure.stop_flux;
+            flowing += std::abs(s.q_tilde) >= run->model().measure.stop_flux;
           }
         info["flowing_fraction"] = window > 0 ? static_cast<double>(flowing) / window : kNaN;
         // The lifetime at the target and the live flux, so that run.json and summary.json alone
         // are a finished run (the time series need not be kept to merge it).
         info["lifetime"] = lifetime_json(
-            run_lifetime(run->recorder().samples(), r.t_target, scene.measure.stop_flux));
+            run_lifetime(run->recorder().samples(), r.t_target, run->model().measure.stop_flux));
         write_file_atomically((tmp / "run.json").string(), info.dump(2) + "\n");
         // What is in the way is no finished run (this process holds the claim, and found none):
         // a damaged one, set aside rather than deleted.
