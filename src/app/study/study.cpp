@@ -156,6 +156,18 @@ std::vector<std::string> with(std::vector<std::string> a, const std::vector<std:
   return a;
 }
 
+/// What the base scene is, for the figure and the report: "onset.toml, θ = 0.1, 500 grains + 10
+/// triggers, feedback on" (from the scene with the study's common overrides).
+std::string scene_description(const Plan& plan, const std::string& path) {
+  const Scene sc = load_scene(path, plan.common);
+  std::string d = std::filesystem::path(path).filename().string();
+  if (sc.wind.enabled) d += ", \u03b8 = " + format("%g", sc.wind.shields);
+  d += ", " + std::to_string(sc.grains.count) + " grains";
+  if (sc.trigger.count > 0) d += " + " + std::to_string(sc.trigger.count) + " triggers";
+  if (sc.wind.enabled) d += sc.wind.feedback ? ", feedback on" : ", feedback off";
+  return d;
+}
+
 std::vector<Point> make_points(const Plan& plan, const std::string& scene) {
   std::vector<Point> points;
   const Knobs def = Knobs::of(load_scene(scene, plan.common));
@@ -677,9 +689,9 @@ plot::Panel log_panel(std::string title, std::string y_label, std::string note) 
 }
 
 void write_figure(const fs::path& path, const std::vector<Result>& results, const Result& ref,
-                  const Plan& plan, const std::string& subtitle) {
+                  const Plan& plan, const std::string& scene, const std::string& subtitle) {
   plot::Figure fig;
-  fig.title = "Accuracy against cost: saltation (onset.toml, \u03b8 = 0.1, 500 grains)";
+  fig.title = "Accuracy against cost: saltation (" + scene + ")";
   fig.subtitle = subtitle;
   fig.width = 1700;
   fig.panel_height = 580;
@@ -812,7 +824,7 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
      << "-core machine shared with other work; saltation " << SALTATION_VERSION << ", " << date
      << ").\nFigure: [accuracy.png](accuracy.png); every number: [accuracy.csv](accuracy.csv).\n\n";
   md << "## What was run\n\n"
-     << "- Flux and wind: `" << o.scene << "` (theta = 0.1, 500 grains + 10 triggers, feedback on), "
+     << "- Flux and wind: `" << o.scene << "` (" << scene_description(plan, o.scene) << "), "
      << num(plan.duration) << " s per run, stationary window from " << num(plan.window_start)
      << " s; " << plan.seeds.size() << " seed(s) per point (" << plan.reference_seeds.size()
      << " for the reference); q~ is the mean over the seeds, its error bar the block-averaged "
@@ -1092,7 +1104,7 @@ int run_accuracy_study(const StudyOptions& o) {
   write_csv(out / "accuracy.csv", results);
   write_markdown(out / "accuracy.md", results, plan, o, minutes, jobs);
   try {
-    write_figure(out / "accuracy.png", results, ref, plan,
+    write_figure(out / "accuracy.png", results, ref, plan, scene_description(plan, o.scene),
                  "one knob at a time around the default; Pareto front: dashed, ringed; `" +
                      o.command + "`");
   } catch (const std::exception& e) {

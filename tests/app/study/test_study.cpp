@@ -174,6 +174,10 @@ TEST_F(ReducedStudy, WritesTheFigureAndTheReportWithItsCommand) {
   EXPECT_NE(md.find("min of wall time"), std::string::npos);
   EXPECT_NE(md.find("| knob | value |"), std::string::npos);
   EXPECT_NE(md.find("## Presets"), std::string::npos);
+  // The report describes the scene it ran, read from the scene (not a fixed text).
+  EXPECT_NE(md.find("(onset.toml, \u03b8 = 0.1, 500 grains + 10 triggers, feedback on)"),
+            std::string::npos)
+      << md.substr(0, 1200);
 }
 
 TEST_F(ReducedStudy, SkinChangesOnlyTheRoundOff) {
