@@ -18,29 +18,19 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_harness.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together
-};
+using saltation::testing::cli::Result;
 
 fs::path temp(const std::string& name) {
   return fs::temp_directory_path() / ("saltation-study-test-" + name + "-" + std::to_string(::getpid()));
 }
 
-Result saltation(const std::string& args) {
-  const fs::path log = temp("log");
-  const std::string cmd = std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int raw = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, s.str()};
-}
+using saltation::testing::cli::run;
 
 std::string scene(const std::string& name) {
   return std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/" + name;
@@ -96,7 +86,7 @@ class ReducedStudy : public ::testing::Test {
       result_->output = text_of(output);
     } else {
       fs::remove_all(*out_);
-      *result_ = saltation("study accuracy --reduced --jobs 2 --scene " + scene("onset.toml") +
+      *result_ = run("study accuracy --reduced --jobs 2 --scene " + scene("onset.toml") +
                            " --out " + out_->string());
       std::ofstream(output) << result_->output;
       std::ofstream(status) << result_->status;  // last: its presence means the outputs are whole
@@ -208,10 +198,10 @@ TEST_F(ReducedStudy, SkinChangesOnlyTheRoundOff) {
 }
 
 TEST(StudyCli, BadArgumentsAreRefused) {
-  EXPECT_EQ(saltation("study").status, 2);
-  EXPECT_EQ(saltation("study nosuchstudy").status, 2);
+  EXPECT_EQ(run("study").status, 2);
+  EXPECT_EQ(run("study nosuchstudy").status, 2);
   const fs::path out = temp("bad-out");
-  const Result r = saltation("study accuracy --reduced --scene /nonexistent/scene.toml --out " + out.string());
+  const Result r = run("study accuracy --reduced --scene /nonexistent/scene.toml --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("/nonexistent/scene.toml"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
@@ -220,7 +210,7 @@ TEST(StudyCli, BadArgumentsAreRefused) {
 TEST(Presets, ARunResolvesThePresetAndExplicitKeysWin) {
   const fs::path out = temp("preset-out");
   auto dt_over_tc = [&](const std::string& sets) {
-    const Result r = saltation("run " + scene("test_small_bed.toml") + " -q --set run.duration=0.001 " +
+    const Result r = run("run " + scene("test_small_bed.toml") + " -q --set run.duration=0.001 " +
                                sets + " --out " + out.string());
     EXPECT_EQ(r.status, 0) << sets << ": " << r.output;
     nlohmann::json s;
@@ -233,7 +223,7 @@ TEST(Presets, ARunResolvesThePresetAndExplicitKeysWin) {
   EXPECT_NEAR(dt_over_tc("--set run.preset=reference"), 1.0 / 50, 1e-12);
   EXPECT_NEAR(dt_over_tc("--set run.preset=draft"), 1.0 / 10, 1e-12);
   EXPECT_NEAR(dt_over_tc("--set run.preset=reference --set run.dt_fraction=0.04"), 0.04, 1e-12);
-  const Result bad = saltation("run " + scene("test_small_bed.toml") + " --set run.preset=fast --out " +
+  const Result bad = run("run " + scene("test_small_bed.toml") + " --set run.preset=fast --out " +
                                out.string());
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.output.find("draft, standard, reference"), std::string::npos) << bad.output;

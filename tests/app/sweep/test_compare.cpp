@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_harness.h"
+
 #include "app/sweep/compare.h"
 #include "app/sweep/figures.h"
 #include "app/plot/plot.h"
@@ -31,21 +33,9 @@ fs::path temp(const std::string& name) {
          ("saltation-compare-" + name + "-" + std::to_string(::getpid()));
 }
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together
-};
+using saltation::testing::cli::Result;
 
-Result run_saltation(const std::string& args) {
-  const fs::path log = temp("log");
-  const std::string cmd = std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1";
-  const int raw = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, s.str()};
-}
+Result run_saltation(const std::string& args) { return saltation::testing::cli::run(args); }
 
 // The summary.json "parameters" of the default box (assets/scenes/onset.toml), as a run writes
 // them; `change` replaces some.
