@@ -199,6 +199,9 @@ int run_command(const RunArgs& a) {
                  summary["error"].get<std::string>().c_str(), out.c_str());
     return kExitNumerical;
   }
+  // Said even with --quiet, like the window below: the run's numbers hold hard-wall collisions.
+  if (run->world().wall_rescues() > 0)
+    std::fprintf(stderr, "saltation: warning: %s\n", run->world().wall_rescue_warning().c_str());
   const auto& sat = summary["saturated_flux"];
   // A window too short to measure is said even with --quiet: the summary has no number to read.
   if (sat["window"] != "ok")

@@ -38,6 +38,15 @@ double contact_restitution(const ContactLaw& law, double c) {
   return std::exp(-0.5 * c * law.gamma * contact_duration(law, c));
 }
 
+double peak_overlap_per_speed(const ContactLaw& law, double c) {
+  // xi(t) = (v/w) e^(-c gamma t/2) sin(w t) peaks where tan(w t) = 2w / (c gamma), and there
+  // sin(w t) = w / sqrt(c k). At critical damping (w -> 0) the exponent tends to -1.
+  const double ck = c * law.k, cg = c * law.gamma;
+  const double w = std::sqrt(std::max(ck - 0.25 * cg * cg, 0.0));
+  const double exponent = w > 0 ? cg / (2.0 * w) * std::atan2(2.0 * w, cg) : 1.0;
+  return std::exp(-exponent) / std::sqrt(ck);
+}
+
 namespace {
 
 // Bounds that hold between keys: what the neighbour grid, the wind's cells and the profile bins
@@ -137,6 +146,8 @@ Model resolve_model(const Scene& sc) {
   m.restitution_bottom = contact_restitution(m.bottom, 1.0);
   m.t_contact_top = contact_duration(m.top, 1.0);
   m.restitution_top = contact_restitution(m.top, 1.0);
+  m.peak_per_speed_bottom = peak_overlap_per_speed(m.bottom, 1.0);
+  m.peak_per_speed_top = peak_overlap_per_speed(m.top, 1.0);
 
   // Time step: undamped Verlet on xi'' = -2k xi is unstable for sqrt(2k) dt >= 2.
   m.dt_limit = 2.0 / std::sqrt(2.0 * k);

@@ -62,6 +62,9 @@ struct Model {
   double restitution = 0;  // grain-grain normal restitution exp(-gamma t_c)
   double t_contact_bottom = 0, restitution_bottom = 0;  // the same against the bottom wall
   double t_contact_top = 0, restitution_top = 0;        // and against the top wall
+  // s: the wall spring's peak overlap per unit impact speed (peak_overlap_per_speed). A grain
+  // faster than d / this would sink past its diameter: it meets a hard wall instead.
+  double peak_per_speed_bottom = 0, peak_per_speed_top = 0;
 
   // Integration.
   double dt = 0;           // s
@@ -102,5 +105,9 @@ double gamma_for_restitution(double k, double e, double c);
 double contact_duration(const ContactLaw& law, double c);
 /// Normal restitution exp(-(c gamma / 2) t_c) for the same overlap equation.
 double contact_restitution(const ContactLaw& law, double c);
+/// Peak overlap per unit impact speed (s) for the same overlap equation, entered at xi = 0:
+/// xi_max / v = exp(-(c gamma / (2 w)) atan2(2 w, c gamma)) / sqrt(c k), w = sqrt(c k - (c
+/// gamma/2)^2).
+double peak_overlap_per_speed(const ContactLaw& law, double c);
 
 }  // namespace saltation

@@ -259,6 +259,7 @@ nlohmann::json Run::summary() const {
                          {"blocks", sat.blocks},
                          {"window", window}};
   if (sat.blocks < 2) j["warnings"].push_back(window_warning(sat));
+  if (w.wall_rescues() > 0) j["warnings"].push_back(w.wall_rescue_warning());
   j["settled"] = ts.has_value();
   j["settling_time"] = ts ? json(*ts) : json(nullptr);
   j["perturbations"] = w.perturbations();

@@ -20,6 +20,15 @@ double wrap_periodic(double x, double w) {
   return x < w || x != x ? x : 0.0;
 }
 
+// -1 (bottom), +1 (top) when the grain touches that wall moving into it so fast that the wall's
+// spring would let it sink past its diameter (v_n peak_per_speed > d), else 0. Branch-free.
+inline int wall_too_fast(double y, double vy, double d, double top, double fb, double ft) {
+  const double r = 0.5 * d;
+  const int bottom = (y < r) & (-vy * fb > d);
+  const int lid = (y + r > top) & (vy * ft > d);
+  return lid - bottom;
+}
+
 std::string describe(long step, double t, long grain, const std::string& cause) {
   std::ostringstream s;
   s << "numerical failure at step " << step << " (t = " << t << " s)";
@@ -149,8 +158,11 @@ void World::move_grains() {
   double* __restrict ay = g.ay.data();
   double* __restrict axo = g.ax_old.data();
   double* __restrict ayo = g.ay_old.data();
-  int outside = 0;
-#pragma omp simd reduction(| : outside)
+  const double* __restrict d = g.d.data();
+  const double top = model_.height;
+  const double fb = model_.peak_per_speed_bottom, ft = model_.peak_per_speed_top;
+  int outside = 0, too_fast = 0;
+#pragma omp simd reduction(| : outside, too_fast)
   for (std::size_t i = n0; i < n; ++i) {
     sx[i] = dt * vx[i] + half_dt2 * ax[i];
     sy[i] = dt * vy[i] + half_dt2 * ay[i];
@@ -164,11 +176,60 @@ void World::move_grains() {
     vy[i] += dt * ay[i];
     axo[i] = ax[i];
     ayo[i] = ay[i];
+    too_fast |= wall_too_fast(y[i], vy[i], d[i], top, fb, ft) != 0;
   }
   if (outside)
     for (std::size_t i = n0; i < n; ++i)
       if (!(x[i] < w) || x[i] < 0) x[i] = wrap_periodic(x[i], w);  // keeps x in [0, L_x) exactly
+  if (too_fast) hard_wall_collisions();
   neighbors_.moved(n0, n, sx, sy);
+}
+
+// A grain that touches a wall while moving into it faster than d / peak_per_speed would sink
+// past its own diameter on the wall's spring (and, fast enough, pass it within a step). The
+// spring-dashpot's restitution does not depend on the speed, so the collision's outcome is known
+// exactly: the grain is reflected as by a hard wall at its contact plane, the overlap it would
+// have reached this step mirrored back inside and shrunk by e, its normal velocity times -e (and,
+// with full damping, v_x times e^2 = exp(-gamma t_c), what the dashpot takes over a contact).
+// Exact for straight flight within the step: the other forces of the step are off by dt a.
+// Rare (counted, and the run warns): off the fast path.
+void World::hard_wall_collisions() {
+  Grains& g = grains_;
+  const double top = model_.height;
+  const double fb = model_.peak_per_speed_bottom, ft = model_.peak_per_speed_top;
+  const bool full = model_.damping == Damping::kFull;
+  const long step = steps_ + 1;
+  std::vector<std::size_t> rescued;
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
+    const int wall = wall_too_fast(g.y[i], g.vy[i], g.d[i], top, fb, ft);
+    if (wall == 0) continue;
+    // A grain thrown into the same wall at the step after its rescue is held there by a force
+    // the spring cannot bear (run.gravity against contact.stiffness, say), not bouncing off it.
+    if (last_rescue_step_ == steps_ &&
+        std::find(last_rescued_.begin(), last_rescued_.end(), i) != last_rescued_.end()) {
+      std::ostringstream s;
+      s << "pressed into the " << (wall < 0 ? "bottom" : "top") << " wall at " << std::abs(g.vy[i])
+        << " m/s two steps in a row: a force holds it past what the wall's spring can stop; "
+           "the contact stiffness is too low for it, or dt too large";
+      throw NumericalError(step, t_ + model_.dt, static_cast<long>(i), s.str());
+    }
+    const double r = 0.5 * g.d[i], y_new = g.y[i];
+    const double e = wall < 0 ? model_.restitution_bottom : model_.restitution_top;
+    // The overlap the grain would have reached, mirrored inside; a reflection longer than the
+    // box (km/s) stops at the far wall's contact plane instead of passing it.
+    if (wall < 0)
+      g.y[i] = std::min(r + e * (r - y_new), std::max(top - r, r));
+    else
+      g.y[i] = std::max(top - r - e * (y_new + r - top), std::min(r, top - r));
+    step_y_[i] += g.y[i] - y_new;  // the neighbour list tracks the true displacement
+    fastest_rescue_ = std::max(fastest_rescue_, std::abs(g.vy[i]));
+    g.vy[i] *= -e;
+    if (full) g.vx[i] *= e * e;
+    ++wall_rescues_;
+    rescued.push_back(i);
+  }
+  last_rescued_ = std::move(rescued);
+  last_rescue_step_ = step;
 }
 
 void World::start_forces() {
@@ -361,6 +422,22 @@ void World::check_at(long step, double t) const {
       throw NumericalError(step, t, id, s.str());
     }
   }
+}
+
+std::string World::wall_rescue_warning() const {
+  if (wall_rescues_ == 0) return "";
+  const double d = model_.d_mean;
+  std::ostringstream s;
+  s.precision(3);
+  s << wall_rescues_ << " wall impact" << (wall_rescues_ == 1 ? " was" : "s were")
+    << " too fast for the wall's spring (up to " << fastest_rescue_
+    << " m/s; for a D_mean grain the spring stops at most " << d / model_.peak_per_speed_bottom
+    << " m/s at the bottom wall and " << d / model_.peak_per_speed_top
+    << " m/s at the top one before the grain sinks past its diameter) and "
+    << (wall_rescues_ == 1 ? "was" : "were")
+    << " resolved as hard-wall collisions with the wall's restitution; a larger "
+       "contact.stiffness keeps such impacts on the spring";
+  return s.str();
 }
 
 double World::flux() const {

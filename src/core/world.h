@@ -92,6 +92,13 @@ class World {
   const std::vector<std::string>& effects() const { return effects_; }
   /// Number of perturbations applied so far (periodic and scheduled), and grains they lifted.
   int perturbations() const { return perturbations_; }
+  /// Impacts on a wall too fast for its spring (the grain would sink past its diameter, or pass
+  /// the wall within a step), resolved as hard-wall collisions with the wall's restitution; and
+  /// the fastest such impact's normal speed (m/s).
+  long wall_rescues() const { return wall_rescues_; }
+  double fastest_wall_rescue() const { return fastest_rescue_; }
+  /// What the run's summary says of them ("" when there were none).
+  std::string wall_rescue_warning() const;
 
   // Measurements of the current state.
   double flux() const;              // q = (1/A) sum m v_x over mobile grains, kg/(m s)
@@ -104,6 +111,7 @@ class World {
 
  private:
   void move_grains();
+  void hard_wall_collisions();
   void start_forces();
   void add_settling_damping();
   void finish_velocities();
@@ -129,7 +137,12 @@ class World {
   double last_wind_update_ = 0;
   double settling_damping_ = 0;
   int perturbations_ = 0;
-  // A Shields ramp in progress: theta goes linearly from ramp_from_ at ramp_t0_ to ramp_to_ at ramp_t1_.
+  long wall_rescues_ = 0;
+  double fastest_rescue_ = 0;              // m/s
+  long last_rescue_step_ = -1;             // the step of the last hard-wall collisions
+  std::vector<std::size_t> last_rescued_;  // and the grains they reflected
+  // A Shields ramp in progress: theta goes linearly from ramp_from_ at ramp_t0_ to ramp_to_ at
+  // ramp_t1_.
   double ramp_t0_ = 0, ramp_t1_ = -1, ramp_from_ = 0, ramp_to_ = 0;
   std::vector<double> step_x_, step_y_;  // m, the step's displacement of each grain (scratch)
 };

@@ -1,6 +1,7 @@
 // The command line as a user meets it: help, version, bad input (exit 2, nothing written), a
-// small run and its outputs, a numerical failure (exit 3, outputs so far kept), and an interrupted
-// run (exit 128 + the signal, outputs so far kept).
+// small run and its outputs, a numerical failure (exit 3, outputs so far kept), a grain too fast
+// for a wall (exit 0 with a warning), and an interrupted run (exit 128 + the signal, outputs so
+// far kept).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -138,23 +139,45 @@ TEST(Cli, SmallRunWritesItsOutputs) {
 }
 
 TEST(Cli, NumericalBlowUpStopsWithExitThreeAndKeepsTheOutputs) {
-  // A very soft contact (k_hat = 1) and a grain thrown at the wall at 50 m/s: it goes through.
-  const fs::path bad = write_scene("blowup",
-                                   "[run]\nduration = 1.0\noutput_interval = 0.001\n[grains]\ncount = 0\n"
-                                   "[trigger]\ncount = 0\n[contact]\nstiffness = 1\n"
-                                   "[[grain]]\nx = 0.01\ny = 0.005\nvy = -50\n");
+  // Fine dust under the explicit drag at dt = 4 tau_p: the velocity grows fivefold a step.
   const fs::path out = temp("blowup-out");
-  const Result r = cli("run " + bad.string() + " --out " + out.string());
+  const Result r = cli("run " + scene("test_hard_dust.toml") +
+                       " --set run.dt=1e-2 --set wind.drag_integrator=explicit --set "
+                       "run.duration=1 --no-render --out " +
+                       out.string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("grain 0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("step"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("bottom wall"), std::string::npos) << r.output;
   nlohmann::json s;
   std::ifstream(out / "summary.json") >> s;
   EXPECT_EQ(s["status"], "failed");
   EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
   fs::remove_all(out);
-  fs::remove(bad);
+}
+
+TEST(Cli, AGrainThrownThroughAWallComesBackAndTheRunSaysSo) {
+  // 100 m/s at the lid (k_hat 1e5 stops 18.8 m/s within a diameter): a hard-wall collision, not
+  // a grain through the wall. The run ends normally, and the summary and stderr warn of it. (A
+  // guard at every output time, every 10 us here, used to find it past the lid: exit 3.)
+  const fs::path fast = write_scene("fast-lid",
+                                    "[run]\nduration = 0.002\noutput_interval = 0.00001\n"
+                                    "[grains]\ncount = 0\nfloor = \"flat\"\n"
+                                    "[trigger]\ncount = 0\n"
+                                    "[[grain]]\nx = 0.01\ny = 0.005\nvy = 100\n");
+  const fs::path out = temp("fast-lid-out");
+  const Result r = cli("run " + fast.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: 1 wall impact was too fast"), std::string::npos) << r.output;
+  nlohmann::json s;
+  std::ifstream(out / "summary.json") >> s;
+  EXPECT_EQ(s["status"], "ok");
+  bool said = false;
+  for (const auto& w : s["warnings"])
+    said = said || w.get<std::string>().find("1 wall impact was too fast (up to 100 m/s") !=
+                       std::string::npos;
+  EXPECT_TRUE(said) << s["warnings"].dump();
+  fs::remove_all(out);
+  fs::remove(fast);
 }
 
 TEST(Cli, NumericalFailureWhileTheBedSettlesExitsThreeAndMakesNoFolder) {

@@ -570,11 +570,13 @@ TEST(HardCase, CollidingEqualGrainsAcrossThePeriodicBoundaryConserveMomentum) {
 }
 
 TEST(HardCase, GrainsThrownAtTheTopWallAreReflectedAndStayInside) {
-  // Straight up at 2 to 20 m/s in a 40 D box under gravity. The top wall is the particle law
+  // Straight up at 2 to 15 m/s in a 40 D box under gravity. The top wall is the particle law
   // against a fixed grain (xi'' = -k xi - gamma xi'): the peak overlap is below v/sqrt(k)
-  // (1.4 D at 20 m/s for k_hat 1e5: deep, but the centre stays below L_y + D).
+  // (1.1 D at 15 m/s for k_hat 1e5: deep, but the spring stops it). Faster than 18.8 m/s the
+  // spring would let the grain sink past its diameter, and the hard wall of the next test takes
+  // over: none of these grains gets there.
   const double D = kD;
-  const double speeds[] = {2.0, 5.0, 10.0, 20.0};
+  const double speeds[] = {2.0, 5.0, 10.0, 15.0};
   std::string grains;
   for (int k = 0; k < 4; ++k) grains += grain_toml((5 + 10 * k) * D, 5 * D, 0, speeds[k]);
   Built b = build(
@@ -609,20 +611,101 @@ TEST(HardCase, GrainsThrownAtTheTopWallAreReflectedAndStayInside) {
     EXPECT_TRUE(down[k]) << "reflected";
     EXPECT_LT(w.grains().y[k], m.height);
   }
+  EXPECT_EQ(w.wall_rescues(), 0) << "all on the spring";
   expect_sound(w, c, 20.0 + m.gravity * 0.03);
 }
 
-TEST(HardCase, GrainThrownThroughTheTopWallStopsTheRunNamingGrainAndWall) {
-  // 40 m/s: the peak overlap v/sqrt(k) would be 2.9 D, the centre leaves past L_y + D.
+// The restitution of a wall from the paper's ratio gamma / sqrt(k) (supplement: 0.3 / sqrt(0.5)
+// for the top wall, which takes the grain gamma, and 0.8 / sqrt(0.5) for the bottom one): for
+// xi'' = -k xi - gamma xi', e = exp(-(gamma/2) t_c) with t_c = pi / sqrt(k - gamma^2/4).
+double wall_restitution(double ratio) {
+  return std::exp(-0.5 * ratio * M_PI / std::sqrt(1.0 - 0.25 * ratio * ratio));
+}
+
+TEST(HardCase, GrainsTooFastForTheWallSpringBounceOffAHardWallWithItsRestitution) {
+  // One grain (d = D_mean, no gravity, no wind) shot at 30 and 100 m/s at the lid and at the
+  // bottom wall of a 40 x 40 D box. The wall's spring stops a D_mean grain within its diameter
+  // only below 18.8 m/s (lid) and 27.2 m/s (bottom) at k_hat 1e5; these would sink 1.6 to 5.3 D
+  // into it (and at 100 m/s cover 0.83 D per step), which used to end the run ("left the domain
+  // through the top wall"). Now the impact is a hard-wall collision: the grain comes back at e v
+  // at once. Its speed is exactly v until it touches (nothing acts on it), the rescue multiplies
+  // it by -e and nothing acts on it afterwards either, so the only error is rounding.
+  const double D = kD;
+  const double e_top = wall_restitution(0.3 / std::sqrt(0.5));     // 0.5056
+  const double e_bottom = wall_restitution(0.8 / std::sqrt(0.5));  // 0.1159
+  for (const double v : {30.0, 100.0}) {
+    for (const bool lid : {true, false}) {
+      SCOPED_TRACE(std::string(lid ? "lid" : "bottom wall") + " at " + num(v) + " m/s");
+      const double vy = lid ? v : -v;
+      Built b = build(
+          "[run]\ngravity = 0\n[domain]\nwidth = 40\nheight = 40\n[grains]\ncount = 0\n"
+          "d_sigma = 0\nfloor = \"flat\"\n[trigger]\ncount = 0\n" +
+          grain_toml(20 * D, 20 * D, 0, vy, D));
+      World& w = *b.world;
+      const Model& m = b.model;
+      const double e = lid ? e_top : e_bottom;
+      ASSERT_NEAR(lid ? m.restitution_top : m.restitution_bottom, e, 1e-12);
+      // Would the spring have stopped it? Peak overlap v xi_max/v, beyond d for both speeds.
+      ASSERT_GT(v * (lid ? m.peak_per_speed_top : m.peak_per_speed_bottom), D);
+      const Grains& g = w.grains();
+      long steps = 0;
+      while (g.vy[0] * vy > 0 && steps < 1000) {
+        w.step();
+        ++steps;
+        ASSERT_NO_THROW(w.check()) << "step " << steps;
+      }
+      ASSERT_LT(steps, 1000) << "never came back";
+      EXPECT_EQ(w.wall_rescues(), 1);
+      EXPECT_NEAR(g.vy[0], -e * vy, 1e-12 * v);
+      EXPECT_EQ(g.vx[0], 0.0);
+      EXPECT_NEAR(w.fastest_wall_rescue(), v, 1e-12 * v);
+      // Inside and off the wall: the overlap it would have had, mirrored and times e.
+      EXPECT_GE(g.y[0], 0.5 * D);
+      EXPECT_LE(g.y[0], m.height - 0.5 * D);
+      // On its way back, at constant speed, for 5 D, and still one rescue.
+      for (int n = 0; n < 5 * D / (e * v * m.dt); ++n) w.step();
+      EXPECT_NEAR(g.vy[0], -e * vy, 1e-12 * v);
+      EXPECT_NO_THROW(w.check());
+      EXPECT_EQ(w.wall_rescues(), 1);
+      EXPECT_NE(w.wall_rescue_warning().find("1 wall impact was too fast"), std::string::npos)
+          << w.wall_rescue_warning();
+    }
+  }
+}
+
+TEST(HardCase, AHardWallCollisionWithFullDampingAlsoTakesWhatTheDashpotTakesAlongTheWall) {
+  // contact.damping = "full": over a spring contact of duration t_c the wall's dashpot multiplies
+  // v_x by exp(-gamma t_c) = e^2. The hard wall does the same.
   const double D = kD;
   Built b = build(
-      "[domain]\nwidth = 40\nheight = 40\n[grains]\ncount = 0\nfloor = \"flat\"\n"
-      "[trigger]\ncount = 0\n" +
-      grain_toml(5 * D, 5 * D, 0, 3.0) + grain_toml(15 * D, 5 * D, 0, 40.0));
-  const Course c = run_checked(*b.world, 0.01, 1);
-  ASSERT_FALSE(c.ok);
-  EXPECT_NE(c.error.find("grain 1"), std::string::npos) << c.error;
-  EXPECT_NE(c.error.find("top wall"), std::string::npos) << c.error;
+      "[run]\ngravity = 0\n[domain]\nwidth = 40\nheight = 40\n[grains]\ncount = 0\n"
+      "d_sigma = 0\nfloor = \"flat\"\n[trigger]\ncount = 0\n[contact]\ndamping = \"full\"\n" +
+      grain_toml(20 * D, 20 * D, 3.0, 40.0, D));
+  World& w = *b.world;
+  const double e = b.model.restitution_top;
+  while (w.grains().vy[0] > 0) w.step();
+  EXPECT_EQ(w.wall_rescues(), 1);
+  EXPECT_NEAR(w.grains().vy[0], -e * 40.0, 1e-12 * 40.0);
+  EXPECT_NEAR(w.grains().vx[0], e * e * 3.0, 1e-12 * 3.0);
+}
+
+TEST(HardCase, AGrainHeldPastTheWallByAForceTheSpringCannotBearStopsTheRun) {
+  // Gravity 10^7 times too strong (k_hat 1e5): resting on the floor a grain would sink g/k = 20 D
+  // into it. The hard wall throws it back, gravity throws it in again at the next step: that is
+  // no impact but an overload, and it ends the run naming grain and wall.
+  const double D = kD;
+  Built b = build(
+      "[run]\ngravity = 1e8\n[domain]\nwidth = 40\nheight = 40\n[grains]\ncount = 0\n"
+      "floor = \"flat\"\n[trigger]\ncount = 0\n" +
+      grain_toml(20 * D, 20 * D, 0, 0, D));
+  try {
+    for (int n = 0; n < 1000; ++n) b.world->step();
+    FAIL() << "the grain stayed in the wall without an error";
+  } catch (const NumericalError& e) {
+    EXPECT_EQ(e.grain, 0);
+    EXPECT_NE(e.cause.find("bottom wall"), std::string::npos) << e.what();
+    EXPECT_NE(e.cause.find("two steps in a row"), std::string::npos) << e.what();
+  }
 }
 
 // ---- Guards -------------------------------------------------------------------------------------

@@ -90,6 +90,24 @@ TEST(Model, GammaForRestitutionRoundTripsThroughContactRestitution) {
   EXPECT_NEAR(m.restitution_bottom, 0.5, 1e-12);
 }
 
+TEST(Model, PeakOverlapPerImpactSpeedOfTheWallSpring) {
+  // xi'' = -k xi - gamma xi' from xi = 0 at speed v: xi = (v/w) e^(-gamma t/2) sin(w t). With no
+  // dashpot the peak is v/sqrt(k); at critical damping (gamma = 2 sqrt(k)) xi = v t e^(-gamma t/2)
+  // peaks at t = 2/gamma, at v/(e sqrt(k)). At the paper's top-wall ratio gamma/sqrt(k) =
+  // 0.3/sqrt(0.5) = 0.42426: w = 0.97724 sqrt(k), the peak is at w t = atan(2w/gamma) = 1.35717,
+  // where xi = (v/sqrt(k)) exp(-0.21707 x 1.35717) = 0.74485 v/sqrt(k).
+  const double k = 4.905e9;
+  EXPECT_NEAR(peak_overlap_per_speed({k, 0.0}, 1.0) * std::sqrt(k), 1.0, 1e-15);
+  EXPECT_NEAR(peak_overlap_per_speed({k, 2.0 * std::sqrt(k)}, 1.0) * std::sqrt(k), std::exp(-1.0),
+              1e-15);
+  EXPECT_NEAR(peak_overlap_per_speed({k, 0.3 / std::sqrt(0.5) * std::sqrt(k)}, 1.0) * std::sqrt(k),
+              0.74485, 1e-5);
+  // The model's lid: a D_mean grain stops within its diameter below d/peak = 18.8 m/s.
+  const Model m = model_of("");
+  EXPECT_NEAR(m.d_mean / m.peak_per_speed_top, 2e-4 * std::sqrt(k) / 0.74485, 1e-3);
+  EXPECT_DOUBLE_EQ(m.peak_per_speed_bottom, peak_overlap_per_speed(m.bottom, 1.0));
+}
+
 TEST(Model, TimeStepPastTheStabilityLimitIsRefusedNamingFileLineKeyAndLimit) {
   // k_hat = 1e5: k = 4.905e9 s^-2, limit 2 / sqrt(2k) = 20.19 us.
   const double limit = 2.0 / std::sqrt(2.0 * 1e5 * 9.81 / 200e-6);
