@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/model.h"
 #include "core/scene.h"
@@ -108,23 +109,132 @@ TEST(Model, PeakOverlapPerImpactSpeedOfTheWallSpring) {
   EXPECT_DOUBLE_EQ(m.peak_per_speed_bottom, peak_overlap_per_speed(m.bottom, 1.0));
 }
 
-TEST(Model, TimeStepPastTheStabilityLimitIsRefusedNamingFileLineKeyAndLimit) {
-  // k_hat = 1e5: k = 4.905e9 s^-2, limit 2 / sqrt(2k) = 20.19 us.
-  const double limit = 2.0 / std::sqrt(2.0 * 1e5 * 9.81 / 200e-6);
-  EXPECT_NEAR(model_of("").dt_limit, limit, 1e-12 * limit);
-  const std::string toml = "[run]\nduration = 1\ndt = 3e-5\n";
-  std::string message;
-  try {
-    model_of(toml);
-  } catch (const SceneError& e) {
-    message = e.what();
+// Velocity Verlet with the dashpot on the predicted velocity, on one contact held for `steps`
+// (xi'' = -K xi - G xi', the spring always on): |xi| at the end, from xi = 1 at rest.
+double held_contact(double K, double G, double h, int steps) {
+  double x = 1, v = 0, a = -K * x;
+  for (int n = 0; n < steps; ++n) {
+    x += h * v + 0.5 * h * h * a;
+    const double an = -K * x - G * (v + h * a);
+    v += 0.5 * h * (a + an);
+    a = an;
   }
+  return std::abs(x);
+}
+
+std::string error_of(const std::string& toml, const std::vector<std::string>& sets = {}) {
+  try {
+    resolve_model(parse_scene(toml, "test.toml", sets));
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Model, TimeStepPastTheStabilityLimitIsRefusedNamingFileLineKeyAndLimit) {
+  // k_hat = 1e5: k = 4.905e9 s^-2. Undamped the step is stable for sqrt(2k) dt < 2 (grain pairs,
+  // the stiffest contact): 20.19 us.
+  const double k = 1e5 * 9.81 / 200e-6;
+  const double undamped = 2.0 / std::sqrt(2.0 * k);
+  EXPECT_NEAR(model_of("[contact]\nrestitution = 1\nwall_restitution = 1\n").dt_limit, undamped,
+              1e-12 * undamped);
+  // The dashpots lower it: at the paper's ratios the bottom wall (gamma_w = 1.131 sqrt(k)) binds
+  // at 0.757192 / sqrt(k) = 10.81 us = 0.325 t_c (where the step's eigenvalues leave the unit
+  // circle, found independently by a scan of them in steps of 2e-6 / sqrt(k)). There a contact held
+  // for long (a bed on a flat floor) decays just below the limit and grows just above it.
+  const double limit = model_of("").dt_limit;
+  EXPECT_NEAR(limit * std::sqrt(k), 0.757193, 2e-6);
+  const double gw = 0.8 / std::sqrt(0.5) * std::sqrt(k);
+  EXPECT_LT(held_contact(k, gw, 0.99 * limit, 20000), 1e-3);
+  EXPECT_GT(held_contact(k, gw, 1.01 * limit, 20000), 1e3);
+  const std::string toml = "[run]\nduration = 1\ndt = 3e-5\n";
+  const std::string message = error_of(toml);
   ASSERT_FALSE(message.empty()) << "run.dt = 30 us past the limit must throw SceneError";
   EXPECT_NE(message.find("test.toml:3: run.dt"), std::string::npos) << message;
   EXPECT_NE(message.find(fmt6(limit)), std::string::npos) << message;
+  EXPECT_NE(message.find("the bottom wall"), std::string::npos) << message;
   // Just below the limit is accepted as given.
-  const Model ok = model_of("[run]\ndt = 2e-5\n");
-  EXPECT_DOUBLE_EQ(ok.dt, 2e-5);
+  const Model ok = model_of("[run]\ndt = 1.08e-5\n");
+  EXPECT_DOUBLE_EQ(ok.dt, 1.08e-5);
+  // run.dt_fraction = 0.4 (allowed by itself, up to 0.5) is past it too.
+  EXPECT_EQ(error_of("[run]\ndt_fraction = 0.4\n").rfind("test.toml:2: run.dt_fraction: ", 0), 0u)
+      << error_of("[run]\ndt_fraction = 0.4\n");
+}
+
+// The number after `prefix` in a message.
+double number_after(const std::string& message, const std::string& prefix) {
+  const std::size_t at = message.find(prefix);
+  if (at == std::string::npos) return std::nan("");
+  return std::stod(message.substr(at + prefix.size()));
+}
+
+TEST(Model, ARestitutionWhoseDashpotIsTooStrongForDtIsNamedWithWhatIsAllowed) {
+  // contact.restitution = 1e-12: gamma = 0.9936 sqrt(2k), t_c = 27.8 / sqrt(2k) and dt = t_c/20
+  // = 1.39 / sqrt(2k), past the limit of that dashpot, 0.475 / sqrt(2k) (it used to blow the bed
+  // up while it settled, "left the domain through the bottom wall ... or dt too large").
+  const std::string m = error_of("[contact]\nrestitution = 1e-12\n");
+  EXPECT_EQ(m.rfind("test.toml:2: contact.restitution: contact.restitution = 1e-12 makes the "
+                    "dashpot too strong for dt",
+                    0),
+            0u)
+      << m;
+  EXPECT_NE(m.find("grain-grain contacts"), std::string::npos) << m;
+  EXPECT_NE(m.find("run.dt_fraction < "), std::string::npos) << m;
+  // The smallest restitution it allows is allowed, and a little less is not.
+  const double e_min = number_after(m, "contact.restitution >= ");
+  ASSERT_TRUE(e_min > 1e-12 && e_min < 0.372) << m;
+  EXPECT_EQ(error_of("[contact]\nrestitution = " + fmt6(e_min) + "\n"), "");
+  EXPECT_NE(error_of("[contact]\nrestitution = " + fmt6(0.99 * e_min) + "\n"), "");
+  // The bottom wall's own key, where it binds (dt = 0.3 t_c; by --set: no line).
+  const std::string w = error_of("[run]\ndt_fraction = 0.3\n", {"contact.wall_restitution=1e-12"});
+  EXPECT_EQ(w.rfind("--set contact.wall_restitution: contact.wall_restitution = 1e-12", 0), 0u)
+      << w;
+  EXPECT_NE(w.find("the bottom wall"), std::string::npos) << w;
+}
+
+TEST(Model, GrainsLighterThanTheFluidAreRefusedNamingTheKeyGiven) {
+  const std::string wind = "[wind]\nshields = 0.1\n";
+  // grains.density given: it is named, with its line, and what it must exceed.
+  const std::string g = error_of("[grains]\ndensity = 1e-3\n" + wind);
+  EXPECT_EQ(g.rfind("test.toml:2: grains.density: grains.density = 0.001 kg/m^3 must be above "
+                    "fluid.density = 1.174 kg/m^3",
+                    0),
+            0u)
+      << g;
+  EXPECT_EQ(error_of(wind, {"grains.density=1e-3"}).rfind("--set grains.density: ", 0), 0u);
+  // fluid.density given: that one; both given: both, each where it stands.
+  EXPECT_EQ(error_of("[fluid]\ndensity = 3000\n" + wind).rfind("test.toml:2: fluid.density: ", 0),
+            0u);
+  const std::string both = error_of("[grains]\ndensity = 1\n[fluid]\ndensity = 2\n" + wind);
+  EXPECT_EQ(both.rfind("test.toml:2: grains.density: ", 0), 0u) << both;
+  EXPECT_NE(both.find("(test.toml:4: fluid.density)"), std::string::npos) << both;
+  // Without wind the fluid does not matter.
+  EXPECT_EQ(error_of("[grains]\ndensity = 1e-3\n"), "");
+}
+
+TEST(Model, AStiffnessThatMakesKNotAFiniteNumberIsRefusedWithItsRange) {
+  // k_hat = 1e308: k = inf, t_c NaN ("limit 0 s ... (-nan t_c); use run.dt < 0" it said).
+  const std::string big = error_of("[contact]\nstiffness = 1e308\n");
+  EXPECT_EQ(big.rfind("test.toml:2: contact.stiffness: contact.stiffness = 1e+308", 0), 0u) << big;
+  EXPECT_NE(big.find("allowed: 1e-100 to 1e+100 s^-2"), std::string::npos) << big;
+  // k = 1e100 x D_mean / 9.81 at the most (2.04e95 at D_mean = 200 um): accepted by this check
+  // (the step count then refuses it for a run of any length).
+  EXPECT_NE(big.find("contact.stiffness from 2.03874e-105 to 2.03874e+95"), std::string::npos)
+      << big;
+  EXPECT_NE(error_of("[contact]\nstiffness = 1e-300\n").find("contact.stiffness: "),
+            std::string::npos);
+  // A tiny grains.d_mean alone makes k infinite too: then it is the key named.
+  EXPECT_EQ(error_of("[grains]\nd_mean = 1e-300\n").rfind("test.toml:2: grains.d_mean: ", 0), 0u)
+      << error_of("[grains]\nd_mean = 1e-300\n");
+}
+
+TEST(Model, APeriodicPerturbationShorterThanAStepIsRefused) {
+  // 1e-300 s between perturbations: the world applied them one by one, 1e294 at the first step.
+  const std::string m = error_of("[perturbation]\nprobability = 0.2\ninterval = 1e-300\n");
+  EXPECT_EQ(
+      m.rfind("test.toml:3: perturbation.interval: 1e-300 s is shorter than the time step", 0), 0u)
+      << m;
+  EXPECT_EQ(error_of("[perturbation]\ninterval = 1e-300\n"), "");  // probability 0: off
 }
 
 }  // namespace
