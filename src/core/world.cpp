@@ -434,9 +434,9 @@ std::string World::wall_rescue_warning() const {
     << " m/s; for a D_mean grain the spring stops at most " << d / model_.peak_per_speed_bottom
     << " m/s at the bottom wall and " << d / model_.peak_per_speed_top
     << " m/s at the top one before the grain sinks past its diameter) and "
-    << (wall_rescues_ == 1 ? "was" : "were")
-    << " resolved as hard-wall collisions with the wall's restitution; a larger "
-       "contact.stiffness keeps such impacts on the spring";
+    << (wall_rescues_ == 1 ? "was resolved as a hard-wall collision"
+                           : "were resolved as hard-wall collisions")
+    << " with the wall's restitution; a larger contact.stiffness keeps such impacts on the spring";
   return s.str();
 }
 

@@ -167,13 +167,15 @@ TEST(Cli, AGrainThrownThroughAWallComesBackAndTheRunSaysSo) {
   const fs::path out = temp("fast-lid-out");
   const Result r = cli("run " + fast.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("warning: 1 wall impact was too fast"), std::string::npos) << r.output;
+  // The lid at 100 m/s, then the floor at e_top x 100 = 51 m/s (past 27.2 m/s there too).
+  EXPECT_NE(r.output.find("warning: 2 wall impacts were too fast"), std::string::npos) << r.output;
   nlohmann::json s;
   std::ifstream(out / "summary.json") >> s;
   EXPECT_EQ(s["status"], "ok");
   bool said = false;
   for (const auto& w : s["warnings"])
-    said = said || w.get<std::string>().find("1 wall impact was too fast (up to 100 m/s") !=
+    said = said || w.get<std::string>().find(
+                       "2 wall impacts were too fast for the wall's spring (up to 100 m/s") !=
                        std::string::npos;
   EXPECT_TRUE(said) << s["warnings"].dump();
   fs::remove_all(out);
