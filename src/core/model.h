@@ -68,7 +68,7 @@ struct Model {
 
   // Integration.
   double dt = 0;           // s
-  double dt_limit = 0;     // s, undamped Verlet stability limit 2 / sqrt(2k)
+  double dt_limit = 0;     // s, stability limit of the step on the most damped held contact
   double skin = 0;         // m, neighbour-list skin
   double dilute_speed = 0; // m/s, above which a grain leaves the Verlet list (inf: none)
 
