@@ -625,9 +625,10 @@ double wall_restitution(double ratio) {
 TEST(HardCase, GrainsTooFastForTheWallSpringBounceOffAHardWallWithItsRestitution) {
   // One grain (d = D_mean, no gravity, no wind) shot at 30 and 100 m/s at the lid and at the
   // bottom wall of a 40 x 40 D box. The wall's spring stops a D_mean grain within its diameter
-  // only below 18.8 m/s (lid) and 27.2 m/s (bottom) at k_hat 1e5; these would sink 1.6 to 5.3 D
-  // into it (and at 100 m/s cover 0.83 D per step), which used to end the run ("left the domain
-  // through the top wall"). Now the impact is a hard-wall collision: the grain comes back at e v
+  // only below 18.8 m/s (lid) and 27.2 m/s (bottom) at k_hat 1e5; these would sink 1.1 to 5.3 D
+  // into it (and at 100 m/s cover 0.83 D per step); past 1.5 D (the lid at both speeds, the
+  // bottom wall at 100 m/s) the guard ended the run ("left the domain through the top wall").
+  // Now the impact is a hard-wall collision: the grain comes back at e v
   // at once. Its speed is exactly v until it touches (nothing acts on it), the rescue multiplies
   // it by -e and nothing acts on it afterwards either, so the only error is rounding.
   const double D = kD;
