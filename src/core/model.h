@@ -72,10 +72,13 @@ struct Model {
   double restitution = 0;  // grain-grain normal restitution exp(-gamma t_c)
   double t_contact_bottom = 0, restitution_bottom = 0;  // the same against the bottom wall
   double t_contact_top = 0, restitution_top = 0;        // and against the top wall
+  // s: the wall spring's peak overlap per unit impact speed (peak_overlap_per_speed). A grain
+  // faster than d / this would sink past its diameter: it meets a hard wall instead.
+  double peak_per_speed_bottom = 0, peak_per_speed_top = 0;
 
   // Integration.
   double dt = 0;           // s
-  double dt_limit = 0;     // s, undamped Verlet stability limit 2 / sqrt(2k)
+  double dt_limit = 0;     // s, stability limit of the step on the most damped held contact
   double skin = 0;         // m, neighbour-list skin
   double dilute_speed = 0; // m/s, above which a grain leaves the Verlet list (inf: none)
 
@@ -113,5 +116,9 @@ double gamma_for_restitution(double k, double e, double c);
 double contact_duration(const ContactLaw& law, double c);
 /// Normal restitution exp(-(c gamma / 2) t_c) for the same overlap equation.
 double contact_restitution(const ContactLaw& law, double c);
+/// Peak overlap per unit impact speed (s) for the same overlap equation, entered at xi = 0:
+/// xi_max / v = exp(-(c gamma / (2 w)) atan2(2 w, c gamma)) / sqrt(c k), w = sqrt(c k - (c
+/// gamma/2)^2).
+double peak_overlap_per_speed(const ContactLaw& law, double c);
 
 }  // namespace saltation
