@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_harness.h"
+#include "app/cli_harness.h"
 
 namespace fs = std::filesystem;
 
