@@ -186,6 +186,7 @@ nlohmann::json Run::write_outputs(const std::string& out_dir, const nlohmann::js
   write_timeseries((fs::path(out_dir) / "timeseries.csv").string(), recorder_->samples());
   write_profiles((fs::path(out_dir) / "profiles.csv").string(), recorder_->profiles());
   nlohmann::json doc = summary();
+  for (const auto& [key, value] : extra_.items()) doc[key] = value;
   for (const auto& [key, value] : extra.items()) doc[key] = value;
   write_json((fs::path(out_dir) / "summary.json").string(), doc);
   return doc;

@@ -66,6 +66,10 @@ class Run {
   /// what stopped it (t_end says how far it got); otherwise "ok".
   void fail(const std::string& error);
   void interrupt(const std::string& why);
+  /// Adds a key to summary.json (where the caller's own outputs went, say).
+  void add_to_summary(const std::string& key, nlohmann::json value) {
+    extra_[key] = std::move(value);
+  }
   /// Adds a warning to the summary (a sink of the caller's that failed, say).
   void warn(const std::string& warning) { warnings_.push_back(warning); }
   /// Writes timeseries.csv, profiles.csv and summary.json into out_dir (which must exist), with
@@ -108,6 +112,7 @@ class Run {
   std::vector<SnapshotSink*> sinks_;
   std::vector<std::string> warnings_;
   std::string error_, interruption_;
+  nlohmann::json extra_ = nlohmann::json::object();
   std::function<bool()> stop_requested_;
   long next_out_ = 0, next_prof_ = 0, next_frame_ = 0;
   long frame_limit_ = 0;  // frames 0 .. frame_limit_ - 1 are due

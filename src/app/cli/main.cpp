@@ -152,7 +152,13 @@ int run_command(const RunArgs& a) {
 #endif
   }
   try {
-    if (!a.trajectory.empty()) sinks.push_back(make_trajectory_sink(a.trajectory, scene, run->model()));
+    if (!a.trajectory.empty()) {
+      // A relative FILE lands in the output folder, as every other output; the summary says where.
+      const fs::path traj =
+          fs::path(a.trajectory).is_relative() ? out / a.trajectory : fs::path(a.trajectory);
+      sinks.push_back(make_trajectory_sink(traj.string(), scene, run->model()));
+      run->add_to_summary("trajectory", traj.string());
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation: %s\n", e.what());
     return exit_status(e);

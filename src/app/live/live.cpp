@@ -190,9 +190,12 @@ class Session {
     follow_scene_caption();  // a caption at t = 0 is there for a snapshot before any step
   }
 
-  void open_trajectory(const std::string& path) {
+  /// A relative path lands in the output folder, as every other output.
+  void open_trajectory(const std::string& file) {
+    const fs::path path = fs::path(file).is_relative() ? out_ / file : fs::path(file);
+    trajectory_path_ = path.string();
     trajectory_ = std::make_unique<TrajectorySink>(
-        path, trajectory_header(scene_, model(), world().effects()));
+        path.string(), trajectory_header(scene_, model(), world().effects()));
     connect_frames();
   }
 
@@ -702,7 +705,7 @@ class Session {
             {"recordings", recordings_},
             {"color_range_locked", color_locked_},
             {"snapshots", snapshots_},
-            {"trajectory", trajectory_ ? json(args_.trajectory) : json(nullptr)},
+            {"trajectory", trajectory_ ? json(trajectory_path_) : json(nullptr)},
             {"final",
              {{"lift", e.lift},
               {"feedback", e.feedback},
@@ -737,6 +740,7 @@ class Session {
   std::string scene_caption_;  // the scene's caption in force when last looked at
   bool has_scene_captions_ = false;
   std::unique_ptr<TrajectorySink> trajectory_;
+  std::string trajectory_path_;
   RenderSection view_;
   std::string message_;
   Clock::time_point message_until_{};

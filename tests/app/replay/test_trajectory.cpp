@@ -137,6 +137,28 @@ TEST(Trajectory, ReplayOfALessonKeepsTheRunsColourRange) {
   fs::remove(traj);
 }
 
+// A relative --trajectory lands in the output folder, like every other output, for run and live,
+// and summary.json says where it went.
+TEST(Trajectory, ARelativeTrajectoryLandsInTheOutputFolderAndTheSummaryNamesIt) {
+  const fs::path run = temp("relative_run"), live = temp("relative_live");
+  Result r = run_saltation("run " + scene("test_small_bed.toml") +
+                           " --set run.duration=0.01 --no-render --out " + run.string() +
+                           " --trajectory rec.traj -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(run / "rec.traj"));
+  nlohmann::json s;
+  std::ifstream(run / "summary.json") >> s;
+  EXPECT_EQ(s["trajectory"], (run / "rec.traj").string());
+  r = run_saltation("live " + scene("test_small_bed.toml") + " --out " + live.string() +
+                        " --trajectory sub/rec.traj -q",
+                    "run 0.01\n");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(live / "sub" / "rec.traj"));
+  std::ifstream(live / "summary.json") >> s;
+  EXPECT_EQ(s["session"]["trajectory"], (live / "sub" / "rec.traj").string());
+  fs::remove_all(run), fs::remove_all(live);
+}
+
 TEST(Trajectory, ReplayedFramesEqualTheFramesOfTheRunByteForByte) {
   const fs::path run = temp("run"), replay = temp("replay"), traj = temp("run.traj");
   Result r =
