@@ -5,6 +5,7 @@
 
 #include <exception>
 #include <stdexcept>
+#include <string>
 
 namespace saltation {
 
@@ -17,6 +18,16 @@ inline constexpr int kExitNumerical = 3;  // a NumericalError: what was computed
 /// names the file, the line and the key, and what is allowed.
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+/// A run that went bad: names the step, the grain (-1 for a failure of the whole run, such as
+/// a measured flux that is not a number) and the cause.
+struct NumericalError : std::runtime_error {
+  NumericalError(long step_, double t_, long grain_, const std::string& cause_);
+  long step;
+  double t;
+  long grain;
+  std::string cause;
 };
 
 /// The exit status for an error caught at the top of a command.

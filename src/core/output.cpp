@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/atomic_file.h"
+#include "core/text.h"
 
 namespace saltation {
 
@@ -18,9 +19,7 @@ std::ofstream open_or_throw(const std::string& path) {
 }
 // Shortest text that reads back to the same double.
 std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  return format("%.17g", v);
 }
 }  // namespace
 

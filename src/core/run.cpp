@@ -75,8 +75,7 @@ Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene), options
   world_ = std::make_unique<World>(model_, std::move(grains));
   world_->release_triggers(scene_.trigger);
   recorder_ = std::make_unique<Recorder>(model_);
-  // Open-ended, the window's start is known at the end: profiles are taken from the start.
-  if (options_.open_ended && scene_.measure.start < 0) recorder_->set_window_start(0.0);
+  if (window_at_end()) recorder_->set_window_start(0.0);
   const RenderSection& rs = scene_.render;
   double frame_end = rs.t_end >= 0 ? rs.t_end : std::numeric_limits<double>::infinity();
   if (!options_.open_ended) frame_end = std::min(frame_end, scene_.run.duration);
@@ -179,15 +178,13 @@ void Run::interrupt(const std::string& why) {
   interruption_ = why;
 }
 
-nlohmann::json Run::write_outputs(const std::string& out_dir, const nlohmann::json& extra) {
+nlohmann::json Run::write_outputs(const std::string& out_dir) {
   namespace fs = std::filesystem;
-  if (options_.open_ended && scene_.measure.start < 0)
-    recorder_->set_window_start(0.4 * world_->time());
+  if (window_at_end()) recorder_->set_window_start(0.4 * world_->time());
   write_timeseries((fs::path(out_dir) / "timeseries.csv").string(), recorder_->samples());
   write_profiles((fs::path(out_dir) / "profiles.csv").string(), recorder_->profiles());
   nlohmann::json doc = summary();
   for (const auto& [key, value] : extra_.items()) doc[key] = value;
-  for (const auto& [key, value] : extra.items()) doc[key] = value;
   write_json((fs::path(out_dir) / "summary.json").string(), doc);
   return doc;
 }

@@ -72,10 +72,9 @@ class Run {
   }
   /// Adds a warning to the summary (a sink of the caller's that failed, say).
   void warn(const std::string& warning) { warnings_.push_back(warning); }
-  /// Writes timeseries.csv, profiles.csv and summary.json into out_dir (which must exist), with
-  /// `extra`'s keys added to the summary; returns the summary.
-  nlohmann::json write_outputs(const std::string& out_dir,
-                               const nlohmann::json& extra = nlohmann::json::object());
+  /// Writes timeseries.csv, profiles.csv and summary.json (with the keys of add_to_summary) into
+  /// out_dir, which must exist; returns the summary.
+  nlohmann::json write_outputs(const std::string& out_dir);
 
   const World& world() const { return *world_; }
   /// For switches on the running world between advance_to() calls (Shields number, effects).
@@ -100,6 +99,9 @@ class Run {
  private:
   /// Everything due at the current time; false when the run has settled (stop_when_settled).
   bool due();
+  /// Open-ended without measure.start: the stationary window is placed when the outputs are
+  /// written (the last 60% of the time reached); until then profiles are taken from the start.
+  bool window_at_end() const { return options_.open_ended && scene_.measure.start < 0; }
   nlohmann::json summary() const;
 
   Scene scene_;

@@ -29,25 +29,7 @@ inline int wall_too_fast(double y, double vy, double d, double top, double fb, d
   return lid - bottom;
 }
 
-std::string describe(long step, double t, long grain, const std::string& cause) {
-  std::ostringstream s;
-  s << "numerical failure at step " << step << " (t = " << t << " s)";
-  if (grain >= 0) s << ", grain " << grain;  // some failures are of the whole run, not a grain's
-  s << ": " << cause;
-  return s.str();
-}
 }  // namespace
-
-NumericalError::NumericalError(long step_, double t_, long grain_, const std::string& cause_)
-    : std::runtime_error(describe(step_, t_, grain_, cause_)),
-      step(step_), t(t_), grain(grain_), cause(cause_) {}
-
-double Timeline::next_time() const {
-  double t = std::numeric_limits<double>::infinity();
-  if (next_event < events.size()) t = events[next_event].t;
-  if (perturb_interval > 0) t = std::min(t, next_perturb);
-  return t;
-}
 
 World::World(const Model& model, Grains grains)
     : model_(model),
@@ -60,7 +42,6 @@ World::World(const Model& model, Grains grains)
     wind_.emplace(model_);
     if (model_.effects.drag != DragLaw::kNone) fluid_.emplace(model_);
   }
-  timeline_.events = model_.effects.events;
   set_periodic_perturbation(model_.effects.perturbation.probability,
                             model_.effects.perturbation.interval);
   neighbors_.set_dilute_speed(model_.dilute_speed);
@@ -79,8 +60,8 @@ void World::list_effects() {
     if (fluid_->feedback_on()) effects_.push_back("wind_feedback");
   }
   if (wind_) effects_.push_back("wind_profile");
-  if (timeline_.perturb_interval > 0) effects_.push_back("perturbation");
-  if (!timeline_.events.empty()) effects_.push_back("events");
+  if (model_.effects.perturbation.probability > 0) effects_.push_back("perturbation");
+  if (!model_.effects.events.empty()) effects_.push_back("events");
 }
 
 void World::set_lift(double c_l) {
@@ -105,10 +86,17 @@ void World::set_periodic_perturbation(double probability, double interval) {
   Perturbation& p = model_.effects.perturbation;
   p.probability = probability;
   p.interval = interval;
-  timeline_.perturb_probability = probability;
-  timeline_.perturb_interval = probability > 0 ? interval : 0;
-  timeline_.next_perturb = t_ + interval;  // the first one an interval from now
+  // The first one an interval from now.
+  next_perturb_ = probability > 0 ? t_ + interval : std::numeric_limits<double>::infinity();
+  schedule();
   list_effects();
+}
+
+void World::schedule() {
+  const std::vector<Event>& events = model_.effects.events;
+  next_due_ = std::min(
+      next_event_ < events.size() ? events[next_event_].t : std::numeric_limits<double>::infinity(),
+      next_perturb_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -136,7 +124,7 @@ void World::step() {
   t_ += model_.dt;
   ++steps_;
   if (wind_ && steps_ % wind_interval_ == 0) update_wind();  // h0 and the wind profile
-  if (t_ >= timeline_.next_time()) apply_due_events();
+  if (t_ >= next_due_) apply_due_events();
 }
 // ---------------------------------------------------------------------------------------------
 
@@ -279,17 +267,18 @@ void World::update_wind() {
 }
 
 void World::apply_due_events() {
-  Timeline& tl = timeline_;
-  while (tl.next_time() <= t_) {
-    if (tl.perturb_interval > 0 && tl.next_perturb <= t_ &&
-        (tl.next_event >= tl.events.size() || tl.next_perturb <= tl.events[tl.next_event].t)) {
-      perturb(tl.perturb_probability);
-      tl.next_perturb += tl.perturb_interval;
+  const std::vector<Event>& events = model_.effects.events;
+  const Perturbation& periodic = model_.effects.perturbation;
+  for (; next_due_ <= t_; schedule()) {
+    // The periodic perturbation first when both are due at the same time.
+    if (next_event_ >= events.size() || next_perturb_ <= events[next_event_].t) {
+      perturb(periodic.probability);
+      next_perturb_ += periodic.interval;
       continue;
     }
-    const Event& e = tl.events[tl.next_event++];
+    const Event& e = events[next_event_++];
     if (e.kind == EventKind::kPerturb) {
-      perturb(e.probability >= 0 ? e.probability : tl.perturb_probability);
+      perturb(e.probability >= 0 ? e.probability : periodic.probability);
     } else if (e.t_end > e.t) {
       ramp_t0_ = e.t;
       ramp_t1_ = e.t_end;

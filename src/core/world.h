@@ -18,27 +18,6 @@
 
 namespace saltation {
 
-/// A run that went bad: names the step, the grain (-1 for a failure of the whole run, such as
-/// a measured flux that is not a number) and the cause.
-struct NumericalError : std::runtime_error {
-  NumericalError(long step_, double t_, long grain_, const std::string& cause_);
-  long step;
-  double t;
-  long grain;
-  std::string cause;
-};
-
-/// Scheduled things of a run: the periodic perturbation and the scene's [[event]] list.
-struct Timeline {
-  std::vector<Event> events;       // sorted by time
-  std::size_t next_event = 0;
-  double perturb_interval = 0;     // s; 0 = no periodic perturbation
-  double perturb_probability = 0;
-  double next_perturb = 0;         // s
-  /// Time of the next scheduled thing (infinity when nothing is left).
-  double next_time() const;
-};
-
 class World {
  public:
   /// Builds the model's effects around the given grains (a deposited bed and/or the scene's
@@ -119,6 +98,7 @@ class World {
   void apply_due_events();
   void grains_changed();
   void list_effects();
+  void schedule();
   void check_at(long step, double t) const;
 
   Model model_;
@@ -126,7 +106,11 @@ class World {
   NeighborList neighbors_;
   std::optional<WindProfile> wind_;
   std::optional<FluidForces> fluid_;
-  Timeline timeline_;
+  // The timeline: the model's events (model_.effects.events, by time) and the periodic
+  // perturbation. The step compares t with next_due_ only.
+  std::size_t next_event_ = 0;
+  double next_perturb_ = 0;  // s; infinity without a periodic perturbation
+  double next_due_ = 0;      // s, the earlier of the next event and the next perturbation
   Rng rng_;
   std::vector<std::string> effects_;
   double t_ = 0;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "core/text.h"
 #include "render/gl.h"
 #include "render/ticks.h"
 
@@ -22,13 +23,8 @@ const std::string kWindName = "wind u [m/s]";
 const std::string kConcentrationName = "solid fraction";
 const std::string kMomentumName = "momentum [N/m\u00b3]";
 
-std::string format(const char* pattern, double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, pattern, value);
-  std::string text = buffer;
-  // A typographic minus sign, as in print.
-  if (!text.empty() && text[0] == '-') text.replace(0, 1, "\u2212");
-  return text;
+std::string number_text(const char* pattern, double value) {
+  return with_minus_sign(format(pattern, value));
 }
 
 double max_abs(const std::vector<float>& values) {
@@ -210,9 +206,9 @@ void OverlayPass::fix_scales(const Snapshot& snapshot, const View& view) {
 
 std::string OverlayPass::status(const Snapshot& snapshot) const {
   const std::string t = "%." + std::to_string(time_decimals_) + "f";
-  std::string line = "t = " + format(t.c_str(), snapshot.t) +
-                     " s    \u03b8 = " + format("%.3f", snapshot.theta) +
-                     "    u* = " + format("%.3f", snapshot.u_star) +
+  std::string line = "t = " + number_text(t.c_str(), snapshot.t) +
+                     " s    \u03b8 = " + number_text("%.3f", snapshot.theta) +
+                     "    u* = " + number_text("%.3f", snapshot.u_star) +
                      " m/s    q\u0303 = " + format_number(snapshot.q_tilde);
   if (slow_motion_ > 1.05) line += "    slow motion " + format_number(slow_motion_) + "\u00d7";
   return line;

@@ -5,18 +5,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string>
+
+#include "core/text.h"
 
 namespace saltation::render {
 namespace {
 
-// printf's text with a typographic minus sign, as in print.
-template <typename... Args>
-std::string format(const char* pattern, Args... args) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, pattern, args...);
-  std::string text = buffer;
-  if (!text.empty() && text[0] == '-') text.replace(0, 1, "\u2212");
-  return text;
+std::string label(const char* pattern, double value) {
+  return with_minus_sign(format(pattern, value));
 }
 
 }  // namespace
@@ -69,8 +66,8 @@ std::string power_of_ten(int exponent) {
 std::string format_number(double value) {
   if (!std::isfinite(value)) return std::isnan(value) ? "NaN" : value > 0 ? "inf" : "\u2212inf";
   const double magnitude = std::abs(value);
-  if (magnitude == 0 || (magnitude >= 1e-3 && magnitude < 1e3)) return format("%.3g", value);
-  if (magnitude >= 1e3 && magnitude < 1e4) return format("%.0f", value);  // %.3g: "1e+03"
+  if (magnitude == 0 || (magnitude >= 1e-3 && magnitude < 1e3)) return label("%.3g", value);
+  if (magnitude >= 1e3 && magnitude < 1e4) return label("%.0f", value);  // %.3g: "1e+03"
   // printf rounds the mantissa and carries into the exponent; then drop the trailing zeros.
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.2e", magnitude);
@@ -88,7 +85,8 @@ std::string tick_label(double value, double step) {
     return format_number(value);
   int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
   if (std::abs(step / std::pow(10.0, -decimals) - 2.5) < 1e-6) ++decimals;
-  return format("%.*f", decimals, std::abs(value) < 1e-9 * step ? 0.0 : value);
+  const std::string pattern = "%." + std::to_string(decimals) + "f";
+  return label(pattern.c_str(), std::abs(value) < 1e-9 * step ? 0.0 : value);
 }
 
 }  // namespace saltation::render

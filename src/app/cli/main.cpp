@@ -153,9 +153,9 @@ int run_command(const RunArgs& a) {
   }
   try {
     if (!a.trajectory.empty()) {
-      // A relative FILE lands in the output folder, as every other output; the summary says where.
-      const fs::path traj =
-          fs::path(a.trajectory).is_relative() ? out / a.trajectory : fs::path(a.trajectory);
+      // A relative FILE lands in the output folder, as every other output (an absolute one is
+      // kept: that is what path's / does); the summary says where.
+      const fs::path traj = out / a.trajectory;
       sinks.push_back(make_trajectory_sink(traj.string(), scene, run->model()));
       run->add_to_summary("trajectory", traj.string());
     }

@@ -190,9 +190,10 @@ class Session {
     follow_scene_caption();  // a caption at t = 0 is there for a snapshot before any step
   }
 
-  /// A relative path lands in the output folder, as every other output.
+  /// A relative path lands in the output folder, as every other output (out_ / an absolute path
+  /// is that path).
   void open_trajectory(const std::string& file) {
-    const fs::path path = fs::path(file).is_relative() ? out_ / file : fs::path(file);
+    const fs::path path = out_ / file;
     trajectory_path_ = path.string();
     trajectory_ = std::make_unique<TrajectorySink>(
         path.string(), trajectory_header(scene_, model(), world().effects()));
@@ -525,7 +526,8 @@ class Session {
       run_->interrupt(
           std::string(reason == EndReason::kHangup ? "the terminal was closed" : "a signal") +
           " at t = " + format("%.6g", now()) + " s");
-    return run_->write_outputs(out_.string(), {{"session", session_block(reason, mode)}});
+    run_->add_to_summary("session", session_block(reason, mode));
+    return run_->write_outputs(out_.string());
   }
 
   /// A frame of the run, at the run's frame times.

@@ -48,9 +48,7 @@ bool within_tolerance_of(double diff, double err) { return std::abs(diff) + err 
 constexpr double kLayer = 30;            // D_mean above h0: the layer of the wind-profile error
 
 std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  return format("%.17g", v);
 }
 
 double thread_cpu_seconds() {
