@@ -110,8 +110,8 @@ void BM_Step(benchmark::State& state) {
   const double mobile = static_cast<double>(world.grains().mobile());
   const long builds = world.neighbors().builds();
   for (auto _ : state) world.step();
-  state.counters["particle_steps_per_s"] =
-      benchmark::Counter(mobile * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_s"] = benchmark::Counter(
+      mobile * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["airborne"] = world.airborne();
   state.counters["grains"] = mobile;
   state.counters["steps_per_rebuild"] =

@@ -12,9 +12,9 @@
 namespace saltation {
 
 struct BedInfo {
-  bool from_cache = false;   // read from the cache instead of settled now
-  std::string cache_file;    // where it was read or written ("" without a cache)
-  double settle_time = 0;    // s of simulated settling (0 when read from the cache)
+  bool from_cache = false;  // read from the cache instead of settled now
+  std::string cache_file;   // where it was read or written ("" without a cache)
+  double settle_time = 0;   // s of simulated settling (0 when read from the cache)
   long settle_steps = 0;
   std::string cache_problem;  // why a cache file was not read or not written ("" if none)
 };

@@ -14,8 +14,7 @@ std::vector<std::uint8_t> resting_grains(const Model& model, const NeighborList&
   std::vector<std::uint8_t> rest(g.size(), 0);
   const double v2 = model.rest_speed * model.rest_speed;
   for (std::size_t i = 0; i < g.size(); ++i) {
-    rest[i] = g.is_fixed(i) ||
-              (touching[i] > 0 && g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] < v2);
+    rest[i] = g.is_fixed(i) || (touching[i] > 0 && g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] < v2);
   }
   return rest;
 }
@@ -35,7 +34,9 @@ std::vector<std::size_t> surface_grains(const Grains& g, const std::vector<std::
   const double d_max = *std::max_element(g.d.begin(), g.d.end());
   const int ncol = std::max(1, static_cast<int>(width / d_max));
   std::vector<std::vector<std::size_t>> cols(ncol);
-  auto col_of = [&](double x) { return std::clamp(static_cast<int>(x / width * ncol), 0, ncol - 1); };
+  auto col_of = [&](double x) {
+    return std::clamp(static_cast<int>(x / width * ncol), 0, ncol - 1);
+  };
   for (std::size_t i = 0; i < g.size(); ++i)
     if (resting[i]) cols[col_of(g.x[i])].push_back(i);
   for (std::size_t i = g.n_fixed; i < g.size(); ++i) {

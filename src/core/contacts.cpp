@@ -163,4 +163,3 @@ double contact_energy(const Model& model, const NeighborList& pairs, const Grain
 }
 
 }  // namespace saltation
-

@@ -4,9 +4,12 @@ namespace saltation {
 
 double drag_cd_v(DragLaw law, double rho_a, double mu, double d_mean, double vr) {
   switch (law) {
-    case DragLaw::kCheng: return ChengDrag(rho_a, mu, d_mean).cd_v(vr);
-    case DragLaw::kDurst: return DurstDrag(rho_a, mu, d_mean).cd_v(vr);
-    case DragLaw::kNone: return 0.0;
+    case DragLaw::kCheng:
+      return ChengDrag(rho_a, mu, d_mean).cd_v(vr);
+    case DragLaw::kDurst:
+      return DurstDrag(rho_a, mu, d_mean).cd_v(vr);
+    case DragLaw::kNone:
+      return 0.0;
   }
   return 0.0;
 }

@@ -79,7 +79,7 @@ struct ChengDrag {
 /// Schiller-Naumann form quoted by Durst et al. (1984): C_d = (24/Re)(1 + 0.15 Re^0.687) for
 /// Re < 1000, 0.44 above.
 struct DurstDrag {
-  double nu_d;    // mu / (rho_a D_mean), m/s
+  double nu_d;  // mu / (rho_a D_mean), m/s
   DurstDrag(double rho_a, double mu, double d_mean) : nu_d(mu / (rho_a * d_mean)) {}
   double cd_v2(double vr2) const { return cd_v(std::sqrt(vr2)); }
   double cd_v(double vr) const {

@@ -86,7 +86,8 @@ FluidForces::Pass FluidForces::pick_flags(const bool* on) {
 
 void FluidForces::set_grains(const Grains& g) {
   drag_scale_.resize(g.size());
-  for (std::size_t i = 0; i < g.size(); ++i) drag_scale_[i] = 3.0 * rho_a_ / (4.0 * rho_s_ * g.d[i]);
+  for (std::size_t i = 0; i < g.size(); ++i)
+    drag_scale_[i] = 3.0 * rho_a_ / (4.0 * rho_s_ * g.d[i]);
   other_x_.resize(g.size(), 0.0);
   other_y_.resize(g.size(), 0.0);
   if (exposure_) {
@@ -200,7 +201,8 @@ void FluidForces::pass(FluidForces& self, Grains& g, WindProfile& wind) {
     const double* __restrict vy = g.vy.data();
 #pragma omp simd
     for (std::size_t i = n0; i < n; ++i) {
-      const FluidAccel a = relative_accel<Law, kLift>(law, ds[i], ls, rx[i], vy[i], kLift ? dudy[i] : 0.0);
+      const FluidAccel a =
+          relative_accel<Law, kLift>(law, ds[i], ls, rx[i], vy[i], kLift ? dudy[i] : 0.0);
       if constexpr (kMode == kForces) {  // what an exponential step after forces_only() needs
         ox[i] = ax[i];
         oy[i] = kLift ? ay[i] + a.lift_y : ay[i];

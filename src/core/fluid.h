@@ -73,15 +73,15 @@ class FluidForces {
   DragLaw law_;
   DragIntegrator integrator_;
   double rho_a_, mu_, d_mean_, rho_s_;
-  double dt_;          // s, the step
-  double lift_ = 0;    // c_l
+  double dt_;        // s, the step
+  double lift_ = 0;  // c_l
   double lift_scale_ =
       0;  // 3 rho_a c_l / (2 rho_s): lift acceleration per (C_d|v_r|) (u - v_x)/|v_r| u'
   bool feedback_;
   bool exposure_;
   std::vector<double> drag_scale_;  // 1/m, 3 rho_a / (4 rho_s d_i)
-  Pass pass_ = nullptr;  // forces only (add)
-  Pass step_ = nullptr;  // the step's pass (step)
+  Pass pass_ = nullptr;             // forces only (add)
+  Pass step_ = nullptr;             // the step's pass (step)
   // Scratch of the pass: relative velocity (then the drag), shear (then the lift), and for the
   // exponential integrator beta dt (then 1 - E) and P.
   std::vector<double> rx_, dudy_, h_, p_;

@@ -8,13 +8,13 @@
 namespace saltation {
 
 struct Grains {
-  std::size_t n_fixed = 0;         // grains [0, n_fixed) never move (the rough floor)
-  std::vector<double> x, y;        // m, centre (x wrapped into [0, L_x))
-  std::vector<double> vx, vy;      // m/s (during the force pass: the predicted velocity)
-  std::vector<double> ax, ay;      // m/s^2, acceleration at the current positions
+  std::size_t n_fixed = 0;             // grains [0, n_fixed) never move (the rough floor)
+  std::vector<double> x, y;            // m, centre (x wrapped into [0, L_x))
+  std::vector<double> vx, vy;          // m/s (during the force pass: the predicted velocity)
+  std::vector<double> ax, ay;          // m/s^2, acceleration at the current positions
   std::vector<double> ax_old, ay_old;  // m/s^2, acceleration of the previous step
-  std::vector<double> d;           // m, diameter
-  std::vector<double> m;           // kg, mass rho_s pi d^3 / 6
+  std::vector<double> d;               // m, diameter
+  std::vector<double> m;               // kg, mass rho_s pi d^3 / 6
 
   std::size_t size() const { return x.size(); }
   std::size_t mobile() const { return size() - n_fixed; }

@@ -7,7 +7,8 @@
 namespace saltation {
 
 void add_sphere_volume(std::vector<double>& bins, double bin, double y, double d) {
-  // Volume of a sphere of radius r below height z above its centre: pi (r^2 z - z^3/3) + 2 pi r^3/3.
+  // Volume of a sphere of radius r below height z above its centre: pi (r^2 z - z^3/3) + 2 pi
+  // r^3/3.
   const double r = 0.5 * d;
   auto below = [r](double z) {
     z = std::clamp(z, -r, r);

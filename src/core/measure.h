@@ -13,13 +13,13 @@ namespace saltation {
 
 /// One row of the time series.
 struct Sample {
-  double t = 0;            // s
-  double theta = 0;        // Shields number in force
-  double q = 0;            // kg/(m s), all mobile grains
-  double q_tilde = 0;      // q / (rho_s sqrt((s-1) g D^3))
-  double q_tilde_air = 0;  // the same over grains above h0 only
-  int airborne = 0;        // mobile grains with centre above h0
-  double h0 = 0;           // m
+  double t = 0;               // s
+  double theta = 0;           // Shields number in force
+  double q = 0;               // kg/(m s), all mobile grains
+  double q_tilde = 0;         // q / (rho_s sqrt((s-1) g D^3))
+  double q_tilde_air = 0;     // the same over grains above h0 only
+  int airborne = 0;           // mobile grains with centre above h0
+  double h0 = 0;              // m
   double kinetic_energy = 0;  // J
 };
 
@@ -42,11 +42,11 @@ struct SaturatedFlux {
 
 /// Time-averaged profiles on bins of height (bin centres).
 struct Profiles {
-  std::vector<double> y;              // m, bin centre
+  std::vector<double> y;                // m, bin centre
   std::vector<double> u, u_log, u_tau;  // m/s
-  std::vector<double> concentration;  // solid volume fraction
-  std::vector<double> momentum;       // N/m^3, drag force density on the grains (x)
-  double h0_mean = 0;                 // m, mean bed height over the samples
+  std::vector<double> concentration;    // solid volume fraction
+  std::vector<double> momentum;         // N/m^3, drag force density on the grains (x)
+  double h0_mean = 0;                   // m, mean bed height over the samples
   int samples = 0;
 };
 

@@ -301,9 +301,8 @@ Model resolve_model(const Scene& sc) {
                      " s is shorter than the time step dt = " + fmt(m.dt) +
                      " s; at most one perturbation a step (perturbation.interval >= dt)"};
   m.skin = sc.run.skin * m.d_mean;
-  m.dilute_speed = sc.run.dilute_steps > 0
-                       ? m.skin / (2.0 * m.dt * sc.run.dilute_steps)
-                       : std::numeric_limits<double>::infinity();
+  m.dilute_speed = sc.run.dilute_steps > 0 ? m.skin / (2.0 * m.dt * sc.run.dilute_steps)
+                                           : std::numeric_limits<double>::infinity();
 
   m.wind_on = sc.wind.enabled;
   m.rho_a = sc.fluid.density;

@@ -45,24 +45,24 @@ struct Effects {
 
 /// What the recorder measures, and when (the scene's measure table).
 struct Measurement {
-  double window_start = 0;        // s, start of the stationary window (measure.start, or 0.4
-                                  // run.duration when not set)
-  double profile_interval = 1e-3; // s between profile samples in the window
-  double profile_bin = 0;         // m, height bin of the profiles
-  int blocks = 10;                // blocks for the error bar of the saturated flux
-  double stop_flux = 1e-4;        // q~ below which (no grain above h0) the flux has stopped
+  double window_start = 0;         // s, start of the stationary window (measure.start, or 0.4
+                                   // run.duration when not set)
+  double profile_interval = 1e-3;  // s between profile samples in the window
+  double profile_bin = 0;          // m, height bin of the profiles
+  int blocks = 10;                 // blocks for the error bar of the saturated flux
+  double stop_flux = 1e-4;         // q~ below which (no grain above h0) the flux has stopped
 };
 
 struct Model {
   // Grains and domain.
-  double d_mean = 0;       // m
-  double d_sigma = 0;      // relative spread of the bed's diameters (trigger grains share it)
-  double rho_s = 0;        // kg/m^3
-  double width = 0;        // m, L_x (periodic)
-  double height = 0;       // m, L_y (top wall)
-  double area = 0;         // m^2, bed area A = L_x * D_mean (thickness W = D_mean)
-  double gravity = 0;      // m/s^2 (0 = off)
-  double g_scale = 0;      // m/s^2 used in Shields number and flux unit (9.81 when gravity is off)
+  double d_mean = 0;   // m
+  double d_sigma = 0;  // relative spread of the bed's diameters (trigger grains share it)
+  double rho_s = 0;    // kg/m^3
+  double width = 0;    // m, L_x (periodic)
+  double height = 0;   // m, L_y (top wall)
+  double area = 0;     // m^2, bed area A = L_x * D_mean (thickness W = D_mean)
+  double gravity = 0;  // m/s^2 (0 = off)
+  double g_scale = 0;  // m/s^2 used in Shields number and flux unit (9.81 when gravity is off)
 
   // Contacts: grain-grain, bottom wall (and floor grains), top wall.
   ContactLaw grain, bottom, top;
@@ -77,24 +77,24 @@ struct Model {
   double peak_per_speed_bottom = 0, peak_per_speed_top = 0;
 
   // Integration.
-  double dt = 0;           // s
-  double dt_limit = 0;     // s, stability limit of the step on the most damped held contact
-  double skin = 0;         // m, neighbour-list skin
-  double dilute_speed = 0; // m/s, above which a grain leaves the Verlet list (inf: none)
+  double dt = 0;            // s
+  double dt_limit = 0;      // s, stability limit of the step on the most damped held contact
+  double skin = 0;          // m, neighbour-list skin
+  double dilute_speed = 0;  // m/s, above which a grain leaves the Verlet list (inf: none)
 
   // Wind (meaningful when wind_on).
   bool wind_on = false;
-  double theta = 0;        // Shields number at t = 0
-  double theta_max = 0;    // the largest the scene's events reach (run-wide render scales)
-  double u_star = 0;       // m/s
-  double rho_a = 0;        // kg/m^3
-  double mu = 0;           // kg/(m s)
+  double theta = 0;      // Shields number at t = 0
+  double theta_max = 0;  // the largest the scene's events reach (run-wide render scales)
+  double u_star = 0;     // m/s
+  double rho_a = 0;      // kg/m^3
+  double mu = 0;         // kg/(m s)
   double kappa = 0.4;
-  double y0 = 0;           // m, roughness
-  double rest_speed = 0;   // m/s, a grain in contact and slower than this is resting (for h0)
-  double q_unit = 0;       // kg/(m s), rho_s sqrt((s-1) g D^3): q~ = q / q_unit
-  double wind_grid = 0;    // m, cell height of the profile
-  double relaxation = 0;   // s, T_w of the grain stress the profile sees
+  double y0 = 0;                 // m, roughness
+  double rest_speed = 0;         // m/s, a grain in contact and slower than this is resting (for h0)
+  double q_unit = 0;             // kg/(m s), rho_s sqrt((s-1) g D^3): q~ = q / q_unit
+  double wind_grid = 0;          // m, cell height of the profile
+  double relaxation = 0;         // s, T_w of the grain stress the profile sees
   int wind_update_interval = 1;  // steps between rebuilds of h0 and the profile
 
   Effects effects;

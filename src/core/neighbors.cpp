@@ -156,8 +156,9 @@ void NeighborList::find_dilute_pairs(const Grains& g) {
   for (std::uint32_t a : dilute_) d_max = std::max(d_max, g.d[a]);
   const double range = d_max + skin_;
   by_x_.assign(dilute_.begin(), dilute_.end());
-  std::sort(by_x_.begin(), by_x_.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return g.x[a] < g.x[b] || (g.x[a] == g.x[b] && a < b); });
+  std::sort(by_x_.begin(), by_x_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return g.x[a] < g.x[b] || (g.x[a] == g.x[b] && a < b);
+  });
   const std::size_t m = by_x_.size();
   if (width_ < 2 * range) {  // a box this narrow: every pair once, by brute force
     for (std::size_t p = 0; p < m; ++p)

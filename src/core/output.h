@@ -2,9 +2,8 @@
 #pragma once
 
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "core/measure.h"
 #include "core/world.h"

@@ -46,7 +46,8 @@ Snapshot take_snapshot(const World& world, long frame, double q_tilde) {
     for (std::size_t i = 0; i < n; ++i) {
       add_sphere_volume(conc, dy, g.y[i], g.d[i]);
       const int b = std::clamp(static_cast<int>(g.y[i] / dy), 0, nodes - 1);
-      if (!g.is_fixed(i) && world.fluid()) mom[b] += g.m[i] * world.fluid()->accel(g, *wind, i).drag_x / cell;
+      if (!g.is_fixed(i) && world.fluid())
+        mom[b] += g.m[i] * world.fluid()->accel(g, *wind, i).drag_x / cell;
     }
     for (double& c : conc) c /= cell;
     for (int k = 0; k < nodes; ++k) {
@@ -223,29 +224,41 @@ nlohmann::json Run::summary() const {
   if (!error.empty()) j["error"] = error;
   if (!interruption.empty()) j["interrupted"] = interruption;  // t_end says how far it got
   j["parameters"] = {
-      {"u_star", model_.u_star},          {"theta", model_.theta},
-      {"theta_final", w.theta()},         {"dt", model_.dt},
+      {"u_star", model_.u_star},
+      {"theta", model_.theta},
+      {"theta_final", w.theta()},
+      {"dt", model_.dt},
       {"dt_over_t_c", model_.dt / model_.t_contact},
-      {"t_c", model_.t_contact},          {"k_hat", scene_.contact.stiffness},
-      {"k", model_.grain.k},              {"gamma", model_.grain.gamma},
-      {"gamma_wall", model_.bottom.gamma}, {"gamma_top", model_.top.gamma},
-      {"restitution", model_.restitution}, {"restitution_wall", model_.restitution_bottom},
+      {"t_c", model_.t_contact},
+      {"k_hat", scene_.contact.stiffness},
+      {"k", model_.grain.k},
+      {"gamma", model_.grain.gamma},
+      {"gamma_wall", model_.bottom.gamma},
+      {"gamma_top", model_.top.gamma},
+      {"restitution", model_.restitution},
+      {"restitution_wall", model_.restitution_bottom},
       {"restitution_top", model_.restitution_top},
       {"t_c_wall", model_.t_contact_bottom},
       {"damping", model_.damping == Damping::kFull ? "full" : "normal"},
       {"contact_mass", model_.mass == ContactMass::kReduced ? "reduced" : "own"},
-      {"N", g.mobile()},                  {"N_floor", g.n_fixed},
-      {"seed", scene_.run.seed},          {"d_mean", model_.d_mean},
-      {"width", model_.width},            {"height", model_.height},
-      {"area", model_.area},              {"q_unit", model_.q_unit},
+      {"N", g.mobile()},
+      {"N_floor", g.n_fixed},
+      {"seed", scene_.run.seed},
+      {"d_mean", model_.d_mean},
+      {"width", model_.width},
+      {"height", model_.height},
+      {"area", model_.area},
+      {"q_unit", model_.q_unit},
       {"floor", scene_.grains.floor == Floor::kRough ? "rough" : "flat"},
       {"stop_flux", model_.measure.stop_flux},
       {"output_interval", scene_.run.output_interval},
   };
   j["effects"] = w.effects();
   j["warnings"] = warnings_;
-  j["bed"] = {{"from_cache", bed_.from_cache}, {"cache_file", bed_.cache_file},
-              {"settle_time", bed_.settle_time}, {"settle_steps", bed_.settle_steps}};
+  j["bed"] = {{"from_cache", bed_.from_cache},
+              {"cache_file", bed_.cache_file},
+              {"settle_time", bed_.settle_time},
+              {"settle_steps", bed_.settle_steps}};
   // No samples after measure.start: no saturated flux (not 0 +- 0). Fewer than two blocks: a
   // mean without an error bar.
   const char* window = sat.samples == 0 ? "empty" : sat.blocks < 2 ? "too short" : "ok";

@@ -23,7 +23,7 @@ namespace saltation {
 struct Progress {
   double t = 0, duration = 0;  // s simulated
   long steps = 0;
-  double wall = 0;             // s since the run started
+  double wall = 0;  // s since the run started
   double q_tilde = 0;
   int airborne = 0;
 };

@@ -417,8 +417,8 @@ std::string leaf_of(const std::string& key) {
 }
 
 const std::vector<std::string> kGrainKeys = {"x", "y", "vx", "vy", "d", "fixed"};
-const std::vector<std::string> kEventKeys = {"t", "perturb", "probability", "shields", "t_end",
-                                             "caption"};
+const std::vector<std::string> kEventKeys = {"t",       "perturb", "probability",
+                                             "shields", "t_end",   "caption"};
 
 // The tables of the fields, in order, then the arrays of tables.
 std::vector<std::string> table_names() {
@@ -759,8 +759,8 @@ void check_render_movie(const Scene& s) {
     fail(s.where("render.movie"),
          "must be a file name in the output folder, without / or \\ (got '" + movie + "')");
   if (!movie.empty() && !movie_format_supported(movie))
-    fail(s.where("render.movie"), "unsupported extension in '" + s.render.movie +
-                                      "' (.mp4, .mkv, .mov or .gif)");
+    fail(s.where("render.movie"),
+         "unsupported extension in '" + s.render.movie + "' (.mp4, .mkv, .mov or .gif)");
 }
 
 void check_explicit_grains(const Scene& s) {

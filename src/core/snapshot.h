@@ -8,17 +8,17 @@
 namespace saltation {
 
 struct Snapshot {
-  long frame = 0;        // index of the frame (0, 1, 2, ...)
-  double t = 0;          // s, simulated time
-  double theta = 0;      // Shields number in force
-  double u_star = 0;     // m/s
-  double u_star_max = 0; // m/s, the largest u* of the run so far planned (0: unknown, use u_star)
-  double q_tilde = 0;    // dimensionless flux at t
-  double h0 = 0;         // m, bed height
-  double width = 0;      // m, domain width (periodic in x)
-  double height = 0;     // m, domain height
-  double d_mean = 0;     // m
-  std::string caption;   // the scene's caption in force (caption_at); "" draws none
+  long frame = 0;         // index of the frame (0, 1, 2, ...)
+  double t = 0;           // s, simulated time
+  double theta = 0;       // Shields number in force
+  double u_star = 0;      // m/s
+  double u_star_max = 0;  // m/s, the largest u* of the run so far planned (0: unknown, use u_star)
+  double q_tilde = 0;     // dimensionless flux at t
+  double h0 = 0;          // m, bed height
+  double width = 0;       // m, domain width (periodic in x)
+  double height = 0;      // m, domain height
+  double d_mean = 0;      // m
+  std::string caption;    // the scene's caption in force (caption_at); "" draws none
 
   // Grains (floor grains included; `fixed` marks them). Positions in m, velocities in m/s.
   std::vector<float> x, y, vx, vy, d;

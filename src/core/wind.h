@@ -68,9 +68,7 @@ class WindProfile {
   bool feedback() const { return feedback_; }
 
  private:
-  int cell_of(double y) const {
-    return std::clamp(static_cast<int>(y * inv_grid_), 0, cells_ - 1);
-  }
+  int cell_of(double y) const { return std::clamp(static_cast<int>(y * inv_grid_), 0, cells_ - 1); }
 
   double grid_, inv_grid_, kappa_, y0_, rho_a_, area_, relaxation_;
   bool feedback_;
@@ -78,8 +76,8 @@ class WindProfile {
   double u_star_ = 0, h0_bed_ = 0, h0_ = 0;
   int k_h0_ = 0;
   long steps_ = 0;
-  std::vector<double> force_;  // N, drag tally per cell (summed over steps)
-  std::vector<double> tau_;    // Pa, relaxed grain stress at nodes 0..cells
+  std::vector<double> force_;                      // N, drag tally per cell (summed over steps)
+  std::vector<double> tau_;                        // Pa, relaxed grain stress at nodes 0..cells
   std::vector<double> base_u_, slope_, inv_base_;  // per cell: u at its base, u_tau/kappa, 1/z_base
 };
 

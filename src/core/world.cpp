@@ -106,21 +106,21 @@ void World::schedule() {
 // the step instead: the same trapezoid for the other forces, exact relaxation under the drag
 // (stable for any dt; fluid.cpp has the derivation).
 void World::step() {
-  move_grains();                                   // x += dt v + dt^2 a/2;  v -> v + dt a
+  move_grains();  // x += dt v + dt^2 a/2;  v -> v + dt a
   if (neighbors_.stale()) {
-    check_at(steps_ + 1, t_ + model_.dt);          // a guard at every rebuild: cheap, and on time
+    check_at(steps_ + 1, t_ + model_.dt);  // a guard at every rebuild: cheap, and on time
     neighbors_.rebuild(grains_);
   } else {
-    neighbors_.refresh(grains_);                   // the dilute grains' pairs (if any)
+    neighbors_.refresh(grains_);  // the dilute grains' pairs (if any)
   }
-  start_forces();                                  // a = -g e_y
+  start_forces();  // a = -g e_y
   add_contact_forces(model_, neighbors_, grains_);
   add_wall_forces(model_, grains_);
   if (settling_damping_ > 0) add_settling_damping();
-  if (fluid_) fluid_->step(grains_, *wind_);      // drag, lift, grain-stress tally
+  if (fluid_) fluid_->step(grains_, *wind_);  // drag, lift, grain-stress tally
   if (!fluid_ || !fluid_->exponential()) {
-    finish_velocities();                           // v += dt (a_new - a_old)/2
-  }                                                // (exponential: done by the fluid pass)
+    finish_velocities();  // v += dt (a_new - a_old)/2
+  }                       // (exponential: done by the fluid pass)
   t_ += model_.dt;
   ++steps_;
   if (wind_ && steps_ % wind_interval_ == 0) update_wind();  // h0 and the wind profile
@@ -298,8 +298,8 @@ void World::set_shields(double theta) {
 
 int World::perturb(double probability) {
   ++perturbations_;
-  const auto surface = surface_grains(grains_, resting_grains(model_, neighbors_, grains_),
-                                      model_.width);
+  const auto surface =
+      surface_grains(grains_, resting_grains(model_, neighbors_, grains_), model_.width);
   int lifted = 0;
   for (std::size_t i : surface) {
     if (rng_.uniform() < probability) {
@@ -400,8 +400,9 @@ void World::check_at(long step, double t) const {
       throw NumericalError(step, t, id, "velocity is not finite");
     if (g.y[i] < -g.d[i] || g.y[i] > model_.height + g.d[i]) {
       std::ostringstream s;
-      s << "left the domain through the " << (g.y[i] < 0 ? "bottom" : "top") << " wall (y = "
-        << g.y[i] << " m); the contact stiffness may be too low for the impact speeds, or dt too large";
+      s << "left the domain through the " << (g.y[i] < 0 ? "bottom" : "top")
+        << " wall (y = " << g.y[i]
+        << " m); the contact stiffness may be too low for the impact speeds, or dt too large";
       throw NumericalError(step, t, id, s.str());
     }
     if (!(g.x[i] >= 0 && g.x[i] < model_.width)) {
@@ -431,7 +432,8 @@ std::string World::wall_rescue_warning() const {
 
 double World::flux() const {
   double sum = 0;
-  for (std::size_t i = grains_.n_fixed; i < grains_.size(); ++i) sum += grains_.m[i] * grains_.vx[i];
+  for (std::size_t i = grains_.n_fixed; i < grains_.size(); ++i)
+    sum += grains_.m[i] * grains_.vx[i];
   return sum / model_.area;
 }
 

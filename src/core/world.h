@@ -80,10 +80,10 @@ class World {
   std::string wall_rescue_warning() const;
 
   // Measurements of the current state.
-  double flux() const;              // q = (1/A) sum m v_x over mobile grains, kg/(m s)
-  double flux_above_bed() const;    // the same over grains with centre above h0
-  int airborne() const;             // mobile grains with centre above h0
-  double kinetic_energy() const;    // J, mobile grains
+  double flux() const;            // q = (1/A) sum m v_x over mobile grains, kg/(m s)
+  double flux_above_bed() const;  // the same over grains with centre above h0
+  int airborne() const;           // mobile grains with centre above h0
+  double kinetic_energy() const;  // J, mobile grains
   /// Recomputes all accelerations at the current state with only the named parts (for tests):
   /// "gravity", "contacts", "walls", "fluid" (drag and lift together). Does not advance time.
   void forces_only(bool gravity, bool contacts, bool walls, bool fluid);

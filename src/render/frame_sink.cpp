@@ -283,11 +283,11 @@ class FrameSink::Pipeline {
         {"slow_motion", render_.fps / render_.playback_fps},
         {"color_by", render_.color_by},
         // One range for every frame: a pixel's colour can be read back as a value.
-        {"color_range", color_range_ ? nlohmann::ordered_json::array({color_range_->min,
-                                                                      color_range_->max})
-                                     : nlohmann::ordered_json()},
-        {"wind_axis_max", wind_axis_ > 0 ? nlohmann::ordered_json(wind_axis_)
-                                         : nlohmann::ordered_json()},
+        {"color_range", color_range_
+                            ? nlohmann::ordered_json::array({color_range_->min, color_range_->max})
+                            : nlohmann::ordered_json()},
+        {"wind_axis_max",
+         wind_axis_ > 0 ? nlohmann::ordered_json(wind_axis_) : nlohmann::ordered_json()},
         {"overlays", render_.overlays},
         {"movie",
          render_.movie.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(render_.movie)},

@@ -105,7 +105,8 @@ MovieWriter::MovieWriter(const std::string& ffmpeg, const std::string& path, int
                              "-colorspace", "bt709", "-color_range", "tv"});
     // One encoder thread: a movie is a few frames per wall second, and more threads would only
     // take the simulation's core.
-    args.insert(args.end(), {"-c:v", "libx264", "-preset", "veryfast", "-threads", "1", "-pix_fmt", "yuv420p"});
+    args.insert(args.end(),
+                {"-c:v", "libx264", "-preset", "veryfast", "-threads", "1", "-pix_fmt", "yuv420p"});
   }
   args.push_back(path);
 

@@ -146,8 +146,8 @@ FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const 
   }
   // The box's edges, where the view shows periodic copies beside it.
   if (snapshot.width > 0 && view.right() - view.left() > snapshot.width * (1 + 1e-9))
-    for (double k = std::ceil(view.left() / snapshot.width);
-         k * snapshot.width <= view.right(); ++k) {
+    for (double k = std::ceil(view.left() / snapshot.width); k * snapshot.width <= view.right();
+         ++k) {
       const double x = snap(view.px(k * snapshot.width));
       curves_.polyline({{x, 0}, {x, double(height_)}}, 1, kInk, line_width_);
     }
@@ -215,15 +215,15 @@ std::string OverlayPass::status(const Snapshot& snapshot) const {
 }
 
 double OverlayPass::left_column_min_width(const Snapshot& snapshot) const {
-  double width = std::max(text_.measure(title_), text_.measure(status(snapshot)) +
-                                                     text_.measure("00000"));  // digits vary
+  double width = std::max(text_.measure(title_),
+                          text_.measure(status(snapshot)) + text_.measure("00000"));  // digits vary
   if (overlays_.wind)
     width = std::max(width, 0.4 * width_ + text_.line_height() + text_.measure("000" + kWindName));
   return width;
 }
 
-double OverlayPass::left_column(const Snapshot& snapshot, const View& view, double y,
-                                double room, bool with_legend) {
+double OverlayPass::left_column(const Snapshot& snapshot, const View& view, double y, double room,
+                                bool with_legend) {
   const double row = row_height();
   if (!title_.empty()) {
     label(title_, margin_, y + text_.ascent());
@@ -233,8 +233,7 @@ double OverlayPass::left_column(const Snapshot& snapshot, const View& view, doub
   status_ = place_label(status(snapshot), margin_, y + text_.ascent(), Align::kLeft);
   layout_.text.push_back(status_.box);
   y += row;
-  if (layout_.wind.full_scale > 0)
-    y = axis(layout_.wind, y + axis_drop(), kWindInk, kWindName);
+  if (layout_.wind.full_scale > 0) y = axis(layout_.wind, y + axis_drop(), kWindInk, kWindName);
   return with_legend ? legend(snapshot, view, margin_, y + 0.25 * row, room) : y;
 }
 
@@ -312,8 +311,8 @@ double OverlayPass::legend(const Snapshot& snapshot, const View& view, double x0
 
 double OverlayPass::caption(const std::string& text, double y) {
   // Larger than the labels (26 px in a 576 px frame), centred under the header.
-  const int size = std::max(10, static_cast<int>(std::lround(std::min(0.045 * height_,
-                                                                      0.025 * width_))));
+  const int size =
+      std::max(10, static_cast<int>(std::lround(std::min(0.045 * height_, 0.025 * width_))));
   if (!caption_text_) caption_text_ = std::make_unique<TextPass>(size);
   const TextPass& t = *caption_text_;
   const double pad = 0.3 * size;
@@ -329,8 +328,8 @@ OverlayPass::Label OverlayPass::place_label(std::string text, double x, double b
                                             Align align) const {
   const double width = text_.measure(text);
   const double left = align == Align::kLeft ? x : x - width * (align == Align::kCenter ? 0.5 : 1);
-  const Box box{std::round(left), std::round(baseline) - text_.ascent(),
-                std::round(left + width), std::round(baseline) + text_.descent()};
+  const Box box{std::round(left), std::round(baseline) - text_.ascent(), std::round(left + width),
+                std::round(baseline) + text_.descent()};
   return {std::move(text), x, baseline, align, box};
 }
 
@@ -395,8 +394,8 @@ double OverlayPass::axis(const ProfileAxis& a, double y, Rgba8 color, const std:
   if (a.decades > 0) {
     const int top = static_cast<int>(std::lround(std::log10(a.full_scale)));
     for (int k = 0; k <= a.decades; k += 2)
-      ticks.push_back({a.anchor + a.direction * k * a.length / a.decades,
-                       power_of_ten(top - a.decades + k)});
+      ticks.push_back(
+          {a.anchor + a.direction * k * a.length / a.decades, power_of_ten(top - a.decades + k)});
     for (int k = 1; k < a.decades; k += 2) {  // a small tick at the other decades
       const double x = snap(a.anchor + a.direction * k * a.length / a.decades);
       batch_.line({x, y_line - 0.5 * tick}, {x, y_line}, 1, color);

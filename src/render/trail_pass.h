@@ -1,8 +1,8 @@
 // Fading trails behind the moving grains (render.trails): each frame keeps the grains' positions
 // of the last `trails` seconds of frames and strokes a polyline through them under the disks,
 // transparent at the oldest end, so a hop reads as a path rather than as a jump between frames.
-// The resting bed draws nothing: a grain whose trail is shorter than its own diameter is skipped. A trail
-// ends a domain width behind its grain at most, so a fast grain's does not lie over itself.
+// The resting bed draws nothing: a grain whose trail is shorter than its own diameter is skipped. A
+// trail ends a domain width behind its grain at most, so a fast grain's does not lie over itself.
 #pragma once
 
 #include <cstddef>

@@ -18,8 +18,7 @@ View::View(const RenderSection& render, const Snapshot& snapshot)
     window_width = render.view_width * snapshot.d_mean;
     window_height = render.view_height > 0 ? render.view_height * snapshot.d_mean
                                            : window_width * height_ / width_;
-  }
-  else if (window_height > 0 && window_width * height_ > window_height * width_) {
+  } else if (window_height > 0 && window_width * height_ > window_height * width_) {
     // A box wider than the frame's aspect: its full height, and as much of its (periodic) width
     // as fits, rather than a thin strip with the rest of the frame blank.
     window_width = window_height * width_ / height_;

@@ -1,7 +1,5 @@
 // Files are whole or absent: a failed write (here a file-size limit, as `ulimit -f` makes one)
 // throws, names the file, keeps what was there before and leaves no temporary behind.
-#include "core/atomic_file.h"
-
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -12,13 +10,16 @@
 #include <sstream>
 #include <string>
 
+#include "core/atomic_file.h"
+
 using namespace saltation;
 namespace fs = std::filesystem;
 
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("saltation-test-" + name + "-" + std::to_string(::getpid()));
+  fs::path p =
+      fs::temp_directory_path() / ("saltation-test-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;

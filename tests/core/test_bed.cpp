@@ -21,7 +21,8 @@ Scene small(const std::vector<std::string>& sets = {}) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("saltation-test-" + name + "-" + std::to_string(::getpid()));
+  fs::path p =
+      fs::temp_directory_path() / ("saltation-test-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(p);
   return p;
 }

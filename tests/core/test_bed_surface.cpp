@@ -1,11 +1,10 @@
 // Resting grains, the bed height h0 and the surface grains, on configurations built by hand.
-#include "core/bed_surface.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
+#include "core/bed_surface.h"
 #include "core/scene.h"
 
 using namespace saltation;
@@ -51,7 +50,7 @@ TEST(BedSurface, BedHeightFollowsGrainsAddedAndRemoved) {
   EXPECT_NEAR(bed_of(s, one), dip * s.D, 1e-12);
   EXPECT_NEAR(bed_of(s, two), second * s.D, 1e-12);  // added: h0 rises by one layer
   Grains none = build(s, {});
-  EXPECT_NEAR(bed_of(s, none), 0.5 * s.D, 1e-12);    // removed: the floor's centres
+  EXPECT_NEAR(bed_of(s, none), 0.5 * s.D, 1e-12);  // removed: the floor's centres
 }
 
 TEST(BedSurface, FlyingAndFastGrainsDoNotRaiseTheBed) {

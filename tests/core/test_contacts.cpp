@@ -438,12 +438,12 @@ TEST(Contact, NormalDampingLeavesTheRelativeTangentialMotionUntouched) {
 // [0.25, 0.75] m/s in random directions, 1e5 steps (thousands of collisions), energy checked at
 // every step. Returns the worst relative deviation and the one at the end.
 std::pair<double, double> gas_energy_error(double dt_fraction) {
-  const Scene scene = parse_scene(
-      "[run]\ngravity = 0\ndt_fraction = " + std::to_string(dt_fraction) +
-          "\n[domain]\nwidth = 40\nheight = 40\n"
-          "[grains]\ncount = 0\nd_sigma = 0\nfloor = \"flat\"\n[trigger]\ncount = 0\n"
-          "[contact]\nrestitution = 1\nwall_restitution = 1\n",
-      "gas.toml");
+  const Scene scene =
+      parse_scene("[run]\ngravity = 0\ndt_fraction = " + std::to_string(dt_fraction) +
+                      "\n[domain]\nwidth = 40\nheight = 40\n"
+                      "[grains]\ncount = 0\nd_sigma = 0\nfloor = \"flat\"\n[trigger]\ncount = 0\n"
+                      "[contact]\nrestitution = 1\nwall_restitution = 1\n",
+                  "gas.toml");
   const Model model = resolve_model(scene);
   EXPECT_EQ(model.grain.gamma, 0.0);
   EXPECT_EQ(model.bottom.gamma, 0.0);
@@ -479,7 +479,8 @@ TEST(ContactEnergy, UndampedGasOfEqualGrainsConservesEnergyAtFineStep) {
   // Each impact changes the energy by a zero-mean amount of order (omega dt)^2 (the force has a
   // kink at xi = 0), and thousands of impacts random-walk: at t_c/100 the sum stays below 1e-4.
   const auto [worst, end] = gas_energy_error(0.01);
-  std::printf("undamped gas, dt = t_c/100, 1e5 steps: worst |dE/E| = %.2e, at the end %.2e\n", worst, end);
+  std::printf("undamped gas, dt = t_c/100, 1e5 steps: worst |dE/E| = %.2e, at the end %.2e\n",
+              worst, end);
   EXPECT_LT(worst, 1e-4);
   EXPECT_LT(end, 1e-4);
 }
@@ -489,7 +490,8 @@ TEST(ContactEnergy, UndampedGasAtTheDefaultStepDriftsOnlyByImpactNoise) {
   // grain-grain and 9e-4 per wall impact); measured when written: worst 2.9e-3, end 1.8e-3. The
   // bound checks that it stays a random walk of that size, not a secular growth.
   const auto [worst, end] = gas_energy_error(0.05);
-  std::printf("undamped gas, dt = t_c/20, 1e5 steps: worst |dE/E| = %.2e, at the end %.2e\n", worst, end);
+  std::printf("undamped gas, dt = t_c/20, 1e5 steps: worst |dE/E| = %.2e, at the end %.2e\n", worst,
+              end);
   EXPECT_LT(worst, 1e-2);
 }
 

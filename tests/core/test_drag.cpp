@@ -1,5 +1,6 @@
 // Drag (paper Eqs. 2-3 and the Durst alternative): terminal fall speed of a lone grain in still
-// air, finiteness at zero relative velocity, and the fast cube root and 1 - e^-h the drag pass relies on.
+// air, finiteness at zero relative velocity, and the fast cube root and 1 - e^-h the drag pass
+// relies on.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -164,7 +165,8 @@ TEST(Drag, FastCubeRootMatchesStdCbrtOverSixtyDecades) {
   std::uniform_real_distribution<double> exponent(-30.0, 30.0);
   for (int i = 0; i < 1000000; ++i) check(std::pow(10.0, exponent(rng)));
   for (double x : {1.0, 8.0, 27.0, 0.125, 1e-30, 1e30, 2.0, 3.0}) check(x);
-  EXPECT_LE(worst, 2e-15) << "worst at x = " << worst_x;  // 8 ulp, as documented in drag.h (5 ulp seen)
+  EXPECT_LE(worst, 2e-15) << "worst at x = "
+                          << worst_x;  // 8 ulp, as documented in drag.h (5 ulp seen)
   EXPECT_EQ(cbrt_nonneg(0.0), 0.0);
   EXPECT_EQ(cbrt_nonneg(-0.0), 0.0);
   EXPECT_EQ(cbrt_nonneg(-1.0), 0.0);  // documented: 0 for x <= 0

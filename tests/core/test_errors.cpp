@@ -1,8 +1,7 @@
 // The exit status each kind of error means: bad input 2, a numerical failure 3, the rest 1.
-#include "core/errors.h"
-
 #include <gtest/gtest.h>
 
+#include "core/errors.h"
 #include "core/scene.h"
 #include "core/world.h"
 

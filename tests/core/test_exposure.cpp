@@ -1,13 +1,12 @@
 // The exposed cap of a grain cut by h0 (wind.exposure): its share of the frontal area and the
 // chord-weighted mean of a profile over it, against values worked out by hand and a converged
 // integral of the log profile.
-#include "core/exposure.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "core/bed.h"
+#include "core/exposure.h"
 #include "core/world.h"
 
 using namespace saltation;

@@ -1,7 +1,5 @@
 // Fluid forces: drag and lift against values computed by hand, and each effect switched off
 // removing exactly its own contribution.
-#include "core/fluid.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +7,7 @@
 #include "core/bed.h"
 #include "core/drag.h"
 #include "core/exposure.h"
+#include "core/fluid.h"
 #include "core/world.h"
 
 using namespace saltation;
@@ -18,11 +17,12 @@ namespace {
 // One grain of 200 um at height y (in D) with velocity (vx, vy), in a log wind with no feedback.
 Scene one_grain_scene(double y_in_d, double vx, double vy, const std::string& wind_extra) {
   const double D = 200e-6;
-  return parse_scene("[grains]\ncount = 0\n[trigger]\ncount = 0\n[wind]\nshields = 0.1\n"
-                     "feedback = false\n" + wind_extra +
-                     "\n[[grain]]\nx = 0.01\ny = " + std::to_string(y_in_d * D) +
-                     "\nvx = " + std::to_string(vx) + "\nvy = " + std::to_string(vy) + "\n",
-                     "one.toml");
+  return parse_scene(
+      "[grains]\ncount = 0\n[trigger]\ncount = 0\n[wind]\nshields = 0.1\n"
+      "feedback = false\n" +
+          wind_extra + "\n[[grain]]\nx = 0.01\ny = " + std::to_string(y_in_d * D) +
+          "\nvx = " + std::to_string(vx) + "\nvy = " + std::to_string(vy) + "\n",
+      "one.toml");
 }
 
 }  // namespace
@@ -51,7 +51,8 @@ TEST(Fluid, DragAndLiftOnAGrainInShearMatchTheHandComputation) {
     EXPECT_NEAR(a.drag_x, -fd * rx / mass, 1e-9 * std::abs(fd * rx / mass));
     EXPECT_NEAR(a.drag_y, -fd * ry / mass, 1e-9 * std::abs(fd * ry / mass));
     EXPECT_NEAR(a.lift_y, lift / mass, 1e-9 * std::abs(lift / mass));
-    EXPECT_EQ(a.lift_y > 0, vx < u) << "lift pushes up a grain slower than the wind, down a faster one";
+    EXPECT_EQ(a.lift_y > 0, vx < u)
+        << "lift pushes up a grain slower than the wind, down a faster one";
   }
 }
 
@@ -72,8 +73,10 @@ TEST(Fluid, EachEffectSwitchedOffRemovesExactlyItsContribution) {
   // A grain in the air with the wind on, lift on: total = gravity + drag + lift.
   Scene with_lift = one_grain_scene(15, 0.5, -0.3, "lift = 0.425");
   Scene no_lift = one_grain_scene(15, 0.5, -0.3, "lift = 0");
-  Scene no_wind = parse_scene("[grains]\ncount = 0\n[trigger]\ncount = 0\n[[grain]]\nx = 0.01\n"
-                              "y = 0.003\nvx = 0.5\nvy = -0.3\n", "nowind.toml");
+  Scene no_wind = parse_scene(
+      "[grains]\ncount = 0\n[trigger]\ncount = 0\n[[grain]]\nx = 0.01\n"
+      "y = 0.003\nvx = 0.5\nvy = -0.3\n",
+      "nowind.toml");
   auto accel = [](const Scene& sc, bool gravity, bool fluid) {
     Model m = resolve_model(sc);
     World w(m, make_bed(sc, m, ""));
@@ -111,12 +114,14 @@ TEST(Fluid, EffectsNotCalledForAreNotBuilt) {
   auto [none, fluid_none] = effects(base);
   EXPECT_FALSE(fluid_none);
   EXPECT_EQ(none, (std::vector<std::string>{"gravity", "contacts", "walls"}));
-  auto [all, fluid_all] = effects(base + "[wind]\nlift = 0.425\n[perturbation]\nprobability = 0.2\n");
+  auto [all, fluid_all] =
+      effects(base + "[wind]\nlift = 0.425\n[perturbation]\nprobability = 0.2\n");
   EXPECT_TRUE(fluid_all);
   EXPECT_EQ(all, (std::vector<std::string>{"gravity", "contacts", "walls", "drag_cheng", "lift",
                                            "wind_feedback", "wind_profile", "perturbation"}));
   auto [nofb, fluid_nofb] = effects(base + "[wind]\nfeedback = false\ndrag = \"durst\"\n");
-  EXPECT_EQ(nofb, (std::vector<std::string>{"gravity", "contacts", "walls", "drag_durst", "wind_profile"}));
+  EXPECT_EQ(nofb, (std::vector<std::string>{"gravity", "contacts", "walls", "drag_durst",
+                                            "wind_profile"}));
   auto [exposed, fluid_exposed] = effects(base + "[wind]\nexposure = true\nlift = 0.425\n");
   EXPECT_EQ(exposed, (std::vector<std::string>{"gravity", "contacts", "walls", "drag_cheng", "lift",
                                                "exposure", "wind_feedback", "wind_profile"}));

@@ -1,13 +1,12 @@
 // Measurements: sphere volumes spread over height bins, solid fractions of a real bed, the
 // saturated flux window and the settling time of a run.
-#include "core/measure.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numeric>
 
 #include "core/bed.h"
+#include "core/measure.h"
 
 using namespace saltation;
 

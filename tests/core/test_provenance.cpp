@@ -1,9 +1,9 @@
 // The build's provenance (core/provenance.h) as results record it.
-#include "core/provenance.h"
-
 #include <gtest/gtest.h>
 
 #include <regex>
+
+#include "core/provenance.h"
 
 namespace saltation {
 namespace {

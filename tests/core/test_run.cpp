@@ -1,8 +1,7 @@
 // Whole runs of shipped scenes: saltation sustained above onset, the flux stopping far below it,
 // insensitivity to the feedback relaxation time, and bit-identical outputs for a seed.
-#include "core/run.h"
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +9,8 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
+
+#include "core/run.h"
 
 using namespace saltation;
 namespace fs = std::filesystem;
@@ -22,13 +22,16 @@ std::string scene_path(const std::string& name) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("saltation-run-" + name + "-" + std::to_string(::getpid()));
+  fs::path p =
+      fs::temp_directory_path() / ("saltation-run-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
 }
 
-std::string bed_cache() { return (fs::temp_directory_path() / "saltation-test-beds").string(); }
+std::string bed_cache() {
+  return (fs::temp_directory_path() / "saltation-test-beds").string();
+}
 
 nlohmann::json run_scene(const std::string& scene, const std::vector<std::string>& sets,
                          const fs::path& out) {
@@ -65,9 +68,10 @@ std::pair<double, double> mean_flux(const Run& run, double t0, double t1) {
 
 TEST(WholeRun, OnsetSceneAtTheta01SaltatesWithAStationaryFlux) {
   const fs::path out = fresh_dir("onset");
-  saltation::Run run(load_scene(scene_path("onset.toml"), {"wind.shields=0.1", "run.duration=2.5",
-                                                "measure.start=1.0", "render.enabled=false"}),
-          RunOptions{bed_cache()});
+  saltation::Run run(
+      load_scene(scene_path("onset.toml"), {"wind.shields=0.1", "run.duration=2.5",
+                                            "measure.start=1.0", "render.enabled=false"}),
+      RunOptions{bed_cache()});
   const nlohmann::json s = run.execute(out.string());
   EXPECT_EQ(s["status"], "ok");
   EXPECT_FALSE(s["settled"].get<bool>());
@@ -101,10 +105,11 @@ TEST(WholeRun, OnsetSceneAtTheta01SaltatesWithAStationaryFlux) {
 
 TEST(WholeRun, OnsetSceneAtTheta0003StopsSaltating) {
   const fs::path out = fresh_dir("stop");
-  const nlohmann::json s = run_scene("onset.toml",
-                                     {"wind.shields=0.003", "run.duration=6", "run.stop_when_settled=true",
-                                      "run.settle_window=0.3", "render.enabled=false"},
-                                     out);
+  const nlohmann::json s =
+      run_scene("onset.toml",
+                {"wind.shields=0.003", "run.duration=6", "run.stop_when_settled=true",
+                 "run.settle_window=0.3", "render.enabled=false"},
+                out);
   EXPECT_TRUE(s["settled"].get<bool>());
   EXPECT_LT(s["settling_time"].get<double>(), 5.0);
   EXPECT_LT(s["t_end"].get<double>(), 6.0) << "stop_when_settled ends the run early";
@@ -113,7 +118,8 @@ TEST(WholeRun, OnsetSceneAtTheta0003StopsSaltating) {
 
 TEST(WholeRun, SameSeedGivesBitIdenticalOutputsAndAnotherSeedOthers) {
   const std::vector<std::string> sets = {"wind.lift=0.425", "output.grains=true",
-                                         "perturbation.probability=0.2", "perturbation.interval=0.05"};
+                                         "perturbation.probability=0.2",
+                                         "perturbation.interval=0.05"};
   const fs::path a = fresh_dir("a"), b = fresh_dir("b"), c = fresh_dir("c");
   run_scene("test_small_bed.toml", sets, a);
   run_scene("test_small_bed.toml", sets, b);
@@ -149,14 +155,15 @@ TEST(WholeRun, ExposureOffIsBitIdenticalToTheKeyAbsentAndOnIsReported) {
 }
 
 TEST(WholeRun, SaturatedFluxBarelyDependsOnTheFeedbackRelaxationTime) {
-  // q~ at theta = 0.1 for T_w = 0.3 ms and 3 ms (the default 1 ms lies between): less than 5% apart.
-  // 8 s of saltation each gives errors near 1%, so a 5% difference would stand out at ~4 sigma.
+  // q~ at theta = 0.1 for T_w = 0.3 ms and 3 ms (the default 1 ms lies between): less than 5%
+  // apart. 8 s of saltation each gives errors near 1%, so a 5% difference would stand out at ~4
+  // sigma.
   auto flux = [](double tw, double* q, double* err) {
     const fs::path out = fresh_dir("tw" + std::to_string(tw));
     saltation::Run run(load_scene(scene_path("onset.toml"),
-                       {"wind.relaxation=" + std::to_string(tw), "run.duration=9",
-                        "measure.start=1.0", "render.enabled=false"}),
-            RunOptions{bed_cache()});
+                                  {"wind.relaxation=" + std::to_string(tw), "run.duration=9",
+                                   "measure.start=1.0", "render.enabled=false"}),
+                       RunOptions{bed_cache()});
     const nlohmann::json s = run.execute(out.string());
     *q = s["saturated_flux"]["q_tilde"].get<double>();
     *err = s["saturated_flux"]["error"].get<double>();

@@ -219,19 +219,19 @@ t = 8
 caption = "d"
 )",
                               "x.toml");
-  EXPECT_EQ(caption_at(s, 0.0), "");    // before the first caption
+  EXPECT_EQ(caption_at(s, 0.0), "");  // before the first caption
   EXPECT_EQ(caption_at(s, 0.999), "");
-  EXPECT_EQ(caption_at(s, 1.0), "a");   // from its t on
+  EXPECT_EQ(caption_at(s, 1.0), "a");  // from its t on
   EXPECT_EQ(caption_at(s, 1.5), "a");
-  EXPECT_EQ(caption_at(s, 2.0), "");    // gone at its t_end
-  EXPECT_EQ(caption_at(s, 2.5), "");    // between captions
+  EXPECT_EQ(caption_at(s, 2.0), "");  // gone at its t_end
+  EXPECT_EQ(caption_at(s, 2.5), "");  // between captions
   EXPECT_EQ(caption_at(s, 3.0), "b");
-  EXPECT_EQ(caption_at(s, 4.5), "b");   // the perturb event does not end it
-  EXPECT_EQ(caption_at(s, 5.0), "c");   // the next caption replaces it
-  EXPECT_EQ(caption_at(s, 6.0), "");    // after t_end, and "b" does not come back
+  EXPECT_EQ(caption_at(s, 4.5), "b");  // the perturb event does not end it
+  EXPECT_EQ(caption_at(s, 5.0), "c");  // the next caption replaces it
+  EXPECT_EQ(caption_at(s, 6.0), "");   // after t_end, and "b" does not come back
   EXPECT_EQ(caption_at(s, 7.9), "");
   EXPECT_EQ(caption_at(s, 8.0), "d");
-  EXPECT_EQ(caption_at(s, 1e6), "d");   // until the end of the run
+  EXPECT_EQ(caption_at(s, 1e6), "d");  // until the end of the run
   EXPECT_EQ(caption_at(parse_scene("", "x.toml"), 1.0), "");
 }
 
@@ -423,8 +423,7 @@ TEST(SceneError, BadEvent) {
 }
 
 TEST(SceneError, BadCaptionEvent) {
-  const std::string one_of =
-      "give exactly one of perturb = true, shields = X or caption = \"...\"";
+  const std::string one_of = "give exactly one of perturb = true, shields = X or caption = \"...\"";
   EXPECT_EQ(error_of("[[event]]\nt = 1\ncaption = \"a\"\nshields = 0.1\n"),
             "x.toml:1: event[0]: " + one_of);
   EXPECT_EQ(error_of("[[event]]\nt = 1\ncaption = \"a\"\nperturb = true\n"),
@@ -529,8 +528,8 @@ TEST(ScenePreset, ExplicitKeysInTheFileOrSetWinOverThePreset) {
   EXPECT_DOUBLE_EQ(a.run.dt_fraction, 0.04);
   EXPECT_DOUBLE_EQ(a.wind.grid, 0.5);
   EXPECT_EQ(a.wind.update_interval, 1);  // not given: the preset's
-  const Scene b = parse_scene("[run]\npreset = \"reference\"\n", "x.toml",
-                              {"wind.update_interval=7"});
+  const Scene b =
+      parse_scene("[run]\npreset = \"reference\"\n", "x.toml", {"wind.update_interval=7"});
   EXPECT_DOUBLE_EQ(b.run.dt_fraction, 1.0 / 50);
   EXPECT_EQ(b.wind.update_interval, 7);
   // The order of --set does not matter.
@@ -541,7 +540,8 @@ TEST(ScenePreset, ExplicitKeysInTheFileOrSetWinOverThePreset) {
 TEST(ScenePreset, UnknownPresetIsRefusedWithTheChoices) {
   const std::string message = error_of("[run]\npreset = \"fast\"\n");
   EXPECT_EQ(message.rfind("x.toml:2: run.preset", 0), 0u) << message;
-  EXPECT_NE(message.find("must be one of draft, standard, reference"), std::string::npos) << message;
+  EXPECT_NE(message.find("must be one of draft, standard, reference"), std::string::npos)
+      << message;
 }
 
 }  // namespace

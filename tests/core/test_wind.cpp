@@ -1,13 +1,12 @@
 // The wind profile: the regular log law, the grain-stress feedback, its relaxation and the
 // 0.1 u* bed rule (physics.md, "Wind").
-#include "core/wind.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "core/model.h"
 #include "core/scene.h"
+#include "core/wind.h"
 
 using namespace saltation;
 
@@ -60,7 +59,8 @@ TEST(WindProfile, IsZeroAtAndBelowTheBed) {
   EXPECT_EQ(w.u(1e-4), 0.0);
   EXPECT_EQ(w.dudy(1e-4), 0.0);
   EXPECT_GT(w.u(4e-4 + 1e-9), 0.0);
-  EXPECT_NEAR(w.u(4e-4 + 1e-9), m.u_star / m.kappa * 1e-9 / m.y0, 1e-6);  // u' = u*/(kappa y0) at h0
+  EXPECT_NEAR(w.u(4e-4 + 1e-9), m.u_star / m.kappa * 1e-9 / m.y0,
+              1e-6);  // u' = u*/(kappa y0) at h0
 }
 
 TEST(WindProfile, GrainStressWeakensTheWindNearTheBedAndLeavesItParallelAbove) {
@@ -82,7 +82,8 @@ TEST(WindProfile, GrainStressWeakensTheWindNearTheBedAndLeavesItParallelAbove) {
   const double y_low = h0 + 2 * m.d_mean;
   EXPECT_LT(w.u(y_low), log_law(m, m.u_star, h0, y_low));
   // Cell 10 lies between nodes 10 and 11, which carry the drag of 38 and 37 of the 40 loaded cells.
-  EXPECT_NEAR(w.u_tau(h0 + 0.5 * m.d_mean), m.u_star * std::sqrt(1 - 0.4 * 37.5 / 40), 1e-6 * m.u_star);
+  EXPECT_NEAR(w.u_tau(h0 + 0.5 * m.d_mean), m.u_star * std::sqrt(1 - 0.4 * 37.5 / 40),
+              1e-6 * m.u_star);
   // Above the layer: u_tau = u*, so the profile is the log profile shifted down (parallel).
   const double y1 = h0 + 20 * m.d_mean, y2 = h0 + 60 * m.d_mean;
   EXPECT_NEAR(w.u_tau(y1), m.u_star, 1e-12);
@@ -111,8 +112,8 @@ TEST(WindProfile, CellsWhereGrainsCarryNearlyAllStressCountAsBed) {
   const Model m = wind_model();
   const double grid = 0.25 * m.d_mean;
   WindProfile w =
-      profile(m, grid, true, 1e-6);    // T_w << rebuild interval: the profile sees the new stress
-  w.set_bed(1.1 * grid);               // cell 1
+      profile(m, grid, true, 1e-6);  // T_w << rebuild interval: the profile sees the new stress
+  w.set_bed(1.1 * grid);             // cell 1
   const double full = m.rho_a * m.u_star * m.u_star;
   // 1.2 rho_a u*^2 carried by grains in cell 4: nodes 1..4 carry it all, node 5 none. Cells 1..3
   // (tau from their two nodes: 1.2) have u_tau = 0 -> bed; cell 4 (tau 0.6) has u_tau = 0.63 u*.

@@ -13,7 +13,8 @@ using namespace saltation;
 
 namespace {
 
-const std::string kSmallBed = std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/test_small_bed.toml";
+const std::string kSmallBed =
+    std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/test_small_bed.toml";
 
 struct Built {
   Scene scene;
@@ -44,8 +45,10 @@ double max_speed(const World& w) {
 }  // namespace
 
 TEST(World, SameSceneAndSeedGiveBitIdenticalStates) {
-  Built a = build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02"});
-  Built b = build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02"});
+  Built a =
+      build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02"});
+  Built b =
+      build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02"});
   Built c = build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02",
                    "run.seed=8"});
   advance(*a.world, 0.05);
@@ -66,7 +69,8 @@ TEST(World, SettledBedStaysAtRestWithoutTriggerLiftOrPerturbation) {
   const Grains& g = w.grains();
   double moved = 0;
   for (std::size_t i = g.n_fixed; i < g.size(); ++i)
-    moved = std::max(moved, std::hypot(periodic_dx(g.x[i] - start.x[i], b.model.width), g.y[i] - start.y[i]));
+    moved = std::max(
+        moved, std::hypot(periodic_dx(g.x[i] - start.x[i], b.model.width), g.y[i] - start.y[i]));
   EXPECT_LT(moved, 1e-4 * b.model.d_mean) << "the bed crept";
   EXPECT_LT(max_speed(w), 1e-5);
   EXPECT_LT(std::abs(w.flux()) / b.model.q_unit, 1e-7);

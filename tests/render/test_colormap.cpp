@@ -1,12 +1,11 @@
 // The colour maps are the published ones and behave as perceptual maps should.
-#include "render/colormap.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "render/colormap.h"
 #include "render_test_support.h"
 
 namespace saltation::render {

@@ -1,8 +1,6 @@
 // The contact sheet: thumbnails are box-filtered frames, the samples span the whole run however
 // long it gets, and adds out of order and from several threads (the PNG encoders make them)
 // give the sheet in-order adds give.
-#include "render/contact_sheet.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "render/contact_sheet.h"
 #include "render/png_io.h"
 #include "render_test_support.h"
 

@@ -1,7 +1,5 @@
 // The FrameSink writes every frame it is given, in PNG, a manifest and a movie, and loses none
 // when the producer outruns it.
-#include "render/frame_sink.h"
-
 #include <gtest/gtest.h>
 
 #include <array>
@@ -13,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "render/frame_sink.h"
 #include "render/movie_writer.h"
 #include "render/png_io.h"
 #include "render/renderer.h"
@@ -220,8 +219,8 @@ TEST(FrameSink, OneColourRangeForEveryFrameRecordedInTheManifest) {
                      probe.layout().text.back().top;
   const Image frame0 = read_png((out.path() / "frames" / "frame_000000.png").string());
   for (int i = 1; i < kFrames; ++i) {
-    const Image frame = read_png((out.path() / "frames" /
-                                  ("frame_00000" + std::to_string(i) + ".png")).string());
+    const Image frame =
+        read_png((out.path() / "frames" / ("frame_00000" + std::to_string(i) + ".png")).string());
     int differing = 0;
     for (int y = top; y < std::min(bottom + 12, frame.height); ++y)
       for (int x = static_cast<int>(bar.left) - 8; x < frame.width; ++x)

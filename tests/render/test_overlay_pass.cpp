@@ -61,8 +61,8 @@ TEST_P(Layout, TextNeverOverlapsTextAndCurvesStayOutOfIt) {
       EXPECT_FALSE(box.overlaps(layout.text[b]))
           << "text boxes " << a << " [" << box.left << ", " << box.right << "] x [" << box.top
           << ", " << box.bottom << "] and " << b << " [" << layout.text[b].left << ", "
-          << layout.text[b].right << "] x [" << layout.text[b].top << ", "
-          << layout.text[b].bottom << "]";
+          << layout.text[b].right << "] x [" << layout.text[b].top << ", " << layout.text[b].bottom
+          << "]";
   }
   // Text is grey, even over the translucent header band and its halo; a tinted pixel inside a
   // text box could only be a curve crossing it.
@@ -125,7 +125,7 @@ namespace {
 TEST(ProfileAverage, IsAnExponentialMeanOverItsTimeAndStartsOverOnASeek) {
   ProfileAverage average(0.05);
   average.add(1.0, {1.0f, 2.0f, NAN});
-  EXPECT_EQ(average.values()[0], 1.0f);  // the first frame as it is
+  EXPECT_EQ(average.values()[0], 1.0f);          // the first frame as it is
   EXPECT_TRUE(std::isnan(average.values()[2]));  // a gap stays a gap
   // One averaging time later, e^-1 of the old value remains.
   average.add(1.05, {3.0f, NAN, 4.0f});

@@ -137,7 +137,7 @@ TEST(Renderer, GrainAcrossThePeriodicBoundaryShowsOnBothSides) {
 }
 
 TEST(Renderer, ViewWiderThanTheBoxShowsItsCopiesFadedAndItsEdges) {
-  LoneGrain scene;  // a 40 D box
+  LoneGrain scene;            // a 40 D box
   scene.render.view_x = -40;  // three boxes side by side: a copy, the box, a copy
   scene.render.view_width = 120;
   Renderer renderer(scene.render);

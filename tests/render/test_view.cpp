@@ -1,7 +1,5 @@
 // The camera: the default view fits the scene at any aspect, and the default movie's slow
 // motion lets a viewer follow a hop.
-#include "render/view.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +11,7 @@
 #include "core/run.h"
 #include "core/scene.h"
 #include "core/sink.h"
+#include "render/view.h"
 #include "render_test_support.h"
 
 namespace saltation::render {
@@ -27,7 +26,7 @@ TEST(View, WideBoxInA16By9FrameFillsTheHeightAndShowsPartOfTheWidth) {
   render.width = 1920;
   render.height = 1080;
   const View view(render, s);
-  EXPECT_NEAR(view.py(0), 1080, 1e-6);  // the floor at the bottom edge
+  EXPECT_NEAR(view.py(0), 1080, 1e-6);      // the floor at the bottom edge
   EXPECT_NEAR(view.py(s.height), 0, 1e-6);  // the top wall at the top edge: nothing blank
   EXPECT_NEAR(view.left(), 0, 1e-12);
   EXPECT_NEAR(view.right(), s.height * 1920.0 / 1080, 1e-9);  // 133 of the 250 D
@@ -67,7 +66,8 @@ TEST(View, DefaultMovieSlowMotionLetsAViewerFollowAHop) {
   ASSERT_GE(scene.render.fps / scene.render.playback_fps, 10) << "no slow motion by default";
   testing::ScratchDir out("slow_motion_run");
   // The test beds cache of the core tests: the bed is settled once per machine.
-  saltation::Run run(scene, {(std::filesystem::temp_directory_path() / "saltation-test-beds").string()});
+  saltation::Run run(scene,
+                     {(std::filesystem::temp_directory_path() / "saltation-test-beds").string()});
   Keep keep;
   run.execute(out.str(), {&keep});
   ASSERT_GT(keep.snapshots.size(), 100u);

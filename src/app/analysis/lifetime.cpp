@@ -63,7 +63,9 @@ Survival survival(const std::vector<Observation>& lifetimes, double resolution) 
   } else {
     s.tau = big_t / d;
     const double l_max = -d * std::log(s.tau) - d;
-    auto excess = [&](double tau) { return 2 * (l_max + d * std::log(tau) + big_t / tau) - kChi2One95; };
+    auto excess = [&](double tau) {
+      return 2 * (l_max + d * std::log(tau) + big_t / tau) - kChi2One95;
+    };
     // excess is 0 - 3.84 < 0 at tau_hat and grows on each side: bisect in log tau.
     auto solve = [&](double inside, double outside) {
       for (int k = 0; k < 200; ++k) {
@@ -117,7 +119,8 @@ LifetimeLawFit fit_lifetime_law(const std::vector<ThetaLifetimes>& data, double 
   auto profile = [&](double tc, double p, double* t0_out) {
     double sum_t_over_g = 0, sum_log_g = 0;
     for (const ThetaLifetimes& d : data) {
-      if (d.theta >= tc) continue;  // tau = inf: censored runs add 0 (no death here: tc > top_death)
+      if (d.theta >= tc)
+        continue;  // tau = inf: censored runs add 0 (no death here: tc > top_death)
       const double log_g = p * std::log(d.theta / (tc - d.theta)), inv_g = std::exp(-log_g);
       for (const Observation& o : d.lifetimes) {
         sum_t_over_g += std::max(o.time, resolution) * inv_g;

@@ -29,9 +29,9 @@ struct LiveWindow {
 
 /// One run.
 struct RunLifetime {
-  double lifetime = std::numeric_limits<double>::quiet_NaN();  // s after t_target until the flux
-                                     // stopped (0 when it stopped before); censored: t_end - t_target
-  bool censored = false;             // the run ended before its flux stopped
+  // s after t_target until the flux stopped (0 when it stopped before); censored: t_end - t_target
+  double lifetime = std::numeric_limits<double>::quiet_NaN();
+  bool censored = false;  // the run ended before its flux stopped
   double live_q = std::numeric_limits<double>::quiet_NaN();      // mean q~ in the live window
   double live_error = std::numeric_limits<double>::quiet_NaN();  // its block-averaged error
   double live_seconds = 0;                                       // length of the live window
@@ -60,7 +60,7 @@ struct Observation {
 ///    when it stays above: the median is beyond the longest time observed, `longest`).
 struct Survival {
   int runs = 0, deaths = 0;
-  double exposure = 0;  // s
+  double exposure = 0;                                    // s
   double tau = std::numeric_limits<double>::quiet_NaN();  // inf when no run died
   double tau_lo = std::numeric_limits<double>::quiet_NaN();
   double tau_hi = std::numeric_limits<double>::quiet_NaN();  // inf when not bounded
@@ -91,8 +91,7 @@ struct ThetaLifetimes {
   double theta = 0;
   std::vector<Observation> lifetimes;
 };
-LifetimeLawFit fit_lifetime_law(const std::vector<ThetaLifetimes>& data,
-                                double resolution = 0.01);
+LifetimeLawFit fit_lifetime_law(const std::vector<ThetaLifetimes>& data, double resolution = 0.01);
 
 /// The live flux of several runs pooled: the mean weighted by each run's live seconds; its error
 /// is the larger of the propagated block errors and the weighted scatter between the runs (two
@@ -100,8 +99,8 @@ LifetimeLawFit fit_lifetime_law(const std::vector<ThetaLifetimes>& data,
 struct PooledFlux {
   double mean = std::numeric_limits<double>::quiet_NaN();
   double error = std::numeric_limits<double>::quiet_NaN();
-  int runs = 0;          // runs with a live window
-  double seconds = 0;    // their live seconds
+  int runs = 0;                                                // runs with a live window
+  double seconds = 0;                                          // their live seconds
   double airborne = std::numeric_limits<double>::quiet_NaN();  // weighted mean airborne
 };
 PooledFlux pool_live(const std::vector<RunLifetime>& runs);

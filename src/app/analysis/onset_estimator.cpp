@@ -10,8 +10,8 @@
 namespace saltation::sweep {
 
 namespace {
-constexpr double kSigmas = 2;        // significance of a verdict
-constexpr double kFitSpan = 2;       // the line reads the living theta up to 2 theta_alive
+constexpr double kSigmas = 2;   // significance of a verdict
+constexpr double kFitSpan = 2;  // the line reads the living theta up to 2 theta_alive
 constexpr int kMinPoints = 3;
 // s after the target a run must live to give a live flux with an error bar (LiveWindow: skip
 // 0.5 + two blocks of 0.5 + tail 0.5).
@@ -86,13 +86,14 @@ LiveOnset live_onset(std::vector<LivePoint> points) {
   const Eigen::Vector2d g0(-1 / c(1), c(0) / (c(1) * c(1)));
   o.theta_zero_error = std::sqrt(g0.dot(cov * g0));
   if (!std::isfinite(o.theta_dead)) {
-    o.message = "no theta below the living ones without a live run: the grid does not reach below "
-                "the onset";
+    o.message =
+        "no theta below the living ones without a live run: the grid does not reach below "
+        "the onset";
     return o;
   }
   const LivePoint& lowest = points[first];
-  o.one_grain = std::isfinite(lowest.airborne) && lowest.airborne > 0 ? lowest.q / lowest.airborne
-                                                                      : kNaN;
+  o.one_grain =
+      std::isfinite(lowest.airborne) && lowest.airborne > 0 ? lowest.q / lowest.airborne : kNaN;
   const Eigen::Vector2d gd(1, o.theta_dead);
   o.q_dead = c(0) + c(1) * o.theta_dead;
   o.q_dead_error = std::sqrt(gd.dot(cov * gd));
@@ -103,8 +104,9 @@ LiveOnset live_onset(std::vector<LivePoint> points) {
   o.q_stop = c(0) + c(1) * mid;
   o.q_stop_error = std::sqrt(gm.dot(cov * gm) + spread * spread);
   o.grid_spread = spread;
-  o.verdict = (o.theta_zero - o.theta_alive) / o.theta_zero_error >= kSigmas ? OnsetVerdict::kMisfit
-                                                                            : OnsetVerdict::kMeasured;
+  o.verdict = (o.theta_zero - o.theta_alive) / o.theta_zero_error >= kSigmas
+                  ? OnsetVerdict::kMisfit
+                  : OnsetVerdict::kMeasured;
   return o;
 }
 
@@ -220,8 +222,8 @@ FiniteSizeOnset finite_size_onset(const std::vector<BoxOnset>& boxes) {
   const double kDelta = 4, kFits = 0.01;
   if (f.continuous_chi2 + kDelta <= f.jump_chi2 && chi2_probability(f.continuous_chi2, dof) > kFits)
     f.verdict = FiniteSizeVerdict::kContinuous;
-  else if (f.jump_chi2 + kDelta <= f.continuous_chi2 && chi2_probability(f.jump_chi2, dof) > kFits &&
-           f.jump_c >= 3 * f.jump_sigma)
+  else if (f.jump_chi2 + kDelta <= f.continuous_chi2 &&
+           chi2_probability(f.jump_chi2, dof) > kFits && f.jump_c >= 3 * f.jump_sigma)
     f.verdict = FiniteSizeVerdict::kJump;
   else
     f.message = "neither law is preferred by a chi2 difference of 4 while fitting";
@@ -255,7 +257,8 @@ nlohmann::json finite_size_json(const FiniteSizeOnset& f) {
       {"c", f.continuous_c}, {"uncertainty", f.continuous_c_error}, {"chi2", f.continuous_chi2}};
   j["method"] =
       "q~_stop of each box (the live-flux line at the middle of the onset bracket, with the "
-      "bracket's spread in its error) fitted by q~ = c (jump: the same flux per width) and by q~ = c w0 / w (continuous: the "
+      "bracket's spread in its error) fitted by q~ = c (jump: the same flux per width) and by q~ = "
+      "c w0 / w (continuous: the "
       "same number of grains); the verdict names a law whose chi2 is lower by 4 or more and "
       "whose chi2 probability is above 1% (a jump also needs c >= 3 sigma with the grid's spread "
       "counted once)";

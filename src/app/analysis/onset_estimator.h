@@ -1,17 +1,17 @@
 // Is there a jump at the onset? An estimator that reads only where there are data.
 //
 // Input: per theta of one branch (runs started from established saltation), the live flux (q~
-// while saltation lived, app/analysis/lifetime.h) and how many runs lived long enough to give one. The
-// onset lies between theta_dead, the highest theta below the living ones at which no run lived,
+// while saltation lived, app/analysis/lifetime.h) and how many runs lived long enough to give one.
+// The onset lies between theta_dead, the highest theta below the living ones at which no run lived,
 // and theta_alive, the lowest theta of the block at the top of the grid where every theta had a
-// living run (one lucky run below a theta where all died does not move it); "lived" means a live flux with an error
-// bar (two blocks of 0.5 s: 2 s after the target, with the skip and the tail), "no run lived"
-// that the lifetimes are surely short: the upper end of the 95% interval of the exponential
-// lifetime is below those 2 s. A theta that is neither (a few runs, each dying after 1-3 s)
-// widens the bracket instead of deciding it by the chance of 4 seeds. A straight line q~ = a (theta - theta_0) is
-// fitted to the live flux of the lowest living theta (up to 2 theta_alive, at least 3 of them);
-// theta_0 is where the flux of the living state extrapolates to zero.
-// In a box wide enough that chance plays no part:
+// living run (one lucky run below a theta where all died does not move it); "lived" means a live
+// flux with an error bar (two blocks of 0.5 s: 2 s after the target, with the skip and the tail),
+// "no run lived" that the lifetimes are surely short: the upper end of the 95% interval of the
+// exponential lifetime is below those 2 s. A theta that is neither (a few runs, each dying after
+// 1-3 s) widens the bracket instead of deciding it by the chance of 4 seeds. A straight line q~ = a
+// (theta - theta_0) is fitted to the live flux of the lowest living theta (up to 2 theta_alive, at
+// least 3 of them); theta_0 is where the flux of the living state extrapolates to zero. In a box
+// wide enough that chance plays no part:
 //  - Continuous onset: the flux falls to 0 where saltation stops, so theta_0 lies in the bracket
 //    [theta_dead, theta_alive] (within its error).
 //  - Jump: saltation stops while its flux is still finite, so theta_0 lies below theta_dead. The
@@ -43,13 +43,13 @@ namespace saltation::sweep {
 /// The live flux at one theta.
 struct LivePoint {
   double theta = 0;
-  double q = std::numeric_limits<double>::quiet_NaN();      // pooled live flux
-  double error = std::numeric_limits<double>::quiet_NaN();  // its 1-sigma error
+  double q = std::numeric_limits<double>::quiet_NaN();         // pooled live flux
+  double error = std::numeric_limits<double>::quiet_NaN();     // its 1-sigma error
   double airborne = std::numeric_limits<double>::quiet_NaN();  // mean grains above h0 then
-  double tau_hi = std::numeric_limits<double>::quiet_NaN();  // upper end of the 95% lifetime
-                                                             // interval (inf: not bounded)
-  int live_runs = 0;                                        // runs that gave a live flux
-  int runs = 0;                                             // valid runs
+  double tau_hi = std::numeric_limits<double>::quiet_NaN();    // upper end of the 95% lifetime
+                                                               // interval (inf: not bounded)
+  int live_runs = 0;                                           // runs that gave a live flux
+  int runs = 0;                                                // valid runs
 };
 
 enum class OnsetVerdict { kCannotTell, kMeasured, kMisfit };
@@ -104,7 +104,8 @@ struct FiniteSizeOnset {
   FiniteSizeVerdict verdict = FiniteSizeVerdict::kCannotTell;
   std::string message;
   int boxes = 0;
-  double jump_c = std::numeric_limits<double>::quiet_NaN(), jump_c_error = jump_c, jump_chi2 = jump_c;
+  double jump_c = std::numeric_limits<double>::quiet_NaN(), jump_c_error = jump_c,
+         jump_chi2 = jump_c;
   double continuous_c = jump_c, continuous_c_error = jump_c, continuous_chi2 = jump_c;
   double jump_bound = jump_c;
   double jump_sigma = jump_c;  // sigma of c with the grid's spread

@@ -32,8 +32,9 @@ namespace {
 void print_progress(const Progress& p) {
   const double rate = p.wall > 0 ? p.t / p.wall : 0;
   const double left = rate > 0 ? (p.duration - p.t) / rate : 0;
-  std::fprintf(stderr, "\r  t = %7.3f / %.3f s  q~ = %.4f  airborne %4d  %.3g sim-s/s  eta %5.0f s ",
-               p.t, p.duration, p.q_tilde, p.airborne, rate, left);
+  std::fprintf(stderr,
+               "\r  t = %7.3f / %.3f s  q~ = %.4f  airborne %4d  %.3g sim-s/s  eta %5.0f s ", p.t,
+               p.duration, p.q_tilde, p.airborne, rate, left);
   std::fflush(stderr);
 }
 
@@ -49,7 +50,8 @@ struct RunArgs {
   // Render shortcuts (each is the same as a --set render.KEY=VALUE).
   std::optional<double> fps;
   std::string size, color_by, movie;
-  std::string trajectory;  // --trajectory FILE: grain states at render.fps (src/app/replay/trajectory.h)
+  std::string
+      trajectory;  // --trajectory FILE: grain states at render.fps (src/app/replay/trajectory.h)
 };
 
 // An empty path (--out "$UNSET") would quietly mean the default folder, or the working directory.
@@ -81,7 +83,9 @@ int run_command(const RunArgs& a) {
   if (!a.size.empty()) {
     const auto x = a.size.find('x');
     if (x == std::string::npos) {
-      std::fprintf(stderr, "saltation: --size: expected WIDTHxHEIGHT in pixels, e.g. 1920x576 (got %s)\n", a.size.c_str());
+      std::fprintf(stderr,
+                   "saltation: --size: expected WIDTHxHEIGHT in pixels, e.g. 1920x576 (got %s)\n",
+                   a.size.c_str());
       return kExitBadInput;
     }
     sets.push_back("render.width=" + a.size.substr(0, x));
@@ -99,7 +103,9 @@ int run_command(const RunArgs& a) {
       scene.render.movie = scene.name + ".mp4";
     RunOptions opt;
     opt.bed_cache = a.no_bed_cache ? "" : a.bed_cache;
-    if (!a.quiet) std::fprintf(stderr, "saltation: preparing %s (bed of %d grains)\n", scene.name.c_str(), scene.grains.count);
+    if (!a.quiet)
+      std::fprintf(stderr, "saltation: preparing %s (bed of %d grains)\n", scene.name.c_str(),
+                   scene.grains.count);
     // Ctrl-C, SIGTERM or SIGHUP end the run where it is, with its outputs so far; a second one
     // leaves at once.
     term::install_signal_handlers();
@@ -123,20 +129,26 @@ int run_command(const RunArgs& a) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) {
-    std::fprintf(stderr, "saltation: cannot create output folder %s: %s\n", out.c_str(), ec.message().c_str());
+    std::fprintf(stderr, "saltation: cannot create output folder %s: %s\n", out.c_str(),
+                 ec.message().c_str());
     return kExitBadInput;
   }
   const Model& m = run->model();
   if (!a.quiet) {
     std::string effects;
     for (const auto& e : run->world().effects()) effects += (effects.empty() ? "" : ", ") + e;
-    const char* bed = scene.grains.count == 0 ? "no generated" : run->bed().from_cache ? "cached" : "newly settled";
-    std::fprintf(stderr, "saltation: %s: N = %zu mobile + %zu floor grains, dt = %.3g s (t_c/%.0f), %s bed\n",
-                 scene.name.c_str(), run->world().grains().mobile(), run->world().grains().n_fixed, m.dt,
-                 m.t_contact / m.dt, bed);
+    const char* bed = scene.grains.count == 0 ? "no generated"
+                      : run->bed().from_cache ? "cached"
+                                              : "newly settled";
+    std::fprintf(
+        stderr,
+        "saltation: %s: N = %zu mobile + %zu floor grains, dt = %.3g s (t_c/%.0f), %s bed\n",
+        scene.name.c_str(), run->world().grains().mobile(), run->world().grains().n_fixed, m.dt,
+        m.t_contact / m.dt, bed);
     if (m.wind_on) std::fprintf(stderr, "  wind: theta = %.4g, u* = %.4g m/s\n", m.theta, m.u_star);
     std::fprintf(stderr, "  effects: %s\n", effects.c_str());
-    for (const auto& w : run->warnings()) std::fprintf(stderr, "saltation: warning: %s\n", w.c_str());
+    for (const auto& w : run->warnings())
+      std::fprintf(stderr, "saltation: warning: %s\n", w.c_str());
   }
   std::vector<std::unique_ptr<SnapshotSink>> sinks;
   if (scene.render.enabled) {
@@ -168,7 +180,8 @@ int run_command(const RunArgs& a) {
   const bool tty = isatty(STDERR_FILENO) && !a.quiet;
   nlohmann::json summary;
   try {
-    summary = run->execute(out.string(), raw, tty ? print_progress : std::function<void(const Progress&)>{});
+    summary = run->execute(out.string(), raw,
+                           tty ? print_progress : std::function<void(const Progress&)>{});
   } catch (const std::exception& e) {
     if (tty) std::fputc('\n', stderr);
     std::fprintf(stderr, "saltation: %s\n", e.what());
@@ -226,27 +239,39 @@ int run_command(const RunArgs& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"saltation: grain-by-grain simulation of wind-blown sand (Carneiro, Paehtz & Herrmann, PRL 2011)"};
+  CLI::App app{
+      "saltation: grain-by-grain simulation of wind-blown sand (Carneiro, Paehtz & Herrmann, PRL "
+      "2011)"};
   app.set_version_flag("--version", std::string("saltation ") + SALTATION_VERSION);
   app.require_subcommand(1);
 
   RunArgs ra;
   CLI::App* run = app.add_subcommand("run", "Simulate a scene and write its outputs");
-  run->add_option("scene", ra.scene, "Scene file (TOML), e.g. assets/scenes/onset.toml")->required();
-  run->add_option("--set", ra.sets, "Override a scene key, e.g. --set wind.shields=0.05 (repeatable)");
+  run->add_option("scene", ra.scene, "Scene file (TOML), e.g. assets/scenes/onset.toml")
+      ->required();
+  run->add_option("--set", ra.sets,
+                  "Override a scene key, e.g. --set wind.shields=0.05 (repeatable)");
   run->add_option("--out", ra.out, "Output folder (default: out/<scene name>/)");
-  run->add_option("--bed-cache", ra.bed_cache, "Folder of settled beds to reuse (default: $SALTATION_BED_CACHE or ~/.cache/saltation/beds)");
+  run->add_option(
+      "--bed-cache", ra.bed_cache,
+      "Folder of settled beds to reuse (default: $SALTATION_BED_CACHE or ~/.cache/saltation/beds)");
   run->add_flag("--no-bed-cache", ra.no_bed_cache, "Settle the bed anew and keep no copy");
-  run->add_flag("--frames", ra.frames, "Render frames even if the scene has no [render] table; without a movie named "
-                 "(render.movie) also make <scene name>.mp4 in the output folder (needs ffmpeg "
-                 "on PATH)");
-  run->add_flag("--no-render", ra.no_render, "Do not render, even if the scene has a [render] table");
+  run->add_flag("--frames", ra.frames,
+                "Render frames even if the scene has no [render] table; without a movie named "
+                "(render.movie) also make <scene name>.mp4 in the output folder (needs ffmpeg "
+                "on PATH)");
+  run->add_flag("--no-render", ra.no_render,
+                "Do not render, even if the scene has a [render] table");
   run->add_flag("-q,--quiet", ra.quiet, "Print only errors");
   run->add_option("--fps", ra.fps, "Frames per simulated second (render.fps)");
-  run->add_option("--size", ra.size, "Frame size WIDTHxHEIGHT in pixels (render.width, render.height)");
+  run->add_option("--size", ra.size,
+                  "Frame size WIDTHxHEIGHT in pixels (render.width, render.height)");
   run->add_option("--color-by", ra.color_by, "speed, vx, vy or height (render.color_by)");
-  run->add_option("--movie", ra.movie, "Movie file name in the output folder, .mp4 or .gif (render.movie)");
-  run->add_option("--trajectory", ra.trajectory, "Record the grain states at render.fps into this file (for saltation render/export)");
+  run->add_option("--movie", ra.movie,
+                  "Movie file name in the output folder, .mp4 or .gif (render.movie)");
+  run->add_option(
+      "--trajectory", ra.trajectory,
+      "Record the grain states at render.fps into this file (for saltation render/export)");
 
   StudyOptions sa;
   bool study_no_bed_cache = false;
@@ -254,13 +279,16 @@ int main(int argc, char** argv) {
   CLI::App* study = app.add_subcommand("study", "Studies of the numerics");
   study->require_subcommand(1);
   CLI::App* accuracy = study->add_subcommand(
-      "accuracy", "What accuracy costs: a grid over dt, stiffness, wind update, T_w, skin and grid; "
-                  "writes accuracy.csv, accuracy.md and accuracy.png");
+      "accuracy",
+      "What accuracy costs: a grid over dt, stiffness, wind update, T_w, skin and grid; "
+      "writes accuracy.csv, accuracy.md and accuracy.png");
   accuracy->add_flag("--reduced", sa.reduced, "CI-sized grid and runs (a few minutes)");
-  accuracy->add_option("--out", sa.out_dir,
-                       "Output folder (default: out/study; --out docs replaces the committed study)");
+  accuracy->add_option(
+      "--out", sa.out_dir,
+      "Output folder (default: out/study; --out docs replaces the committed study)");
   accuracy->add_option("--jobs", sa.jobs, "Points run in parallel (default: the number of cores)");
-  accuracy->add_option("--scene", sa.scene, "Scene of the flux runs (default: assets/scenes/onset.toml)");
+  accuracy->add_option("--scene", sa.scene,
+                       "Scene of the flux runs (default: assets/scenes/onset.toml)");
   accuracy->add_option("--bed-cache", sa.bed_cache, "Folder of settled beds to reuse");
   accuracy->add_flag("--no-bed-cache", study_no_bed_cache, "Settle every bed anew");
   accuracy->add_flag("-q,--quiet", sa.quiet, "Print only errors");

@@ -578,9 +578,9 @@ class Session {
 #ifdef SALTATION_HAVE_RENDER
   struct Recording {
     int number = 0;
-    fs::path dir;                                 // DIR/recording_N
-    std::string ffmpeg, movie_path;               // "" when ffmpeg is not on PATH
-    std::unique_ptr<render::MovieWriter> movie;   // started at the first frame
+    fs::path dir;                                // DIR/recording_N
+    std::string ffmpeg, movie_path;              // "" when ffmpeg is not on PATH
+    std::unique_ptr<render::MovieWriter> movie;  // started at the first frame
     std::string movie_error;
     long frames = 0;
     double t_start = 0, t_end = 0;
@@ -640,8 +640,9 @@ class Session {
         {"height", view_.height},
         {"fps", 1 / frame_dt_},
         {"playback_fps", scene_.render.playback_fps},
-        {"movie", movie_written ? nlohmann::ordered_json(fs::path(r->movie_path).filename().string())
-                                : nlohmann::ordered_json()},
+        {"movie", movie_written
+                      ? nlohmann::ordered_json(fs::path(r->movie_path).filename().string())
+                      : nlohmann::ordered_json()},
         {"movie_written", movie_written},
         {"frames", r->manifest}};
     std::ofstream(r->dir / "frames" / "manifest.json") << manifest.dump(2) << "\n";
@@ -653,8 +654,8 @@ class Session {
                            {"movie_status", movie_note}});
     frames_recorded_ += r->frames;
     std::string report = "recording " + std::to_string(r->number) + ": " +
-                         std::to_string(r->frames) + " frames in " +
-                         (r->dir / "frames").string() + "/, " + movie_note;
+                         std::to_string(r->frames) + " frames in " + (r->dir / "frames").string() +
+                         "/, " + movie_note;
     recording_reports_.push_back(report);
     return report;
   }
@@ -730,8 +731,8 @@ class Session {
   SessionFrames frames_{*this};
   double frame_dt_ = 1.0 / 30;
   double lift_on_ = kLiftOn, perturb_on_ = kPerturbOn;
-  long frames_recorded_ = 0;      // by the recordings that have stopped
-  int recordings_started_ = 0;    // the last recording_N used
+  long frames_recorded_ = 0;    // by the recordings that have stopped
+  int recordings_started_ = 0;  // the last recording_N used
   json recordings_ = json::array();
   std::vector<std::string> recording_reports_;
   bool color_locked_ = true;
@@ -854,7 +855,9 @@ std::vector<std::string> help_lines(double frame_dt, std::optional<bool> color_l
           " s) while paused",
       "c               colour by: speed, vx, vy, height",
       std::string("k               colour range: locked (one for the run) / per frame") +
-          (!color_locked ? "" : *color_locked ? "; now locked" : "; now per frame"),
+          (!color_locked   ? ""
+           : *color_locked ? "; now locked"
+                           : "; now per frame"),
       "o               overlays: none, wind, wind+h0, conc., momentum, all",
       "z Z 0           zoom in, zoom out, whole domain",
       "Left Right [ ]  pan sideways (zoomed in)",

@@ -447,7 +447,7 @@ double draw_header(Canvas& canvas, const Figure& figure, bool draw) {
   }
   if (figure.legend.empty()) return y > 0 ? y + 10 : 0;
   const double lh = canvas.metrics(kLegend).line_height + 8;
-  std::vector<std::vector<const Series*>> rows(1);
+  std::vector<std::vector<const Series*> > rows(1);
   double row_width = 0;
   for (const Series& s : figure.legend) {
     const double w = legend_entry_width(canvas, s) + 26;

@@ -97,8 +97,8 @@ class TrajectoryReader {
   std::uint64_t file_size_ = 0;
   nlohmann::json header_;
   double width_ = 0, height_ = 0, d_mean_ = 0;
-  double u_star_max_ = 0;  // m/s, from the header; 0 in files from before it was recorded
-  std::string frame_;      // the frame being read: tag, lengths, payload
+  double u_star_max_ = 0;       // m/s, from the header; 0 in files from before it was recorded
+  std::string frame_;           // the frame being read: tag, lengths, payload
   std::uint64_t frame_at_ = 0;  // its offset in the file
   long frames_read_ = 0;        // frames read (and checked) so far
   long frames_ = 0;             // whole frames in the file

@@ -44,8 +44,10 @@ namespace fs = std::filesystem;
 constexpr double kFluxTolerance = 0.03;  // the standard preset: flux within 3% of the reference
 
 // Whether a point's saturated flux is shown to be within kFluxTolerance of the reference.
-bool within_tolerance_of(double diff, double err) { return std::abs(diff) + err <= kFluxTolerance; }
-constexpr double kLayer = 30;            // D_mean above h0: the layer of the wind-profile error
+bool within_tolerance_of(double diff, double err) {
+  return std::abs(diff) + err <= kFluxTolerance;
+}
+constexpr double kLayer = 30;  // D_mean above h0: the layer of the wind-profile error
 
 std::string num(double v) {
   return format("%.17g", v);
@@ -77,18 +79,41 @@ std::vector<Axis> axes() {
   auto fr = [](int n) { return Value{num(1.0 / n), "1/" + std::to_string(n)}; };
   auto v = [](const std::string& s) { return Value{s, s}; };
   return {
-      {"dt_fraction", "run.dt_fraction", "dt/t_c", {fr(10), fr(14), fr(20), fr(30), fr(50)}, {fr(10)}},
-      {"stiffness", "contact.stiffness", "stiffness k_hat (physics)",
-       {v("1e4"), v("3e4"), v("1e5"), v("3e5"), v("1e6")}, {v("3e4")}},
-      {"update_interval", "wind.update_interval", "wind update interval (steps)",
-       {v("1"), v("3"), v("10"), v("30"), v("100")}, {v("30")}},
-      {"relaxation", "wind.relaxation", "feedback relaxation T_w (s)",
-       {v("3e-4"), v("1e-3"), v("3e-3"), v("1e-2")}, {v("3e-3")}},
-      {"skin", "run.skin", "neighbour skin (D)", {v("0.1"), v("0.3"), v("0.6"), v("1")}, {v("0.6")}},
-      {"grid", "wind.grid", "profile grid (D)", {v("0.125"), v("0.25"), v("0.5"), v("1")},
+      {"dt_fraction",
+       "run.dt_fraction",
+       "dt/t_c",
+       {fr(10), fr(14), fr(20), fr(30), fr(50)},
+       {fr(10)}},
+      {"stiffness",
+       "contact.stiffness",
+       "stiffness k_hat (physics)",
+       {v("1e4"), v("3e4"), v("1e5"), v("3e5"), v("1e6")},
+       {v("3e4")}},
+      {"update_interval",
+       "wind.update_interval",
+       "wind update interval (steps)",
+       {v("1"), v("3"), v("10"), v("30"), v("100")},
+       {v("30")}},
+      {"relaxation",
+       "wind.relaxation",
+       "feedback relaxation T_w (s)",
+       {v("3e-4"), v("1e-3"), v("3e-3"), v("1e-2")},
+       {v("3e-3")}},
+      {"skin",
+       "run.skin",
+       "neighbour skin (D)",
+       {v("0.1"), v("0.3"), v("0.6"), v("1")},
+       {v("0.6")}},
+      {"grid",
+       "wind.grid",
+       "profile grid (D)",
+       {v("0.125"), v("0.25"), v("0.5"), v("1")},
        {v("0.5")}},
-      {"dilute_steps", "run.dilute_steps", "dilute phase (steps to half the skin; 0 = off)",
-       {v("0"), v("10"), v("25"), v("50")}, {v("0")}},
+      {"dilute_steps",
+       "run.dilute_steps",
+       "dilute phase (steps to half the skin; 0 = off)",
+       {v("0"), v("10"), v("25"), v("50")},
+       {v("0")}},
       {"preset", "run.preset", "presets", {v("draft")}, {v("draft")}},
   };
 }
@@ -100,8 +125,8 @@ struct Knobs {
   std::string preset;
 
   static Knobs of(const Scene& s) {
-    return {s.run.dt_fraction, s.contact.stiffness, s.wind.relaxation, s.run.skin, s.wind.grid,
-            s.wind.update_interval, s.run.dilute_steps, s.run.preset};
+    return {s.run.dt_fraction, s.contact.stiffness,    s.wind.relaxation,  s.run.skin,
+            s.wind.grid,       s.wind.update_interval, s.run.dilute_steps, s.run.preset};
   }
   bool same_numerics(const Knobs& o) const {
     return dt_fraction == o.dt_fraction && stiffness == o.stiffness && relaxation == o.relaxation &&
@@ -109,12 +134,14 @@ struct Knobs {
            dilute_steps == o.dilute_steps;
   }
   // What the collision and gas checks depend on.
-  std::string contact_key() const { return num(dt_fraction) + "|" + num(stiffness) + "|" + num(skin); }
+  std::string contact_key() const {
+    return num(dt_fraction) + "|" + num(stiffness) + "|" + num(skin);
+  }
 };
 
 struct Point {
-  std::string knob, label;           // "default", "reference", or an axis knob and its value
-  std::vector<std::string> sets;     // overrides of the point
+  std::string knob, label;        // "default", "reference", or an axis knob and its value
+  std::vector<std::string> sets;  // overrides of the point
   Knobs knobs;
   std::vector<std::uint64_t> seeds;  // flux runs
   double estimate = 0;               // relative cost, to start the long runs first
@@ -178,7 +205,9 @@ std::vector<Point> make_points(const Plan& plan, const std::string& scene) {
     p.estimate = plan.duration * static_cast<double>(seeds.size()) *
                  (def.dt_fraction / p.knobs.dt_fraction) *
                  std::sqrt(p.knobs.stiffness / def.stiffness) *
-                 (p.knobs.update_interval <= 1 ? 1.5 : p.knobs.update_interval <= 3 ? 1.15 : 1.0);
+                 (p.knobs.update_interval <= 1   ? 1.5
+                  : p.knobs.update_interval <= 3 ? 1.15
+                                                 : 1.0);
     points.push_back(std::move(p));
   };
   add("default", "default", {}, plan.seeds);
@@ -202,13 +231,13 @@ struct FluxRun {
   std::uint64_t seed = 0;
   bool failed = false;
   std::string error;
-  double q = NAN, q_err = NAN;     // saturated q~ and its block-averaged error
-  std::vector<double> series;      // q~ of every time-series row (for bit-identity)
-  std::vector<double> u;           // time-averaged wind per profile bin (m/s)
+  double q = NAN, q_err = NAN;  // saturated q~ and its block-averaged error
+  std::vector<double> series;   // q~ of every time-series row (for bit-identity)
+  std::vector<double> u;        // time-averaged wind per profile bin (m/s)
   double bin = 0, h0 = 0, u_star = 0, d_mean = 0;
   double cpu = 0, wall = 0, t_end = 0, particle_steps = 0;
   double dt_over_tc = 0, dt = 0;
-  double step_seconds = NAN;       // the fastest timed block after the run, per step
+  double step_seconds = NAN;  // the fastest timed block after the run, per step
   double mobile = 0;
 };
 
@@ -228,17 +257,19 @@ FluxRun flux_run(const std::string& scene_path, const Plan& plan, const Point& p
   r.point = index;
   r.seed = seed;
   try {
-    const Scene scene = load_scene(scene_path, with(with(plan.common, p.sets),
-                                                    {"run.seed=" + std::to_string(seed)}));
+    const Scene scene = load_scene(
+        scene_path, with(with(plan.common, p.sets), {"run.seed=" + std::to_string(seed)}));
     RunOptions opt;
     opt.bed_cache = bed_cache;
     std::unique_ptr<Run> run;
     {
       std::unique_lock<std::mutex> lock;
-      if (!bed_cache.empty()) lock = std::unique_lock<std::mutex>(bed_lock(bed_key(scene, resolve_model(scene))));
+      if (!bed_cache.empty())
+        lock = std::unique_lock<std::mutex>(bed_lock(bed_key(scene, resolve_model(scene))));
       run = std::make_unique<Run>(scene, opt);
     }
-    const fs::path dir = tmp / (p.knob + "-" + std::to_string(index) + "-seed" + std::to_string(seed));
+    const fs::path dir =
+        tmp / (p.knob + "-" + std::to_string(index) + "-seed" + std::to_string(seed));
     fs::create_directories(dir);
     const double cpu0 = thread_cpu_seconds();
     const nlohmann::json summary = run->execute(dir.string());
@@ -262,7 +293,8 @@ FluxRun flux_run(const std::string& scene_path, const Plan& plan, const Point& p
         const double t0 = thread_cpu_seconds();
         for (long k = 0; k < block; ++k) w.step();
         const double s = thread_cpu_seconds() - t0;
-        if (!(s / static_cast<double>(block) >= r.step_seconds)) r.step_seconds = s / static_cast<double>(block);
+        if (!(s / static_cast<double>(block) >= r.step_seconds))
+          r.step_seconds = s / static_cast<double>(block);
       }
       w.check();
     }
@@ -291,15 +323,16 @@ FluxRun flux_run(const std::string& scene_path, const Plan& plan, const Point& p
 // ---------------------------------------------------------------------------------------------
 // Collisions and the undamped gas (the set-ups of tests/core/test_contacts.cpp).
 
-constexpr double kBox = 40;   // D_mean, the collision and gas box
-constexpr int kPhases = 16;   // contact-start phases averaged over
+constexpr double kBox = 40;  // D_mean, the collision and gas box
+constexpr int kPhases = 16;  // contact-start phases averaged over
 
 struct ContactCheck {
   std::string key;
   std::vector<std::string> sets;  // run.dt_fraction, contact.stiffness, run.skin
-  double e_grain = NAN, e_grain_spread = NAN;  // mean over phases of e/e_analytic - 1; max |single - 1|
+  double e_grain = NAN,
+         e_grain_spread = NAN;  // mean over phases of e/e_analytic - 1; max |single - 1|
   double e_wall = NAN, e_wall_spread = NAN;
-  double energy = NAN;                         // worst |dE/E| of the undamped gas
+  double energy = NAN;  // worst |dE/E| of the undamped gas
   double cpu = 0;
   std::string error;
 };
@@ -309,8 +342,8 @@ std::string box_toml(double d) {
          "\n[grains]\ncount = 0\nfloor = \"flat\"\nd_mean = " + num(d) + "\n[trigger]\ncount = 0\n";
 }
 std::string grain_toml(double x, double y, double vx, double vy) {
-  return "[[grain]]\nx = " + num(x) + "\ny = " + num(y) + "\nvx = " + num(vx) + "\nvy = " + num(vy) +
-         "\n";
+  return "[[grain]]\nx = " + num(x) + "\ny = " + num(y) + "\nvx = " + num(vx) +
+         "\nvy = " + num(vy) + "\n";
 }
 
 // One impact: grains 0 and 1 (pair) or grain 0 and the bottom wall; returns the closing speed
@@ -368,8 +401,9 @@ void restitution_check(ContactCheck& c, bool pair) {
 // contact times; the worst relative deviation of kinetic + contact energy.
 void gas_check(ContactCheck& c, double contact_times) {
   const double d = 200e-6;
-  const Scene scene = parse_scene(box_toml(d) + "[contact]\nrestitution = 1\nwall_restitution = 1\n",
-                                  "gas.toml", with({"grains.d_sigma=0"}, c.sets));
+  const Scene scene =
+      parse_scene(box_toml(d) + "[contact]\nrestitution = 1\nwall_restitution = 1\n", "gas.toml",
+                  with({"grains.d_sigma=0"}, c.sets));
   const Model model = resolve_model(scene);
   Grains grains;
   std::mt19937_64 rng(2011);
@@ -440,8 +474,9 @@ Result combine(const Point& p, const std::vector<const FluxRun*>& runs, const Co
   if (t > 0) r.cpu_per_s = cpu / t, r.wall_per_s = wall / t;
   double step = NAN;
   for (const FluxRun* f : runs)
-    if (!(f->step_seconds >= step)) step = f->step_seconds, r.cost = f->step_seconds / f->dt,
-                                         r.speed = f->mobile / f->step_seconds;
+    if (!(f->step_seconds >= step))
+      step = f->step_seconds, r.cost = f->step_seconds / f->dt,
+      r.speed = f->mobile / f->step_seconds;
   if (cpu > 0) r.ps_per_cpu = ps / cpu;
   if (wall > 0) r.ps_per_wall = ps / wall;
   if (c && !c->error.empty()) {
@@ -519,16 +554,18 @@ void write_csv(const fs::path& path, const std::vector<Result>& results) {
     std::string status = r.failed ? r.error : "ok";
     std::replace(status.begin(), status.end(), ',', ';');
     std::replace(status.begin(), status.end(), '\n', ' ');
-    out << r.point->knob << "," << r.point->label << "," << r.runs.size() << "," << num(duration) << ","
-        << num(r.dt_over_tc) << "," << num(k.stiffness) << "," << k.update_interval << ","
-        << num(k.relaxation) << "," << num(k.skin) << "," << num(k.grid) << ","
-        << k.dilute_steps << "," << num(r.q) << ","
-        << num(r.q_err) << "," << num(r.flux_diff) << "," << num(r.flux_diff_err) << ","
-        << num(r.wind_rms) << "," << num(c.e_grain) << "," << num(c.e_grain_spread) << ","
-        << num(c.e_wall) << "," << num(c.e_wall_spread) << "," << num(c.energy) << ","
-        << num(r.cost) << "," << num(r.speed) << "," << num(r.cpu_per_s) << "," << num(r.wall_per_s) << "," << num(r.ps_per_cpu) << ","
-        << num(r.ps_per_wall) << "," << (r.identical < 0 ? "" : r.identical ? "1" : "0") << ","
-        << status << "\n";
+    out << r.point->knob << "," << r.point->label << "," << r.runs.size() << "," << num(duration)
+        << "," << num(r.dt_over_tc) << "," << num(k.stiffness) << "," << k.update_interval << ","
+        << num(k.relaxation) << "," << num(k.skin) << "," << num(k.grid) << "," << k.dilute_steps
+        << "," << num(r.q) << "," << num(r.q_err) << "," << num(r.flux_diff) << ","
+        << num(r.flux_diff_err) << "," << num(r.wind_rms) << "," << num(c.e_grain) << ","
+        << num(c.e_grain_spread) << "," << num(c.e_wall) << "," << num(c.e_wall_spread) << ","
+        << num(c.energy) << "," << num(r.cost) << "," << num(r.speed) << "," << num(r.cpu_per_s)
+        << "," << num(r.wall_per_s) << "," << num(r.ps_per_cpu) << "," << num(r.ps_per_wall) << ","
+        << (r.identical < 0 ? ""
+            : r.identical   ? "1"
+                            : "0")
+        << "," << status << "\n";
   }
 }
 
@@ -694,8 +731,9 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
   fig.width = 1700;
   fig.panel_height = 580;
   fig.columns = 2;
-  for (const std::string knob : {"dt_fraction", "stiffness", "update_interval", "relaxation",
-                                 "skin", "grid", "dilute_steps", "preset", "default", "reference"}) {
+  for (const std::string knob :
+       {"dt_fraction", "stiffness", "update_interval", "relaxation", "skin", "grid", "dilute_steps",
+        "preset", "default", "reference"}) {
     plot::Series s = styled(knob, false);
     s.label = knob == "preset" ? "preset draft" : axis_title(knob);
     if (knob != "default" && knob != "reference" && knob != "preset") s.line_width = 1.5;
@@ -707,10 +745,10 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
   open.marker = plot::Marker::kCircle;
   fig.legend.push_back(open);
   const std::set<std::string> all = {"dt_fraction", "stiffness", "update_interval", "relaxation",
-                                     "skin", "grid", "dilute_steps", "preset", "default",
-                                     "reference"};
-  const std::set<std::string> contact = {"dt_fraction", "stiffness", "skin", "preset", "default",
-                                         "reference"};
+                                     "skin",        "grid",      "dilute_steps",    "preset",
+                                     "default",     "reference"};
+  const std::set<std::string> contact = {"dt_fraction", "stiffness", "skin",
+                                         "preset",      "default",   "reference"};
   const double floor_flux = 1e-4;
   const plot::Guide reference_cost{ref.cost, "cost of the reference"};
 
@@ -796,7 +834,9 @@ std::string points_label(const Point& p, const std::vector<Result>& results) {
 }
 
 // Notes written by hand below this line of an existing accuracy.md are kept when it is rewritten.
-bool within_tolerance(const Result& r) { return within_tolerance_of(r.flux_diff, r.flux_diff_err); }
+bool within_tolerance(const Result& r) {
+  return within_tolerance_of(r.flux_diff, r.flux_diff_err);
+}
 
 constexpr const char* kNotesMarker = "<!-- notes: kept when the study rewrites this file -->";
 
@@ -831,7 +871,8 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
         "profile bins 0-"
      << num(kLayer) << " D above the reference's h0, over u*.\n"
      << "- Restitution: two grains head-on at 1 m/s, and one grain on the bottom wall, each at "
-     << kPhases << " contact-start phases within a step (as tests/core/test_contacts.cpp); "
+     << kPhases
+     << " contact-start phases within a step (as tests/core/test_contacts.cpp); "
         "e/e_analytic - 1 averaged over the phases, and the worst single collision.\n"
      << "- Energy: an undamped, gravity-free gas of 100 equal grains (e = 1) for "
      << num(plan.gas_contact_times) << " contact times; the worst |dE/E|.\n"
@@ -902,7 +943,8 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
   if (!skins.empty()) {
     md << (all_identical
                ? "Every skin run reproduced the default run of the same seed bit for bit (every q~ "
-                 "of the time series, hence the saturated flux, and the profiles; the collision and "
+                 "of the time series, hence the saturated flux, and the profiles; the collision "
+                 "and "
                  "gas checks likewise): the skin is a speed knob only. "
                : "**The skin runs are not bit-identical to the default runs of the same seed** "
                  "(CSV column identical_to_default). The pair list's order follows the cell grid, "
@@ -961,7 +1003,8 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
     if (&r != &ref && !r.failed && r.point->knob != "stiffness" && r.point->knob != "relaxation" &&
         r.point->knob != "preset" && within_tolerance(r))
       ok.push_back(&r);
-  std::sort(ok.begin(), ok.end(), [](const Result* x, const Result* y) { return x->cost < y->cost; });
+  std::sort(ok.begin(), ok.end(),
+            [](const Result* x, const Result* y) { return x->cost < y->cost; });
   for (std::size_t i = 0; i < ok.size(); ++i)
     md << (i ? "; " : " ") << ok[i]->point->knob << " " << value_text(*ok[i]) << " ("
        << format("%.2f", ok[i]->cost) << " s/sim s, " << pct(ok[i]->flux_diff) << " ± "
@@ -1027,7 +1070,8 @@ int run_accuracy_study(const StudyOptions& o) {
   for (std::size_t k = 0; k < run_ids.size(); ++k) {
     const auto [i, seed] = run_ids[k];
     const Point& p = points[i];
-    tasks.push_back({p.estimate / static_cast<double>(p.seeds.size()), [&, k, i = i, seed = seed] {
+    tasks.push_back({p.estimate / static_cast<double>(p.seeds.size()),
+                     [&, k, i = i, seed = seed] {
                        runs[k] = flux_run(o.scene, plan, points[i], i, seed, o.bed_cache, tmp);
                      },
                      p.knob + " " + p.label + " seed " + std::to_string(seed)});
@@ -1040,10 +1084,12 @@ int run_accuracy_study(const StudyOptions& o) {
   std::stable_sort(tasks.begin(), tasks.end(),
                    [](const Task& a, const Task& b) { return a.estimate > b.estimate; });
 
-  const int jobs = o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int jobs =
+      o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (!o.quiet)
-    std::fprintf(stderr, "saltation: study accuracy%s: %zu points, %zu flux runs of %g s, %zu "
-                         "collision/gas checks, %d jobs\n",
+    std::fprintf(stderr,
+                 "saltation: study accuracy%s: %zu points, %zu flux runs of %g s, %zu "
+                 "collision/gas checks, %d jobs\n",
                  o.reduced ? " (reduced)" : "", points.size(), runs.size(), plan.duration,
                  checks.size(), jobs);
   std::atomic<std::size_t> next{0}, done{0};
@@ -1073,7 +1119,8 @@ int run_accuracy_study(const StudyOptions& o) {
   std::vector<Result> results;
   for (std::size_t i = 0; i < points.size(); ++i) {
     std::vector<const FluxRun*> rs;
-    const std::size_t source = points[i].same_as < 0 ? i : static_cast<std::size_t>(points[i].same_as);
+    const std::size_t source =
+        points[i].same_as < 0 ? i : static_cast<std::size_t>(points[i].same_as);
     for (const FluxRun& r : runs)
       if (r.point == source && r.seed != 0) rs.push_back(&r);
     results.push_back(combine(points[i], rs, &checks.at(points[i].knobs.contact_key())));
@@ -1102,15 +1149,17 @@ int run_accuracy_study(const StudyOptions& o) {
   write_csv(out / "accuracy.csv", results);
   write_markdown(out / "accuracy.md", results, plan, o, minutes, jobs);
   try {
-    write_figure(out / "accuracy.png", results, ref, plan, scene_description(plan, o.scene),
-                 "one knob at a time around the default; Pareto front: dashed, ringed; `" +
-                     o.command + "`");
+    write_figure(
+        out / "accuracy.png", results, ref, plan, scene_description(plan, o.scene),
+        "one knob at a time around the default; Pareto front: dashed, ringed; `" + o.command + "`");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation: accuracy.png: %s\n", e.what());
     return kExitFailure;
   }
   if (!o.quiet) {
-    std::fprintf(stderr, "saltation: study done in %.1f min; reference q~ = %.4f +- %.4f, default %+.1f%% +- %.1f%%\n",
+    std::fprintf(stderr,
+                 "saltation: study done in %.1f min; reference q~ = %.4f +- %.4f, default %+.1f%% "
+                 "+- %.1f%%\n",
                  minutes, ref.q, ref.q_err, 100 * def.flux_diff, 100 * def.flux_diff_err);
     std::fprintf(stderr, "saltation: outputs in %s/ (accuracy.csv, accuracy.md, accuracy.png)\n",
                  o.out_dir.c_str());

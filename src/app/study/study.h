@@ -12,12 +12,13 @@
 namespace saltation {
 
 struct StudyOptions {
-  bool reduced = false;           // CI-sized grid and runs
-  std::string out_dir = "out/study";  // where accuracy.{csv,md,png} go (docs/ holds the committed ones)
-  int jobs = 0;                   // points run in parallel (0: the number of cores)
+  bool reduced = false;  // CI-sized grid and runs
+  std::string out_dir =
+      "out/study";  // where accuracy.{csv,md,png} go (docs/ holds the committed ones)
+  int jobs = 0;     // points run in parallel (0: the number of cores)
   std::string scene = "assets/scenes/onset.toml";  // the flux runs' scene
-  std::string bed_cache;          // folder of settled beds ("" = settle every time)
-  std::string command;            // the command as typed, for the report's header
+  std::string bed_cache;  // folder of settled beds ("" = settle every time)
+  std::string command;    // the command as typed, for the report's header
   bool quiet = false;
 };
 

@@ -136,9 +136,9 @@ struct Folder {
   double onset_q = kNaN, onset_q_err = kNaN;
   double sigmas = kNaN;  // q~0 / sigma(q~0)
   std::string verdict;
-  JumpAtOnset jump;      // with theta_c from the runs (retired)
-  LiveOnset live;        // the onset from the live flux (app/analysis/onset_estimator.h)
-  double width = kNaN;   // D_mean, of the compared branch's runs
+  JumpAtOnset jump;              // with theta_c from the runs (retired)
+  LiveOnset live;                // the onset from the live flux (app/analysis/onset_estimator.h)
+  double width = kNaN;           // D_mean, of the compared branch's runs
   std::set<std::string> builds;  // "commit build_type" of its runs
 };
 
@@ -257,7 +257,8 @@ std::vector<Versus> against(const Folder& f, const Folder& first) {
 std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::string& branch) {
   double zoom = 0;
   for (const Folder& f : folders)
-    if (std::isfinite(f.thr.lowest_all_sustained)) zoom = std::max(zoom, f.thr.lowest_all_sustained);
+    if (std::isfinite(f.thr.lowest_all_sustained))
+      zoom = std::max(zoom, f.thr.lowest_all_sustained);
   if (!(zoom > 0)) return std::nullopt;
   zoom *= 2;
   Panel p = compare_panel(folders, branch);
@@ -277,8 +278,9 @@ std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::
     s = std::move(kept);
   }
   p.notes.clear();
-  p.notes.push_back("Per folder: the highest θ with a stopped run, the θ from which every run kept "
-                    "going, and q̃ at the lowest θ with a sustained run:");
+  p.notes.push_back(
+      "Per folder: the highest θ with a stopped run, the θ from which every run kept "
+      "going, and q̃ at the lowest θ with a sustained run:");
   for (const Folder& f : folders) {
     std::string line = f.label + ": stopped up to θ = " + format("%.4g", f.thr.highest_stopped) +
                        ", all kept going from θ = " + format("%.4g", f.thr.lowest_all_sustained);
@@ -336,8 +338,9 @@ std::optional<Panel> live_panel(const std::vector<Folder>& folders) {
     p.series.push_back(line);
   }
   if (!any) return std::nullopt;
-  p.notes.push_back("Open markers at 0: no run lived 2 s at that θ.  Dashed: the line through "
-                    "the lowest living θ, to its zero θ₀.  Error bars: 1 standard error.");
+  p.notes.push_back(
+      "Open markers at 0: no run lived 2 s at that θ.  Dashed: the line through "
+      "the lowest living θ, to its zero θ₀.  Error bars: 1 standard error.");
   return p;
 }
 
@@ -395,8 +398,9 @@ std::optional<Panel> lifetime_panel(const std::vector<Folder>& folders) {
     ++k;
   }
   if (k == 0) return std::nullopt;
-  p.notes.push_back("The θ at which some box's runs died and another's lived.  Open markers: no run "
-                    "died within the cap; the lifetime is above the marker (95%).");
+  p.notes.push_back(
+      "The θ at which some box's runs died and another's lived.  Open markers: no run "
+      "died within the cap; the lifetime is above the marker (95%).");
   return p;
 }
 
@@ -647,10 +651,9 @@ int compare_sweeps(const CompareOptions& o) {
             << format_double(c.live.error) << ',' << c.live.runs << ','
             << format_double(c.live.seconds) << ',' << format_double(c.live.airborne) << ','
             << c.lifetimes.runs << ',' << c.lifetimes.deaths << ','
-            << format_double(c.lifetimes.exposure) << ',' << format_double(c.lifetimes.tau)
-            << ',' << format_double(c.lifetimes.tau_lo) << ','
-            << format_double(c.lifetimes.tau_hi) << ',' << format_double(c.lifetimes.km_median)
-            << '\n';
+            << format_double(c.lifetimes.exposure) << ',' << format_double(c.lifetimes.tau) << ','
+            << format_double(c.lifetimes.tau_lo) << ',' << format_double(c.lifetimes.tau_hi) << ','
+            << format_double(c.lifetimes.km_median) << '\n';
       }
     }
   }
@@ -669,8 +672,8 @@ int compare_sweeps(const CompareOptions& o) {
           << format_double(f.thr.lowest_sustained) << ',' << format_double(f.sigmas) << ','
           << csv_cell(f.verdict) << ',' << csv_cell(f.fit.message) << ','
           << format_double(f.thr.lowest_all_sustained) << ',' << format_double(f.onset_q) << ','
-          << format_double(f.onset_q_err) << ',' << format_double(f.thr.highest_all_stopped)
-          << ',' << format_double(f.jump.ok ? f.jump.lo.p(0) : kNaN) << ','
+          << format_double(f.onset_q_err) << ',' << format_double(f.thr.highest_all_stopped) << ','
+          << format_double(f.jump.ok ? f.jump.lo.p(0) : kNaN) << ','
           << format_double(f.jump.ok ? f.jump.lo.sigma(0) : kNaN) << ','
           << csv_cell(jump_at_onset_verdict(f.jump)) << '\n';
   }
@@ -699,15 +702,15 @@ int compare_sweeps(const CompareOptions& o) {
       fit["dof"] = f.fit.p.size() > 0 ? f.fit.dof : 0;
       fit["chi2_per_dof"] = chi2_per_dof(f.fit);
       e["fit"] = fit;
-      e["thresholds"] = {{"highest_theta_with_a_stopped_run", f.thr.highest_stopped},
-                         {"lowest_theta_with_a_sustained_run", f.thr.lowest_sustained},
-                         {"lowest_theta_from_which_all_runs_were_sustained",
-                          f.thr.lowest_all_sustained}};
-      e["onset"] = {{"theta", f.thr.lowest_sustained},
-                    {"q_tilde", f.onset_q},
-                    {"error", f.onset_q_err},
-                    {"meaning",
-                     "mean q~ of the sustained seeds at the lowest theta with a sustained run"}};
+      e["thresholds"] = {
+          {"highest_theta_with_a_stopped_run", f.thr.highest_stopped},
+          {"lowest_theta_with_a_sustained_run", f.thr.lowest_sustained},
+          {"lowest_theta_from_which_all_runs_were_sustained", f.thr.lowest_all_sustained}};
+      e["onset"] = {
+          {"theta", f.thr.lowest_sustained},
+          {"q_tilde", f.onset_q},
+          {"error", f.onset_q_err},
+          {"meaning", "mean q~ of the sustained seeds at the lowest theta with a sustained run"}};
       if (&f != &folders.front()) {
         // The flux against the first folder's, theta by theta, and in one number: chi2 of the
         // differences over the common theta (about 1 per theta when the two agree).
@@ -715,8 +718,11 @@ int compare_sweeps(const CompareOptions& o) {
         double chi2 = 0;
         int n = 0;
         for (const Versus& v : against(f, folders.front())) {
-          list.push_back({{"theta", v.theta}, {"ratio", v.ratio}, {"difference", v.difference},
-                          {"error", v.error}, {"sigmas", v.sigmas}});
+          list.push_back({{"theta", v.theta},
+                          {"ratio", v.ratio},
+                          {"difference", v.difference},
+                          {"error", v.error},
+                          {"sigmas", v.sigmas}});
           if (std::isfinite(v.sigmas)) chi2 += v.sigmas * v.sigmas, ++n;
         }
         e["against_first"] = {{"folder", folders.front().dir},
@@ -733,19 +739,21 @@ int compare_sweeps(const CompareOptions& o) {
       for (const Cell& c : f.cells) {
         if (c.lifetimes.runs == 0) continue;
         const Survival& sv = c.lifetimes;
-        life.push_back({{"theta", c.theta},
-                        {"runs", sv.runs},
-                        {"deaths", sv.deaths},
-                        {"exposure", sv.exposure},
-                        {"tau", std::isinf(sv.tau) ? nlohmann::json("inf") : nlohmann::json(sv.tau)},
-                        {"tau_95", {sv.tau_lo, std::isinf(sv.tau_hi) ? nlohmann::json("inf")
-                                                                    : nlohmann::json(sv.tau_hi)}},
-                        {"km_median", sv.km_median},
-                        {"longest", sv.longest},
-                        {"live_q_tilde", c.live.mean},
-                        {"live_error", c.live.error},
-                        {"live_runs", c.live.runs},
-                        {"airborne", c.live.airborne}});
+        life.push_back(
+            {{"theta", c.theta},
+             {"runs", sv.runs},
+             {"deaths", sv.deaths},
+             {"exposure", sv.exposure},
+             {"tau", std::isinf(sv.tau) ? nlohmann::json("inf") : nlohmann::json(sv.tau)},
+             {"tau_95",
+              {sv.tau_lo,
+               std::isinf(sv.tau_hi) ? nlohmann::json("inf") : nlohmann::json(sv.tau_hi)}},
+             {"km_median", sv.km_median},
+             {"longest", sv.longest},
+             {"live_q_tilde", c.live.mean},
+             {"live_error", c.live.error},
+             {"live_runs", c.live.runs},
+             {"airborne", c.live.airborne}});
       }
       e["lifetimes"] = life;
       e["q0_sigmas"] = f.sigmas;
@@ -789,7 +797,8 @@ int compare_sweeps(const CompareOptions& o) {
                    format_plus_minus(f.fit.p(0), f.fit.sigma(0)).c_str(), f.verdict.c_str());
     }
     for (const Folder& f : folders)
-      if (f.live.verdict != OnsetVerdict::kCannotTell || f.live.message != "no theta with a live flux")
+      if (f.live.verdict != OnsetVerdict::kCannotTell ||
+          f.live.message != "no theta with a live flux")
         std::fprintf(stderr, "saltation compare: %s: %s\n", f.label.c_str(),
                      live_onset_verdict(f.live).c_str());
     if (boxes.size() >= 2)

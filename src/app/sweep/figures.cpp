@@ -61,8 +61,8 @@ void write_results(const std::string& path, const std::vector<ResultRow>& rows) 
           << format_double(r.wall_seconds) << ',' << format_double(r.particle_steps_per_second)
           << ',' << r.n_grains << ',' << format_double(r.width) << ',' << r.perturbations << ','
           << r.run << ',' << format_double(r.lifetime) << ','
-          << (r.lifetime_censored ? "true" : "false") << ',' << format_double(r.live_q_tilde)
-          << ',' << format_double(r.live_error) << ',' << format_double(r.live_seconds) << ','
+          << (r.lifetime_censored ? "true" : "false") << ',' << format_double(r.live_q_tilde) << ','
+          << format_double(r.live_error) << ',' << format_double(r.live_seconds) << ','
           << format_double(r.airborne_mean) << ',' << r.commit << ',' << r.build_type << '\n';
     }
     if (!out) throw std::runtime_error("cannot write " + tmp);
@@ -148,8 +148,8 @@ std::vector<ResultRow> read_results(const std::string& path) {
     r.perturbations = static_cast<int>(num("perturbations", 0));
     r.run = get("run");
     r.lifetime = num("lifetime", kNaN);
-    r.lifetime_censored =
-        !get("lifetime_censored").empty() && to_bool(get("lifetime_censored"), at + ": lifetime_censored");
+    r.lifetime_censored = !get("lifetime_censored").empty() &&
+                          to_bool(get("lifetime_censored"), at + ": lifetime_censored");
     r.live_q_tilde = num("live_q_tilde", kNaN);
     r.live_error = num("live_error", kNaN);
     r.live_seconds = num("live_seconds", 0);
@@ -497,8 +497,8 @@ JumpAtOnset jump_at_onset(const std::vector<Cell>& cells, const std::string& bra
       x.push_back(c.theta), y.push_back(c.q_mean), e.push_back(c.q_err);
   j.points = static_cast<int>(x.size());
   if (x.size() < 3) {
-    j.message = "needs sustained runs at 3 or more theta values (has " + std::to_string(x.size()) +
-                ")";
+    j.message =
+        "needs sustained runs at 3 or more theta values (has " + std::to_string(x.size()) + ")";
     return j;
   }
   const std::vector<double> w = weights(y, e);
@@ -673,9 +673,8 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     if (x.size() >= 4)
       f = fit_settling(x, y, weights(y, e));
     else
-      f.message =
-          "needs 4 or more theta values at which every run settled (has " +
-          std::to_string(x.size()) + ")";
+      f.message = "needs 4 or more theta values at which every run settled (has " +
+                  std::to_string(x.size()) + ")";
     fits.settling[b] = f;
     fj["fig3c"][b] = fit_json(f, static_cast<int>(x.size()));
     fit_rows("fig3c", b, f, static_cast<int>(x.size()));
@@ -699,7 +698,9 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     if (data.empty()) continue;
     const LifetimeLawFit f = fit_lifetime_law(data);
     lifetime_fits[b] = f;
-    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("inf"); };
+    auto num = [](double v) {
+      return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("inf");
+    };
     nlohmann::json j = {{"ok", f.ok},
                         {"runs", f.runs},
                         {"deaths", f.deaths},
@@ -712,7 +713,8 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     if (!f.message.empty()) j["message"] = f.message;
     if (f.ok) {
       j["t0"] = f.t0;
-      j["theta_c"] = {{"value", f.theta_c}, {"interval_95", {num(f.theta_c_lo), num(f.theta_c_hi)}}};
+      j["theta_c"] = {{"value", f.theta_c},
+                      {"interval_95", {num(f.theta_c_lo), num(f.theta_c_hi)}}};
       j["p"] = {{"value", f.p}, {"interval_95", {num(f.p_lo), num(f.p_hi)}}};
       j["log_likelihood"] = f.log_likelihood;
     }
@@ -720,9 +722,9 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
     if (f.ok) {
       fcsv << "fig3c_lifetimes," << b << ",t0," << format_double(f.t0) << ",,,," << f.thetas
            << ",true,\n";
-      fcsv << "fig3c_lifetimes," << b << ",theta_c," << format_double(f.theta_c)
-           << ",95% [" << format_double(f.theta_c_lo) << " " << format_double(f.theta_c_hi)
-           << "],,," << f.thetas << ",true,\n";
+      fcsv << "fig3c_lifetimes," << b << ",theta_c," << format_double(f.theta_c) << ",95% ["
+           << format_double(f.theta_c_lo) << " " << format_double(f.theta_c_hi) << "],,,"
+           << f.thetas << ",true,\n";
       fcsv << "fig3c_lifetimes," << b << ",p," << format_double(f.p) << ",95% ["
            << format_double(f.p_lo) << " " << format_double(f.p_hi) << "],,," << f.thetas
            << ",true,\n";
@@ -846,8 +848,9 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
       p.notes.insert(p.notes.begin(),
                      "Dashed: fits of t_s = t0 [θ / (θc − θ)]^p to the mean settling times:");
     if (censored)
-      p.notes.push_back("Open markers: some runs were still going at the end; the mean of those "
-                        "that settled is a lower bound, left out of the fit.");
+      p.notes.push_back(
+          "Open markers: some runs were still going at the end; the mean of those "
+          "that settled is a lower bound, left out of the fit.");
     if (p.notes.empty() && p.series.empty()) p.notes.push_back("no run settled");
     Figure fig;
     fig.panels.push_back(p);
@@ -916,18 +919,19 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
         p.notes.push_back(b + ": t0 = " + bound("%.3g", f.t0) + " s, θc = " +
                           bound("%.4g", f.theta_c) + " (95%: " + bound("%.4g", f.theta_c_lo) +
                           " to " + bound("%.4g", f.theta_c_hi) + "), p = " + bound("%.2f", f.p) +
-                          " (95%: " + bound("%.2f", f.p_lo) + " to " + bound("%.2f", f.p_hi) +
-                          ")");
+                          " (95%: " + bound("%.2f", f.p_lo) + " to " + bound("%.2f", f.p_hi) + ")");
       } else {
         p.notes.push_back(b + ": no fit (" + f.message + ")");
       }
       ++k;
     }
-    p.notes.insert(p.notes.begin(),
-                   "Dashed: lifetime = t0 [θ / (θc − θ)]^p fitted to every run's lifetime with censoring:");
+    p.notes.insert(
+        p.notes.begin(),
+        "Dashed: lifetime = t0 [θ / (θc − θ)]^p fitted to every run's lifetime with censoring:");
     if (open_any)
-      p.notes.push_back("Open markers: no run died within the cap; the lifetime is above the "
-                        "marker (95%).");
+      p.notes.push_back(
+          "Open markers: no run died within the cap; the lifetime is above the "
+          "marker (95%).");
     Figure fig;
     fig.panels.push_back(p);
     fig.panel_height += 25 * static_cast<int>(p.notes.size());
@@ -994,11 +998,10 @@ int make_figures(const std::string& dir, const FigureOptions& o) {
       if (r->perturbations > 0 && r->branch != "perturbation")
         what = (r->branch == "trigger" ? std::string("trigger") : what) + " + " +
                std::to_string(r->perturbations) +
-                (r->perturbations == 1 ? " perturbation" : " perturbations");
+               (r->perturbations == 1 ? " perturbation" : " perturbations");
       std::snprintf(
           title, sizeof title, "Fig. 2%c: %s, θ = %s, seed %llu: %s", letter, what.c_str(),
-          theta_text(r->theta).c_str(),
-          static_cast<unsigned long long>(r->seed),
+          theta_text(r->theta).c_str(), static_cast<unsigned long long>(r->seed),
           r->settled
               ? ("the flux stopped at t = " + theta_text(r->settling_time + r->t_target) + " s")
                     .c_str()

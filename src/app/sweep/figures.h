@@ -58,12 +58,13 @@ struct ResultRow {
   std::string run;  // folder of the run, relative to the results folder
   // Lifetime at the target theta and the flux while alive (app/analysis/lifetime.h), from the run's
   // time series.
-  double lifetime = kNaN;  // s after t_target until the flux stopped, or observed so far
+  double lifetime = kNaN;          // s after t_target until the flux stopped, or observed so far
   bool lifetime_censored = false;  // the run ended first
   double live_q_tilde = kNaN, live_error = kNaN;
   double live_seconds = 0;
   double airborne_mean = kNaN;  // grains above h0 in the live window
-  std::string commit, build_type;  // of the build that ran it (summary.json; "" before they were kept)
+  std::string commit,
+      build_type;  // of the build that ran it (summary.json; "" before they were kept)
 };
 
 /// The header of results.csv.
@@ -76,8 +77,8 @@ std::vector<ResultRow> read_results(const std::string& path);
 std::string format_double(double v);
 
 // ---------------------------------------------------------------------------------------------
-// The points and fits of Fig. 3, per (branch, theta); `saltation compare` (app/sweep/compare.h) reads
-// several sweeps through the same functions, so both commands fit alike.
+// The points and fits of Fig. 3, per (branch, theta); `saltation compare` (app/sweep/compare.h)
+// reads several sweeps through the same functions, so both commands fit alike.
 
 /// The runs of one branch at one theta.
 struct Cell {
@@ -128,11 +129,11 @@ std::vector<LivePoint> live_points(const std::vector<Cell>& cells, const std::st
 constexpr double kOnsetRegion = 3;  // the fits read the sustained theta up to 3 theta_hi
 struct JumpAtOnset {
   bool ok = false;
-  std::string message;              // why not, when !ok
+  std::string message;  // why not, when !ok
   double theta_lo = kNaN, theta_hi = kNaN;
-  FitResult lo, hi;                 // the fits with theta_c = theta_lo and theta_hi
+  FitResult lo, hi;  // the fits with theta_c = theta_lo and theta_hi
   int points = 0;
-  double sigmas = kNaN;             // q~0 / sigma(q~0) of the fit at theta_lo
+  double sigmas = kNaN;  // q~0 / sigma(q~0) of the fit at theta_lo
 };
 JumpAtOnset jump_at_onset(const std::vector<Cell>& cells, const std::string& branch);
 /// As JSON: the bracket, both fits (q0, A with uncertainties) and the verdict.

@@ -281,13 +281,13 @@ std::string theta_folder(double theta) {
 
 nlohmann::json RunSpec::identity() const {
   nlohmann::json id = {{"version", SALTATION_VERSION},
-          {"branch", branch},
-          {"theta", theta},
-          {"seed", seed},
-          {"sets", sets},
-          {"t_target", t_target},
-          {"duration", duration},
-          {"ramp", ramp ? nlohmann::json{ramp_t0, ramp_t1} : nlohmann::json(nullptr)}};
+                       {"branch", branch},
+                       {"theta", theta},
+                       {"seed", seed},
+                       {"sets", sets},
+                       {"t_target", t_target},
+                       {"duration", duration},
+                       {"ramp", ramp ? nlohmann::json{ramp_t0, ramp_t1} : nlohmann::json(nullptr)}};
   // Only where there is one, so that runs of the other branches keep the identity they had.
   if (perturb_at >= 0) id["perturb"] = {perturb_at, perturb_probability};
   return id;
@@ -450,8 +450,8 @@ double num(const nlohmann::json& j, const char* key, double fallback = kNaN) {
 }
 
 nlohmann::json lifetime_json(const RunLifetime& l) {
-  return {{"lifetime", l.lifetime},     {"censored", l.censored},
-          {"live_q_tilde", l.live_q},   {"live_error", l.live_error},
+  return {{"lifetime", l.lifetime},         {"censored", l.censored},
+          {"live_q_tilde", l.live_q},       {"live_error", l.live_error},
           {"live_seconds", l.live_seconds}, {"airborne", l.airborne}};
 }
 
@@ -502,10 +502,11 @@ ResultRow row_of(const fs::path& run_dir, const nlohmann::json& info, const nloh
   // The lifetime at the target and the live flux: as the run recorded it, else from its time
   // series (runs of older versions recorded neither, nor stop_flux: theirs was the default;
   // merge_runs then records it in run.json).
-  const RunLifetime life = info.contains("lifetime") && info["lifetime"].is_object()
-                               ? lifetime_of(info["lifetime"])
-                               : run_lifetime(read_timeseries((run_dir / "timeseries.csv").string()),
-                                              r.t_target, num(par, "stop_flux", MeasureSection{}.stop_flux));
+  const RunLifetime life =
+      info.contains("lifetime") && info["lifetime"].is_object()
+          ? lifetime_of(info["lifetime"])
+          : run_lifetime(read_timeseries((run_dir / "timeseries.csv").string()), r.t_target,
+                         num(par, "stop_flux", MeasureSection{}.stop_flux));
   r.lifetime = life.lifetime;
   r.lifetime_censored = life.censored;
   r.live_q_tilde = life.live_q;

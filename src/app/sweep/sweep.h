@@ -80,7 +80,7 @@ struct RunSpec {
   double duration = 0;            // s, the whole run
   bool ramp = false;              // down: a shields event from down_from to theta
   double ramp_t0 = 0, ramp_t1 = -1;
-  double perturb_at = -1;            // restart: the one perturbation (s; < 0: none)
+  double perturb_at = -1;  // restart: the one perturbation (s; < 0: none)
   double perturb_probability = 0;
   /// What identifies the run (kept in its run.json; a finished run is reused only if it matches).
   nlohmann::json identity() const;

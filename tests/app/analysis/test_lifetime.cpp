@@ -1,12 +1,12 @@
-// Lifetimes, live flux and survival statistics (app/analysis/lifetime.h) against values worked out by hand
-// and, for the likelihood interval, its coverage on simulated exponential lifetimes.
-#include "app/analysis/lifetime.h"
-
+// Lifetimes, live flux and survival statistics (app/analysis/lifetime.h) against values worked out
+// by hand and, for the likelihood interval, its coverage on simulated exponential lifetimes.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <random>
+
+#include "app/analysis/lifetime.h"
 
 namespace saltation::sweep {
 namespace {

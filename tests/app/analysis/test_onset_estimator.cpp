@@ -1,19 +1,18 @@
-// The jump estimators (app/analysis/onset_estimator.h) on synthetic sweeps with the real data's grid (the
-// lifetime plans' theta), seed count (4), cap (20 s) and noise (per-run live flux scattered by
-// 7% + 2e-5, as the 250-1000 D runs near the onset scatter; more for short lives), in boxes of
-// 250, 500 and 1000 D: they must tell a continuous onset from a jump, or say they cannot. A
-// continuous onset here dies out the way a small population does: its lifetime grows with the
+// The jump estimators (app/analysis/onset_estimator.h) on synthetic sweeps with the real data's
+// grid (the lifetime plans' theta), seed count (4), cap (20 s) and noise (per-run live flux
+// scattered by 7% + 2e-5, as the 250-1000 D runs near the onset scatter; more for short lives), in
+// boxes of 250, 500 and 1000 D: they must tell a continuous onset from a jump, or say they cannot.
+// A continuous onset here dies out the way a small population does: its lifetime grows with the
 // number of grains airborne, and one grain's flux per width falls as 1 / width.
-#include "app/analysis/onset_estimator.h"
-
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <random>
 
-#include "app/sweep/figures.h"
 #include "app/analysis/lifetime.h"
+#include "app/analysis/onset_estimator.h"
+#include "app/sweep/figures.h"
 
 namespace saltation::sweep {
 namespace {
@@ -21,18 +20,17 @@ namespace {
 const std::vector<double> kGrid = {0.003, 0.0035, 0.004, 0.0045, 0.005, 0.0055,
                                    0.006, 0.0065, 0.007, 0.008,  0.01};
 constexpr int kSeeds = 4;
-constexpr double kCap = 20;       // s at the target
+constexpr double kCap = 20;  // s at the target
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kOneGrain250 = 2e-4;  // q~ of one airborne grain in 250 D (q~ 0.0015: 7.5 grains)
 
 // Either law: q = q0 + slope (theta - theta_c) from theta_c up. Continuous (q0 = 0): a
 // population of n = q / kOneGrain grains lives 0.5 s (e^(n/2) - 1) on average (exponentially
-// distributed) and a fraction of a grain hardly at all. Jump (q0 > 0): the living state never dies above theta_c, below it established
-// saltation dies within 0.3 s.
+// distributed) and a fraction of a grain hardly at all. Jump (q0 > 0): the living state never dies
+// above theta_c, below it established saltation dies within 0.3 s.
 struct Law {
   double q0, slope, theta_c;
 };
-
 
 std::vector<RunLifetime> runs_at(const Law& law, double theta, double width, std::mt19937_64& rng) {
   std::vector<RunLifetime> runs;
@@ -113,7 +111,8 @@ Tally run_many(const Law& law, int n, std::uint64_t seed) {
     std::vector<BoxOnset> boxes;
     for (double width : {250.0, 500.0, 1000.0}) {
       const LiveOnset o = live_onset(sweep(law, width, rng));
-      if (o.verdict == OnsetVerdict::kMeasured) boxes.push_back({width, o.q_stop, o.q_stop_error, o.grid_spread});
+      if (o.verdict == OnsetVerdict::kMeasured)
+        boxes.push_back({width, o.q_stop, o.q_stop_error, o.grid_spread});
     }
     const FiniteSizeOnset f = finite_size_onset(boxes);
     ++t.n;
@@ -134,10 +133,10 @@ TEST(OnsetEstimator, AContinuousOnsetIsNotCalledAJump) {
     // Never a jump, and where it cannot tell, the bound on a jump is well below the 0.0012 the
     // retired estimator reported.
     EXPECT_LE(t.jump, 0.05 * t.n);
-    std::printf("theta_0 = %.4f: %d continuous, %d jump, %d not yet known of %d; bound on a jump: "
-                "median %.2g, 90%% below %.2g\n",
-                zero, t.continuous, t.jump, t.unknown, t.n, t.bound_quantile(0.5),
-                t.bound_quantile(0.9));
+    std::printf(
+        "theta_0 = %.4f: %d continuous, %d jump, %d not yet known of %d; bound on a jump: "
+        "median %.2g, 90%% below %.2g\n",
+        zero, t.continuous, t.jump, t.unknown, t.n, t.bound_quantile(0.5), t.bound_quantile(0.9));
     // The jump the retired estimator reported for these boxes is excluded in 90% of sweeps.
     EXPECT_LT(t.bound_quantile(0.9), 0.0012);
   }
@@ -149,8 +148,8 @@ TEST(OnsetEstimator, ATrueJumpIsFound) {
   for (double theta_c : {0.006, 0.0062, 0.0049}) {
     const Tally t = run_many({0.0012, 0.39, theta_c}, 300, 12);
     SCOPED_TRACE("theta_c = " + std::to_string(theta_c));
-    std::printf("theta_c = %.4f: %d jump, %d continuous, %d not yet known of %d\n", theta_c,
-                t.jump, t.continuous, t.unknown, t.n);
+    std::printf("theta_c = %.4f: %d jump, %d continuous, %d not yet known of %d\n", theta_c, t.jump,
+                t.continuous, t.unknown, t.n);
     EXPECT_GE(t.jump, 0.9 * t.n);
     EXPECT_LE(t.continuous, 0.05 * t.n);
   }

@@ -121,8 +121,10 @@ TEST(Cli, SmallRunWritesItsOutputs) {
   const Result r = cli("run " + scene("test_small_bed.toml") +
                        " --set run.duration=0.03 --set output.grains=true --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(first_line(out / "timeseries.csv"), "t,q,q_tilde,q_tilde_air,airborne,h0,kinetic_energy,theta");
-  EXPECT_EQ(first_line(out / "profiles.csv"), "y,y_above_h0,u,u_log,u_tau,concentration,momentum_transfer");
+  EXPECT_EQ(first_line(out / "timeseries.csv"),
+            "t,q,q_tilde,q_tilde_air,airborne,h0,kinetic_energy,theta");
+  EXPECT_EQ(first_line(out / "profiles.csv"),
+            "y,y_above_h0,u,u_log,u_tau,concentration,momentum_transfer");
   EXPECT_EQ(first_line(out / "grains.csv"), "t,id,x,y,vx,vy,d");
   nlohmann::json s;
   std::ifstream(out / "summary.json") >> s;
@@ -130,8 +132,10 @@ TEST(Cli, SmallRunWritesItsOutputs) {
                           "restitution_wall", "N", "seed"})
     EXPECT_TRUE(s["parameters"].contains(key)) << key;
   EXPECT_EQ(s["parameters"]["N"], 124);
-  EXPECT_EQ(s["effects"], (nlohmann::json{"gravity", "contacts", "walls", "drag_cheng", "wind_feedback", "wind_profile"}));
-  for (const char* key : {"saturated_flux", "settling_time", "steps", "wall_seconds", "particle_steps_per_second"})
+  EXPECT_EQ(s["effects"], (nlohmann::json{"gravity", "contacts", "walls", "drag_cheng",
+                                          "wind_feedback", "wind_profile"}));
+  for (const char* key :
+       {"saturated_flux", "settling_time", "steps", "wall_seconds", "particle_steps_per_second"})
     EXPECT_TRUE(s.contains(key)) << key;
   EXPECT_TRUE(s["saturated_flux"].contains("error"));
   EXPECT_GT(s["steps"].get<long>(), 0);
@@ -337,8 +341,9 @@ TEST(Cli, RenderedRunDrawsTheScenesCaptionsAtTheirTimesAndNothingElseChanges) {
           "[[event]]\nt = 0.03\ncaption = \"calm again\"\n";
   const fs::path captioned = write_scene("captions", text.str());
   const fs::path a = temp("captions-a"), b = temp("captions-b");
-  const std::string args = " --frames --set run.duration=0.04 --set render.fps=100"
-                           " --set render.width=320 --set render.height=160 -q --out ";
+  const std::string args =
+      " --frames --set run.duration=0.04 --set render.fps=100"
+      " --set render.width=320 --set render.height=160 -q --out ";
   const Result ra = cli("run " + captioned.string() + args + a.string());
   ASSERT_EQ(ra.status, 0) << ra.output;
   ASSERT_EQ(cli("run " + scene("test_small_bed.toml") + args + b.string()).status, 0);
@@ -375,10 +380,11 @@ TEST(Cli, RenderedRunDrawsTheScenesCaptionsAtTheirTimesAndNothingElseChanges) {
 
 TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrames) {
   const fs::path a = temp("frames-a"), b = temp("frames-b");
-  const std::string args = "run " + scene("test_small_bed.toml") +
-                           " --set run.duration=0.05 --set render.fps=100 --set render.width=320"
-                           " --set render.height=160 --set 'render.overlays=[\"wind\",\"h0\",\"concentration\"]'"
-                           " --set render.movie=small.mp4 --out ";
+  const std::string args =
+      "run " + scene("test_small_bed.toml") +
+      " --set run.duration=0.05 --set render.fps=100 --set render.width=320"
+      " --set render.height=160 --set 'render.overlays=[\"wind\",\"h0\",\"concentration\"]'"
+      " --set render.movie=small.mp4 --out ";
   const Result ra = cli(args + a.string());
   ASSERT_EQ(ra.status, 0) << ra.output;
   ASSERT_EQ(cli(args + b.string()).status, 0);
@@ -386,7 +392,8 @@ TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrame
   std::ifstream(a / "frames" / "manifest.json") >> manifest;
   ASSERT_EQ(manifest["frames"].size(), 5u);  // 0.05 s x 100 frames/s
   int files = 0;
-  for (const auto& entry : fs::directory_iterator(a / "frames")) files += entry.path().extension() == ".png";
+  for (const auto& entry : fs::directory_iterator(a / "frames"))
+    files += entry.path().extension() == ".png";
   EXPECT_EQ(files, 5);
   for (std::size_t k = 0; k < 5; ++k) {
     const auto& f = manifest["frames"][k];
@@ -394,7 +401,8 @@ TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrame
     EXPECT_NEAR(f["t"].get<double>(), 0.01 * static_cast<double>(k), 1e-5);
     const fs::path png = a / "frames" / f["file"].get<std::string>();
     ASSERT_TRUE(fs::exists(png)) << png;
-    std::ifstream fa(png, std::ios::binary), fb(b / "frames" / f["file"].get<std::string>(), std::ios::binary);
+    std::ifstream fa(png, std::ios::binary),
+        fb(b / "frames" / f["file"].get<std::string>(), std::ios::binary);
     std::stringstream sa, sb;
     sa << fa.rdbuf();
     sb << fb.rdbuf();
@@ -403,8 +411,11 @@ TEST(Cli, RenderedRunWritesDurationTimesFpsFramesAndTheSameSeedGivesTheSameFrame
   EXPECT_TRUE(fs::exists(a / "contact_sheet.png"));
   if (std::system("command -v ffprobe > /dev/null 2>&1") == 0) {
     const fs::path count = temp("count");
-    std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames "
-                 "-of csv=p=0 " + (a / "small.mp4").string() + " > " + count.string()).c_str());
+    std::system(
+        ("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames "
+         "-of csv=p=0 " +
+         (a / "small.mp4").string() + " > " + count.string())
+            .c_str());
     EXPECT_EQ(first_line(count), "5");
     fs::remove(count);
   }
@@ -437,12 +448,16 @@ TEST(Cli, FramesAlsoMakeAMovieNamedAfterTheScene) {
   const fs::path movie = out / "test_small_bed.mp4";
   EXPECT_TRUE(fs::exists(movie)) << r.output;
   EXPECT_GT(fs::file_size(movie), 0u);
-  EXPECT_NE(r.output.find(movie.string()), std::string::npos) << "says where the movie went: " << r.output;
+  EXPECT_NE(r.output.find(movie.string()), std::string::npos)
+      << "says where the movie went: " << r.output;
   EXPECT_TRUE(fs::exists(out / "frames" / "frame_000004.png"));
   if (have("ffprobe")) {
     const fs::path count = temp("frames-movie-count");
-    std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames "
-                 "-of csv=p=0 " + movie.string() + " > " + count.string()).c_str());
+    std::system(
+        ("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames "
+         "-of csv=p=0 " +
+         movie.string() + " > " + count.string())
+            .c_str());
     EXPECT_EQ(first_line(count), "5");
     fs::remove(count);
   }
@@ -460,7 +475,8 @@ TEST(Cli, FramesWithABadMovieNameAreRefused) {
   const Result r = cli("run " + scene("test_small_bed.toml") +
                        " --frames --set run.duration=0.01 --movie clip.avi --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("render.movie: unsupported extension in 'clip.avi'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("render.movie: unsupported extension in 'clip.avi'"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -513,7 +529,8 @@ TEST(Cli, Fig2aRendersACaptionedSlowMotionMovieOfThePerturbations) {
     // A caption names each perturbation while it acts (a frame later, and half a second on).
     for (double dt : {1.0 / r.fps, 0.5}) {
       const std::string caption = saltation::caption_at(s, t + dt);
-      EXPECT_NE(caption.find("perturbation"), std::string::npos) << "t = " << t + dt << ": " << caption;
+      EXPECT_NE(caption.find("perturbation"), std::string::npos)
+          << "t = " << t + dt << ": " << caption;
       EXPECT_NE(caption.find(std::to_string(static_cast<int>(t)) + " s"), std::string::npos)
           << "t = " << t + dt << ": " << caption;
     }

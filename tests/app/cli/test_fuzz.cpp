@@ -47,12 +47,21 @@ std::string text_of(const std::vector<std::string>& lines) {
 }
 
 // Values at the edges of what a number can be (and one integer past 64 bits).
-const char* const kEdgeValues[] = {"0",   "-1",  "1e308", "1e-308", "nan", "inf", "-inf",
-                                   "9223372036854775807", "99999999999999999999"};
+const char* const kEdgeValues[] = {"0",
+                                   "-1",
+                                   "1e308",
+                                   "1e-308",
+                                   "nan",
+                                   "inf",
+                                   "-inf",
+                                   "9223372036854775807",
+                                   "99999999999999999999"};
 
 // One mutation of the scene's lines; returns what it did, for the failure message.
 std::string mutate(std::vector<std::string>& lines, std::mt19937_64& rng) {
-  auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
+  auto pick = [&](std::size_t n) {
+    return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng);
+  };
   if (lines.empty()) lines.push_back("");
   const std::size_t i = pick(lines.size());
   switch (pick(4)) {
@@ -128,8 +137,8 @@ TEST(Fuzz, MutatedScenesEndWithZeroTwoOrThreeAndWriteOnlyTheirOutputFolder) {
     const cli::Result r = cli::run(
         "run scene.toml --set run.duration=0.002 --no-render -q --bed-cache cache --out out",
         "cd " + root.string() + " && timeout -s KILL 60 ");
-    SCOPED_TRACE("case " + std::to_string(n) + " from " + fs::path(base).filename().string() +
-                 ":" + what + "\noutput:\n" + r.output);
+    SCOPED_TRACE("case " + std::to_string(n) + " from " + fs::path(base).filename().string() + ":" +
+                 what + "\noutput:\n" + r.output);
     // A numerical failure can be right (the scene asks for it) but deserves a look: say which.
     if (r.status == 3)
       std::printf("fuzz case %d (%s):%s\n  -> %s", n, fs::path(base).filename().c_str(),
@@ -148,9 +157,10 @@ TEST(Fuzz, MutatedScenesEndWithZeroTwoOrThreeAndWriteOnlyTheirOutputFolder) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("fuzz: %d cases in %.1f s: %d ran, %d refused (exit 2), %d numerical failures, %d "
-              "other\n",
-              kCases, seconds, counts[0], counts[1], counts[2], counts[3]);
+  std::printf(
+      "fuzz: %d cases in %.1f s: %d ran, %d refused (exit 2), %d numerical failures, %d "
+      "other\n",
+      kCases, seconds, counts[0], counts[1], counts[2], counts[3]);
   EXPECT_GT(counts[0], 0) << "some mutations must leave a scene that runs";
   EXPECT_GT(counts[1], 0) << "some mutations must be refused";
   fs::remove_all(root);

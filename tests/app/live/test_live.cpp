@@ -286,11 +286,11 @@ TEST(Live, EachRecordingIsItsOwnSequenceFromZeroWithAMovie) {
   const fs::path out = temp("recordings");
   const bool ffmpeg = std::system("command -v ffmpeg > /dev/null 2>&1") == 0;
   // Two recordings; the second is still on when the script ends.
-  const Result r = saltation(
-      "live " + scene("test_small_bed.toml") +
-          " --set render.width=160 --set render.height=96 --set render.fps=100 --out " +
-          out.string(),
-      "run 0.03\nrecord on\nrun 0.05\nrecord off\nrun 0.02\nrecord on\nrun 0.03\n");
+  const Result r =
+      saltation("live " + scene("test_small_bed.toml") +
+                    " --set render.width=160 --set render.height=96 --set render.fps=100 --out " +
+                    out.string(),
+                "run 0.03\nrecord on\nrun 0.05\nrecord off\nrun 0.02\nrecord on\nrun 0.03\n");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_FALSE(fs::exists(out / "frames")) << "no frames numbered from the session's start";
   const std::vector<std::pair<int, std::size_t>> expected = {{1, 5}, {2, 3}};
@@ -298,7 +298,8 @@ TEST(Live, EachRecordingIsItsOwnSequenceFromZeroWithAMovie) {
     const std::string name = "recording_" + std::to_string(n);
     const fs::path dir = out / name;
     const auto manifest = read_json(dir / "frames" / "manifest.json");
-    ASSERT_NEAR(static_cast<double>(manifest["frames"].size()), static_cast<double>(count), 1) << name;
+    ASSERT_NEAR(static_cast<double>(manifest["frames"].size()), static_cast<double>(count), 1)
+        << name;
     for (std::size_t k = 0; k < manifest["frames"].size(); ++k) {
       const auto& f = manifest["frames"][k];
       EXPECT_EQ(f["index"], k) << name;
@@ -321,8 +322,8 @@ TEST(Live, EachRecordingIsItsOwnSequenceFromZeroWithAMovie) {
     if (std::system("command -v ffprobe > /dev/null 2>&1") == 0) {
       const fs::path count_file = temp("recording-count");
       std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                   "stream=nb_read_frames -of csv=p=0 " + movie.string() + " > " +
-                   count_file.string())
+                   "stream=nb_read_frames -of csv=p=0 " +
+                   movie.string() + " > " + count_file.string())
                       .c_str());
       EXPECT_EQ(std::stoul("0" + slurp(count_file)), manifest["frames"].size()) << name;
       fs::remove(count_file);
@@ -333,11 +334,11 @@ TEST(Live, EachRecordingIsItsOwnSequenceFromZeroWithAMovie) {
   EXPECT_EQ(s["session"]["recordings"][0]["folder"], (out / "recording_1").string());
   // A second session into the same folder goes on with recording_3, and mixes nothing.
   const std::string second = slurp(out / "recording_2" / "frames" / "manifest.json");
-  const Result again = saltation(
-      "live " + scene("test_small_bed.toml") +
-          " --set render.width=160 --set render.height=96 --set render.fps=100 --out " +
-          out.string(),
-      "record on\nrun 0.02\n");
+  const Result again =
+      saltation("live " + scene("test_small_bed.toml") +
+                    " --set render.width=160 --set render.height=96 --set render.fps=100 --out " +
+                    out.string(),
+                "record on\nrun 0.02\n");
   ASSERT_EQ(again.status, 0) << again.err;
   EXPECT_TRUE(fs::exists(out / "recording_3" / "frames" / "frame_000000.png"));
   EXPECT_EQ(slurp(out / "recording_2" / "frames" / "manifest.json"), second);

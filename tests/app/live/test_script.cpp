@@ -1,9 +1,9 @@
 // The lesson scripts: commands, comments and their arguments, and errors that name the line.
-#include "app/live/script.h"
-
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+
+#include "app/live/script.h"
 
 using namespace saltation;
 

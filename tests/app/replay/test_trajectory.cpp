@@ -18,8 +18,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/replay/trajectory.h"
 #include "app/cli_harness.h"
+#include "app/replay/trajectory.h"
 #include "core/provenance.h"
 
 namespace fs = std::filesystem;

@@ -27,7 +27,8 @@ namespace {
 using saltation::testing::cli::Result;
 
 fs::path temp(const std::string& name) {
-  return fs::temp_directory_path() / ("saltation-study-test-" + name + "-" + std::to_string(::getpid()));
+  return fs::temp_directory_path() /
+         ("saltation-study-test-" + name + "-" + std::to_string(::getpid()));
 }
 
 using saltation::testing::cli::run;
@@ -74,8 +75,10 @@ class ReducedStudy : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const auto stamp = fs::last_write_time(SALTATION_EXE).time_since_epoch().count();
-    const std::size_t key = std::hash<std::string>{}(std::string(SALTATION_EXE) + "@" + std::to_string(stamp));
-    out_ = new fs::path(fs::temp_directory_path() / ("saltation-reduced-study-" + std::to_string(key)));
+    const std::size_t key =
+        std::hash<std::string>{}(std::string(SALTATION_EXE) + "@" + std::to_string(stamp));
+    out_ = new fs::path(fs::temp_directory_path() /
+                        ("saltation-reduced-study-" + std::to_string(key)));
     result_ = new Result{-1, ""};
     const int lock = ::open((out_->string() + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
     ASSERT_GE(lock, 0);
@@ -87,7 +90,7 @@ class ReducedStudy : public ::testing::Test {
     } else {
       fs::remove_all(*out_);
       *result_ = run("study accuracy --reduced --jobs 2 --scene " + scene("onset.toml") +
-                           " --out " + out_->string());
+                     " --out " + out_->string());
       std::ofstream(output) << result_->output;
       std::ofstream(status) << result_->status;  // last: its presence means the outputs are whole
     }
@@ -123,11 +126,11 @@ TEST_F(ReducedStudy, WritesARowPerKnobValueWithFiniteErrorsAndCosts) {
   for (const Row& r : rows) {
     SCOPED_TRACE(r.at("knob") + " = " + r.at("value"));
     EXPECT_EQ(r.at("status"), "ok");
-    for (const char* col : {"q_tilde", "q_tilde_err", "flux_rel_diff", "flux_rel_diff_err", "wind_rms",
-                            "restitution_err", "wall_restitution_err", "energy_drift",
-                            "s_per_sim_s", "particle_steps_per_s", "cpu_s_per_sim_s",
-                            "wall_s_per_sim_s", "particle_steps_per_cpu_s",
-                            "particle_steps_per_wall_s"}) {
+    for (const char* col :
+         {"q_tilde", "q_tilde_err", "flux_rel_diff", "flux_rel_diff_err", "wind_rms",
+          "restitution_err", "wall_restitution_err", "energy_drift", "s_per_sim_s",
+          "particle_steps_per_s", "cpu_s_per_sim_s", "wall_s_per_sim_s", "particle_steps_per_cpu_s",
+          "particle_steps_per_wall_s"}) {
       ASSERT_TRUE(r.count(col)) << col;
       const double v = std::strtod(r.at(col).c_str(), nullptr);
       EXPECT_TRUE(std::isfinite(v)) << col << " = " << r.at(col);
@@ -154,8 +157,10 @@ TEST_F(ReducedStudy, WritesTheFigureAndTheReportWithItsCommand) {
   ASSERT_GT(bytes.size(), 24u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
   const auto be32 = [&](std::size_t at) {
-    return (static_cast<unsigned char>(bytes[at]) << 24) | (static_cast<unsigned char>(bytes[at + 1]) << 16) |
-           (static_cast<unsigned char>(bytes[at + 2]) << 8) | static_cast<unsigned char>(bytes[at + 3]);
+    return (static_cast<unsigned char>(bytes[at]) << 24) |
+           (static_cast<unsigned char>(bytes[at + 1]) << 16) |
+           (static_cast<unsigned char>(bytes[at + 2]) << 8) |
+           static_cast<unsigned char>(bytes[at + 3]);
   };
   EXPECT_GE(be32(16), 800u);  // width
   EXPECT_GE(be32(20), 600u);  // height
@@ -190,9 +195,11 @@ TEST_F(ReducedStudy, SkinChangesOnlyTheRoundOff) {
     const double q = std::stod(r.at("q_tilde")), e = std::stod(r.at("q_tilde_err"));
     EXPECT_GT(q, 0) << "skin " << r.at("value");
     EXPECT_LT(std::abs(q - q0), 4 * std::hypot(e, e0))
-        << "skin " << r.at("value") << ": q~ = " << q << " +- " << e << " against " << q0 << " +- " << e0;
+        << "skin " << r.at("value") << ": q~ = " << q << " +- " << e << " against " << q0 << " +- "
+        << e0;
     EXPECT_EQ(r.at("restitution_err"), def->at("restitution_err")) << "skin " << r.at("value");
-    EXPECT_EQ(r.at("wall_restitution_err"), def->at("wall_restitution_err")) << "skin " << r.at("value");
+    EXPECT_EQ(r.at("wall_restitution_err"), def->at("wall_restitution_err"))
+        << "skin " << r.at("value");
   }
   EXPECT_GE(skins, 1);
 }
@@ -201,7 +208,8 @@ TEST(StudyCli, BadArgumentsAreRefused) {
   EXPECT_EQ(run("study").status, 2);
   EXPECT_EQ(run("study nosuchstudy").status, 2);
   const fs::path out = temp("bad-out");
-  const Result r = run("study accuracy --reduced --scene /nonexistent/scene.toml --out " + out.string());
+  const Result r =
+      run("study accuracy --reduced --scene /nonexistent/scene.toml --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("/nonexistent/scene.toml"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
@@ -211,7 +219,7 @@ TEST(Presets, ARunResolvesThePresetAndExplicitKeysWin) {
   const fs::path out = temp("preset-out");
   auto dt_over_tc = [&](const std::string& sets) {
     const Result r = run("run " + scene("test_small_bed.toml") + " -q --set run.duration=0.001 " +
-                               sets + " --out " + out.string());
+                         sets + " --out " + out.string());
     EXPECT_EQ(r.status, 0) << sets << ": " << r.output;
     nlohmann::json s;
     std::ifstream(out / "summary.json") >> s;
@@ -223,8 +231,8 @@ TEST(Presets, ARunResolvesThePresetAndExplicitKeysWin) {
   EXPECT_NEAR(dt_over_tc("--set run.preset=reference"), 1.0 / 50, 1e-12);
   EXPECT_NEAR(dt_over_tc("--set run.preset=draft"), 1.0 / 10, 1e-12);
   EXPECT_NEAR(dt_over_tc("--set run.preset=reference --set run.dt_fraction=0.04"), 0.04, 1e-12);
-  const Result bad = run("run " + scene("test_small_bed.toml") + " --set run.preset=fast --out " +
-                               out.string());
+  const Result bad =
+      run("run " + scene("test_small_bed.toml") + " --set run.preset=fast --out " + out.string());
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.output.find("draft, standard, reference"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(out));

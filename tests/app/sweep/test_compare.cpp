@@ -17,10 +17,9 @@
 #include <vector>
 
 #include "app/cli_harness.h"
-
+#include "app/plot/plot.h"
 #include "app/sweep/compare.h"
 #include "app/sweep/figures.h"
-#include "app/plot/plot.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::flux_law;
@@ -35,7 +34,9 @@ fs::path temp(const std::string& name) {
 
 using saltation::testing::cli::Result;
 
-Result run_saltation(const std::string& args) { return saltation::testing::cli::run(args); }
+Result run_saltation(const std::string& args) {
+  return saltation::testing::cli::run(args);
+}
 
 // The summary.json "parameters" of the default box (assets/scenes/onset.toml), as a run writes
 // them; `change` replaces some.
@@ -205,7 +206,8 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   EXPECT_NEAR(ja["at_lower_end"]["q0"]["value"].get<double>(), 0.0098, 4e-4) << ja.dump(2);
   EXPECT_NE(ja["verdict"].get<std::string>().find("a jump: q~0 >= "), std::string::npos)
       << ja["verdict"];
-  EXPECT_EQ(ja["verdict"].get<std::string>().rfind("retired extrapolation", 0), 0u) << ja["verdict"];
+  EXPECT_EQ(ja["verdict"].get<std::string>().rfind("retired extrapolation", 0), 0u)
+      << ja["verdict"];
   ASSERT_TRUE(jb["ok"].get<bool>()) << jb.dump(2);
   EXPECT_NEAR(jb["at_lower_end"]["q0"]["value"].get<double>(), -0.0002, 4e-4) << jb.dump(2);
   EXPECT_EQ(jb["verdict"].get<std::string>().find("a jump"), std::string::npos) << jb["verdict"];
@@ -213,12 +215,31 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   // compare.csv: a row per folder and theta.
   std::vector<std::string> header;
   const auto rows = read_csv(out / "compare.csv", &header);
-  EXPECT_EQ(header, (std::vector<std::string>{
-                        "label", "folder", "branch", "theta", "runs", "sustained", "q_tilde_mean",
-                        "q_tilde_error", "ratio_to_first", "difference_to_first",
-                        "difference_error", "difference_sigmas", "width", "live_q_tilde",
-                        "live_error", "live_runs", "live_seconds", "airborne", "lifetime_runs",
-                        "deaths", "exposure", "tau", "tau_lo", "tau_hi", "km_median"}));
+  EXPECT_EQ(header, (std::vector<std::string>{"label",
+                                              "folder",
+                                              "branch",
+                                              "theta",
+                                              "runs",
+                                              "sustained",
+                                              "q_tilde_mean",
+                                              "q_tilde_error",
+                                              "ratio_to_first",
+                                              "difference_to_first",
+                                              "difference_error",
+                                              "difference_sigmas",
+                                              "width",
+                                              "live_q_tilde",
+                                              "live_error",
+                                              "live_runs",
+                                              "live_seconds",
+                                              "airborne",
+                                              "lifetime_runs",
+                                              "deaths",
+                                              "exposure",
+                                              "tau",
+                                              "tau_lo",
+                                              "tau_hi",
+                                              "km_median"}));
   ASSERT_EQ(rows.size(), 2 * kThetas.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& row = rows[i];
@@ -262,12 +283,12 @@ TEST(Compare, TwoSweepsOfOneLawAgreeThetaByTheta) {
   // flux law with other noise. Each difference is then a normal variate of unit variance in its
   // own units: none beyond 4, and chi2 per theta near 1 (7 thetas: below 3 but for 0.4%).
   const fs::path one = make_sweep("same1", 0.01, parameters(), kThetas, 7);
-  const fs::path two = make_sweep("same2", 0.01,
-                                  parameters({{"d_mean", 0.0004}, {"width", 0.1}, {"height", 0.03}}),
-                                  kThetas, 8);
+  const fs::path two =
+      make_sweep("same2", 0.01, parameters({{"d_mean", 0.0004}, {"width", 0.1}, {"height", 0.03}}),
+                 kThetas, 8);
   const fs::path out = temp("out-same");
-  const Result r = run_saltation("compare " + one.string() + " " + two.string() + " --no-png --out " +
-                                 out.string());
+  const Result r = run_saltation("compare " + one.string() + " " + two.string() +
+                                 " --no-png --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const nlohmann::json j = read_json(out / "compare.json");
   const auto& v = j["folders"][1]["against_first"];
@@ -450,8 +471,8 @@ fs::path make_lifetime_sweep(const std::string& name, double width, double q0, d
         r.live_seconds = 19.5;
         r.airborne_mean = r.q_tilde / (2e-4 * 250 / width);
       }
-      r.run = "runs/down/theta_" + saltation::sweep::format_double(t) + "/seed_" +
-              std::to_string(seed);
+      r.run =
+          "runs/down/theta_" + saltation::sweep::format_double(t) + "/seed_" + std::to_string(seed);
       rows.push_back(r);
     }
   }
@@ -475,9 +496,9 @@ TEST(Compare, LifetimesAcrossBoxesGiveTheFiniteSizeVerdict) {
     std::string dirs;
     const double widths[] = {250, 500, 1000};
     for (int k = 0; k < 3; ++k)
-      dirs += " " + make_lifetime_sweep("box" + std::to_string(k), widths[k], c.q0, c.zero,
-                                        c.dead[k])
-                        .string();
+      dirs +=
+          " " + make_lifetime_sweep("box" + std::to_string(k), widths[k], c.q0, c.zero, c.dead[k])
+                    .string();
     fs::remove_all(out);
     const Result r = run_saltation("compare" + dirs + " --branch down --out " + out.string());
     ASSERT_EQ(r.status, 0) << r.output;
@@ -492,8 +513,9 @@ TEST(Compare, LifetimesAcrossBoxesGiveTheFiniteSizeVerdict) {
     const auto& life = j["folders"][0]["lifetimes"];
     EXPECT_EQ(life.back()["tau"], "inf");
     EXPECT_EQ(life.back()["deaths"], 0);
-    EXPECT_NE(r.output.find("finite size: " + std::string(c.verdict == "jump" ? "a jump" : "continuous")),
-              std::string::npos)
+    EXPECT_NE(
+        r.output.find("finite size: " + std::string(c.verdict == "jump" ? "a jump" : "continuous")),
+        std::string::npos)
         << r.output;
     if (saltation::plot::plotting_available()) EXPECT_TRUE(fs::exists(out / "lifetimes.png"));
   }

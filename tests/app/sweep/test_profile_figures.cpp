@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "app/sweep/figures.h"
 #include "app/plot/plot.h"
+#include "app/sweep/figures.h"
 #include "app/sweep/profile_figures.h"
 
 namespace fs = std::filesystem;

@@ -19,9 +19,9 @@
 #include <sstream>
 #include <thread>
 
+#include "app/cli_harness.h"
 #include "app/sweep/figures.h"
 #include "app/sweep/sweep.h"
-#include "app/cli_harness.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::fit_flux;
@@ -447,8 +447,8 @@ TEST(Sweep, EveryCommittedPlanLists) {
     if (entry.path().extension() != ".toml") continue;
     ++plans;
     const fs::path out = temp("list-" + entry.path().stem().string());
-    const Result r = run_saltation("sweep " + entry.path().string() + " --list --out " +
-                                   out.string());
+    const Result r =
+        run_saltation("sweep " + entry.path().string() + " --list --out " + out.string());
     EXPECT_EQ(r.status, 0) << entry.path() << "\n" << r.output;
     EXPECT_NE(r.output.find("runs (0 finished)"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out / "results.csv")) << "--list must not run anything";
@@ -559,14 +559,24 @@ TEST(Sweep, ARunKeptAsRunJsonAndSummaryAloneMergesWithItsLifetime) {
   fs::remove_all(dir);
   const fs::path run = dir / "runs" / "down" / "theta_0.005" / "seed_1";
   fs::create_directories(run);
-  const nlohmann::json info = {{"branch", "down"}, {"theta", 0.005}, {"seed", 1}, {"t_target", 5.0},
+  const nlohmann::json info = {{"branch", "down"},
+                               {"theta", 0.005},
+                               {"seed", 1},
+                               {"t_target", 5.0},
                                {"flowing_fraction", 1.0},
-                               {"lifetime", {{"lifetime", 7.25}, {"censored", false},
-                                             {"live_q_tilde", 0.0011}, {"live_error", 4e-5},
-                                             {"live_seconds", 6.25}, {"airborne", 5.5}}}};
+                               {"lifetime",
+                                {{"lifetime", 7.25},
+                                 {"censored", false},
+                                 {"live_q_tilde", 0.0011},
+                                 {"live_error", 4e-5},
+                                 {"live_seconds", 6.25},
+                                 {"airborne", 5.5}}}};
   std::ofstream(run / "run.json") << info.dump(2);
   const nlohmann::json summary = {
-      {"status", "ok"}, {"settled", true}, {"settling_time", 12.25}, {"t_end", 12.75},
+      {"status", "ok"},
+      {"settled", true},
+      {"settling_time", 12.25},
+      {"t_end", 12.75},
       {"saturated_flux", {{"q_tilde", 0.001}, {"error", 5e-5}, {"t_start", 7.0}, {"t_end", 12.7}}},
       {"parameters", {{"N", 1000}, {"width", 0.1}, {"d_mean", 0.0002}}}};
   std::ofstream(run / "summary.json") << summary.dump(2);
@@ -592,8 +602,11 @@ TEST(Sweep, MergeRecordsTheLifetimeOfAnOlderRunInItsRunJson) {
   fs::remove_all(dir);
   const fs::path run = dir / "runs" / "down" / "theta_0.005" / "seed_1";
   fs::create_directories(run);
-  std::ofstream(run / "run.json")
-      << nlohmann::json{{"branch", "down"}, {"theta", 0.005}, {"seed", 1}, {"t_target", 4.0}}.dump();
+  std::ofstream(run / "run.json") << nlohmann::json{
+      {"branch", "down"},
+      {"theta", 0.005},
+      {"seed", 1},
+      {"t_target", 4.0}}.dump();
   std::ofstream(run / "summary.json")
       << nlohmann::json{{"status", "ok"},
                         {"saturated_flux", {{"q_tilde", 0.001}, {"error", 5e-5}}},
