@@ -1,5 +1,5 @@
 // Small text helpers shared by every layer: one number through a printf pattern, the minus sign
-// of a printed label, and a list joined with a separator.
+// of a printed label, a value with its uncertainty, and a list joined with a separator.
 #pragma once
 
 #include <string>
@@ -12,6 +12,9 @@ std::string format(const char* pattern, double v);
 /// The text with a leading '-' as the typographic minus sign (U+2212), as in print: for labels
 /// drawn on frames and figures.
 std::string with_minus_sign(std::string text);
+/// "1.523 ± 0.052": the uncertainty to two significant digits, the value to the same place (the
+/// value alone, "%.4g", when the uncertainty is not a positive number).
+std::string format_plus_minus(double v, double e);
 /// The items with `sep` between them.
 std::string join(const std::vector<std::string>& items, const std::string& sep = ", ");
 

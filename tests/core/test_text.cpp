@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/text.h"
 
 using namespace saltation;
@@ -17,4 +19,12 @@ TEST(Text, ALeadingMinusBecomesTheTypographicMinusSign) {
   EXPECT_EQ(with_minus_sign("0.5"), "0.5");
   EXPECT_EQ(with_minus_sign("1e-3"), "1e-3");  // only the sign of the number, not the exponent's
   EXPECT_EQ(with_minus_sign(""), "");
+}
+
+TEST(Text, AValueWithItsUncertaintyToTwoSignificantDigits) {
+  EXPECT_EQ(format_plus_minus(1.5234, 0.052), "1.523 ± 0.052");
+  EXPECT_EQ(format_plus_minus(0.0012345, 0.00011), "0.00123 ± 0.00011");
+  EXPECT_EQ(format_plus_minus(1234.5, 56), "1234 ± 56");  // round half to even in printf
+  EXPECT_EQ(format_plus_minus(0.5, 0), "0.5");            // no uncertainty: the value alone
+  EXPECT_EQ(format_plus_minus(0.5, std::nan("")), "0.5");
 }

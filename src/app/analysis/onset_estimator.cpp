@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
-#include "app/sweep/figures.h"
+#include "core/text.h"
 
 namespace saltation::sweep {
 
 namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kSigmas = 2;   // significance of a verdict
 constexpr double kFitSpan = 2;  // the line reads the living theta up to 2 theta_alive
 constexpr int kMinPoints = 3;

@@ -29,21 +29,13 @@ struct RunProfile {
   double bin = kNaN;                           // m, spacing of its bins
 };
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  return out;
-}
-
 // Reads profiles.csv; "" or what is wrong with it.
 std::string read_run_profile(const fs::path& path, RunProfile& p) {
   std::ifstream in(path);
   if (!in) return "cannot read " + path.string();
   std::string line;
   if (!std::getline(in, line)) return path.string() + ": empty";
-  const std::vector<std::string> header = split(line);
+  const std::vector<std::string> header = split_csv_line(line);
   auto column = [&](const char* name) {
     return static_cast<long>(std::find(header.begin(), header.end(), name) - header.begin());
   };
@@ -58,7 +50,7 @@ std::string read_run_profile(const fs::path& path, RunProfile& p) {
   const long need = std::max({ih, iu, il, ic, im});
   while (std::getline(in, line)) {
     if (line.empty()) continue;
-    const std::vector<std::string> c = split(line);
+    const std::vector<std::string> c = split_csv_line(line);
     if (static_cast<long>(c.size()) <= need) continue;
     auto num = [&](long i) { return std::strtod(c[static_cast<std::size_t>(i)].c_str(), nullptr); };
     const double h = num(ih);

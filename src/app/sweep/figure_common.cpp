@@ -1,0 +1,42 @@
+#include "app/sweep/figure_common.h"
+
+#include <cstdio>
+
+#include "core/text.h"
+
+namespace saltation::sweep {
+
+BranchStyle style(const std::string& branch) {
+  if (branch == "trigger") return {{200, 35, 35, 255}, plot::Marker::kCircle};
+  if (branch == "perturbation") return {{25, 140, 45, 255}, plot::Marker::kTriangle};
+  if (branch == "lift") return {{35, 75, 205, 255}, plot::Marker::kSquare};
+  if (branch == "down") return {{135, 55, 165, 255}, plot::Marker::kDiamond};
+  return {{90, 90, 90, 255}, plot::Marker::kCircle};
+}
+
+std::string branch_title(const std::string& b) {
+  if (b == "trigger") return "trigger only";
+  if (b == "perturbation") return "perturbation";
+  if (b == "lift") return "lift";
+  if (b == "down") return "down (from saltation)";
+  if (b == "restart") return "restart (one perturbation of a bed at rest)";
+  return b;
+}
+
+std::string theta_text(double theta) {
+  return format("%g", theta);
+}
+
+void note(const FigureOptions& o, const std::string& msg) {
+  if (!o.quiet) std::fprintf(stderr, "saltation figures: %s\n", msg.c_str());
+}
+
+void save_png(plot::Figure fig, const std::filesystem::path& path, const FigureOptions& o) {
+  if (!o.png) return;
+  // Room for the captions under single panels.
+  if (fig.panels.size() == 1) fig.panel_height += 25 * static_cast<int>(fig.panels[0].notes.size());
+  const std::string err = plot::write_png(fig, path.string());
+  if (!err.empty()) note(o, path.filename().string() + ": " + err);
+}
+
+}  // namespace saltation::sweep
