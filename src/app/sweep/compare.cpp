@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "app/plot/plot.h"
-#include "app/sweep/figures.h"
+#include "app/sweep/compare_panels.h"
 #include "core/errors.h"
 #include "core/text.h"
 
@@ -122,114 +122,6 @@ std::string csv_cell(const std::string& s) {
   return q + "\"";
 }
 
-struct Folder {
-  std::string dir, name, label, label_source;
-  std::vector<Cell> cells;  // of the compared branch
-  int runs = 0;
-  std::string first_run;      // relative to dir
-  nlohmann::json parameters;  // of the first run; null when it has no summary.json
-  FitResult fit;
-  int points = 0;
-  Thresholds thr;
-  // The flux where the runs start to keep going: the mean q~ of the sustained seeds at the
-  // lowest theta with a sustained run, the size of a jump as the runs show it (no fit).
-  double onset_q = kNaN, onset_q_err = kNaN;
-  double sigmas = kNaN;  // q~0 / sigma(q~0)
-  std::string verdict;
-  JumpAtOnset jump;              // with theta_c from the runs (retired)
-  LiveOnset live;                // the onset from the live flux (app/analysis/onset_estimator.h)
-  double width = kNaN;           // D_mean, of the compared branch's runs
-  std::set<std::string> builds;  // "commit build_type" of its runs
-};
-
-plot::Color palette(std::size_t i) {
-  static const std::vector<plot::Color> kColors = {
-      {200, 35, 35, 255}, {35, 75, 205, 255}, {25, 140, 45, 255}, {135, 55, 165, 255},
-      {225, 125, 0, 255}, {0, 150, 160, 255}, {120, 80, 40, 255}, {90, 90, 90, 255}};
-  return kColors[i % kColors.size()];
-}
-
-Marker marker(std::size_t i) {
-  static const std::vector<Marker> kMarkers = {Marker::kCircle, Marker::kSquare, Marker::kTriangle,
-                                               Marker::kDiamond};
-  return kMarkers[i % kMarkers.size()];
-}
-
-Panel compare_panel(const std::vector<Folder>& folders, const std::string& branch) {
-  Panel p;
-  p.title = "Saturated flux against the Shields number (" + branch + " branch)";
-  p.x.label = "Shields number θ";
-  p.y.label = "saturated flux q̃";
-  p.x.min = 0;
-  p.y.min = 0;
-  bool any_stopped = false, any_fit = false;
-  std::vector<std::string> fit_notes;
-  for (std::size_t i = 0; i < folders.size(); ++i) {
-    const Folder& f = folders[i];
-    Series kept, stopped;
-    kept.label = f.label;
-    kept.color = stopped.color = palette(i);
-    kept.marker = stopped.marker = marker(i);
-    stopped.hollow = true;
-    double tmax = 0;
-    for (const Cell& c : f.cells) {
-      tmax = std::max(tmax, c.theta);
-      if (c.sustained > 0) {
-        kept.x.push_back(c.theta);
-        kept.y.push_back(c.q_mean);
-        kept.yerr.push_back(c.q_err);
-      }
-      if (c.sustained < c.runs - c.failed) {
-        stopped.x.push_back(c.theta);
-        stopped.y.push_back(0);
-      }
-    }
-    // A folder with stopped runs only still gets its legend entry.
-    if (kept.x.empty()) std::swap(kept.label, stopped.label);
-    if (!kept.x.empty()) p.series.push_back(kept);
-    if (!stopped.x.empty()) p.series.push_back(stopped), any_stopped = true;
-    if (!f.fit.ok) {
-      fit_notes.push_back(f.label + ": no fit (" + f.fit.message + ")");
-      continue;
-    }
-    any_fit = true;
-    const Eigen::VectorXd& q = f.fit.p;
-    const Eigen::VectorXd& s = f.fit.sigma;
-    Series curve;
-    curve.color = palette(i);
-    curve.marker = Marker::kNone;
-    curve.line_width = 2.2;
-    curve.sets_range = false;
-    const double t0 = std::max(q(2), 1e-9);
-    for (int k = 0; k <= 200; ++k) {
-      const double t = t0 + (tmax - t0) * k / 200.0;
-      curve.x.push_back(t);
-      curve.y.push_back(flux_law(t, q(0), q(1), q(2)));
-    }
-    p.series.push_back(curve);
-    // The verdict in a few words (compare.json has the sentence); the plot font has no σ.
-    std::string jump;
-    if (std::isfinite(f.sigmas))
-      jump = " (" + format("%.1f", f.sigmas) + " standard errors: " +
-             (f.sigmas >= kJumpSigmas   ? "a jump"
-              : f.sigmas > -kJumpSigmas ? "consistent with 0"
-                                        : "below 0, the law misfits") +
-             ")";
-    fit_notes.push_back(f.label + ": θc = " + format_plus_minus(q(2), s(2)) +
-                        ", q̃₀ = " + format_plus_minus(q(0), s(0)) + jump);
-  }
-  if (any_stopped)
-    p.notes.push_back(
-        "Open markers at q̃ = 0: runs whose flux stopped.  Error bars: standard error over seeds "
-        "(or block averages).");
-  if (any_fit)
-    p.notes.push_back(
-        "Lines: fits of q̃ = q̃₀ + A (θ − θc) θ½ to the sustained points of each "
-        "folder:");
-  p.notes.insert(p.notes.end(), fit_notes.begin(), fit_notes.end());
-  return p;
-}
-
 // A folder's saturated flux against the first folder's at each theta where both have sustained
 // runs: the difference, its error (the two errors in quadrature) and the difference in units of
 // it. The invariance check of the paper (same theta and Re, another grain size) and the
@@ -249,159 +141,6 @@ std::vector<Versus> against(const Folder& f, const Folder& first) {
     }
   }
   return out;
-}
-
-// Panel (b): the onset region of panel (a), where the folders' onsets and the flux at which
-// their runs start to keep going can be told apart. Up to twice the highest theta from which a
-// folder's runs all kept going; nullopt when no folder has a sustained run.
-std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::string& branch) {
-  double zoom = 0;
-  for (const Folder& f : folders)
-    if (std::isfinite(f.thr.lowest_all_sustained))
-      zoom = std::max(zoom, f.thr.lowest_all_sustained);
-  if (!(zoom > 0)) return std::nullopt;
-  zoom *= 2;
-  Panel p = compare_panel(folders, branch);
-  p.title = "The onset region";
-  p.x.max = zoom;
-  for (Series& s : p.series) {
-    Series kept = s;
-    kept.x.clear(), kept.y.clear(), kept.yerr.clear();
-    for (std::size_t k = 0; k < s.x.size(); ++k) {
-      if (s.x[k] > zoom) continue;
-      kept.x.push_back(s.x[k]);
-      kept.y.push_back(s.y[k]);
-      if (k < s.yerr.size()) kept.yerr.push_back(s.yerr[k]);
-    }
-    // A fitted curve within the panel sets the flux range too, so that it is not cut off.
-    if (!kept.x.empty() && !kept.sets_range) kept.sets_range = true;
-    s = std::move(kept);
-  }
-  p.notes.clear();
-  p.notes.push_back(
-      "Per folder: the highest θ with a stopped run, the θ from which every run kept "
-      "going, and q̃ at the lowest θ with a sustained run:");
-  for (const Folder& f : folders) {
-    std::string line = f.label + ": stopped up to θ = " + format("%.4g", f.thr.highest_stopped) +
-                       ", all kept going from θ = " + format("%.4g", f.thr.lowest_all_sustained);
-    if (std::isfinite(f.onset_q))
-      line += ", q̃ = " + format_plus_minus(f.onset_q, f.onset_q_err) +
-              " at θ = " + format("%.4g", f.thr.lowest_sustained);
-    p.notes.push_back(line);
-  }
-  return p;
-}
-
-// The live flux (q~ while saltation lived) against theta, a series per folder with the line of
-// the jump estimator through its lowest living theta; open markers at 0 where no run lived.
-std::optional<Panel> live_panel(const std::vector<Folder>& folders) {
-  Panel p;
-  p.title = "Flux while saltation lives, from established saltation";
-  p.x.label = "Shields number θ";
-  p.y.label = "live flux q̃ (mean while alive)";
-  p.x.min = 0;
-  bool any = false;
-  for (std::size_t i = 0; i < folders.size(); ++i) {
-    const Folder& f = folders[i];
-    Series alive, dead;
-    alive.label = f.label;
-    alive.color = dead.color = palette(i);
-    alive.marker = dead.marker = marker(i);
-    dead.hollow = true;
-    double top = 0;
-    for (const Cell& c : f.cells) {
-      if (c.lifetimes.runs == 0) continue;
-      if (c.live.runs > 0 && std::isfinite(c.live.error)) {  // as the estimator reads it
-        alive.x.push_back(c.theta);
-        alive.y.push_back(c.live.mean);
-        alive.yerr.push_back(c.live.error);
-        top = std::max(top, c.theta);
-      } else {
-        dead.x.push_back(c.theta);
-        dead.y.push_back(0);
-      }
-    }
-    if (alive.x.empty()) continue;
-    any = true;
-    p.series.push_back(alive);
-    if (!dead.x.empty()) p.series.push_back(dead);
-    if (f.live.verdict == OnsetVerdict::kCannotTell || !std::isfinite(f.live.theta_zero)) continue;
-    Series line;
-    line.color = palette(i);
-    line.marker = Marker::kNone;
-    line.line_width = 1.8;
-    line.dash = 8;
-    line.sets_range = false;
-    const double from = f.live.theta_zero, to = std::min(top, 2 * f.live.theta_alive);
-    line.x = {from, to};
-    line.y = {0, f.live.slope * (to - from)};
-    p.series.push_back(line);
-  }
-  if (!any) return std::nullopt;
-  p.notes.push_back(
-      "Open markers at 0: no run lived 2 s at that θ.  Dashed: the line through "
-      "the lowest living θ, to its zero θ₀.  Error bars: 1 standard error.");
-  return p;
-}
-
-// The exponential lifetime against the box width, a series per theta with its 95% interval;
-// where no run died the interval's lower end is drawn open (the lifetime is above it).
-std::optional<Panel> lifetime_panel(const std::vector<Folder>& folders) {
-  std::set<double> widths;
-  for (const Folder& f : folders)
-    if (std::isfinite(f.width)) widths.insert(f.width);
-  if (widths.size() < 2) return std::nullopt;
-  std::map<double, std::vector<std::pair<const Folder*, const Cell*>>> by_theta;
-  for (const Folder& f : folders)
-    for (const Cell& c : f.cells)
-      if (c.lifetimes.runs > 0 && std::isfinite(f.width)) by_theta[c.theta].push_back({&f, &c});
-  Panel p;
-  p.title = "Lifetime of established saltation against the box width";
-  p.x.label = "box width [D]";
-  p.x.log = true;
-  p.y.label = "lifetime [s] (exponential fit, 95% interval)";
-  p.y.log = true;
-  // The transition only: theta at which some box's runs died and some box's runs lived.
-  std::size_t k = 0;
-  for (const auto& [theta, list] : by_theta) {
-    bool died = false, lived = false;
-    for (const auto& [f, c] : list) died |= c->lifetimes.deaths > 0, lived |= c->live.runs > 0;
-    if (list.size() < 2 || !died || !lived || k >= 6) continue;
-    Series mid, open;
-    mid.label = "θ = " + format("%.4g", theta);
-    mid.color = open.color = palette(k);
-    mid.marker = open.marker = marker(k);
-    mid.line_width = 1.5;
-    open.hollow = true;
-    for (const auto& [f, c] : list) {
-      const Survival& s = c->lifetimes;
-      if (std::isfinite(s.tau)) {
-        mid.x.push_back(f->width);
-        mid.y.push_back(std::max(s.tau, 1e-3));
-        Series bar;
-        bar.color = palette(k);
-        bar.marker = Marker::kNone;
-        bar.line_width = 1.5;
-        bar.x = {f->width, f->width};
-        bar.y = {std::max(s.tau_lo, 1e-3), std::isfinite(s.tau_hi) ? s.tau_hi : s.tau * 10};
-        p.series.push_back(bar);
-      } else {
-        open.x.push_back(f->width);
-        open.y.push_back(s.tau_lo);
-      }
-    }
-    if (!mid.x.empty()) p.series.push_back(mid);
-    if (!open.x.empty()) {
-      if (mid.x.empty()) open.label = mid.label + " (no run died)";
-      p.series.push_back(open);
-    }
-    ++k;
-  }
-  if (k == 0) return std::nullopt;
-  p.notes.push_back(
-      "The θ at which some box's runs died and another's lived.  Open markers: no run "
-      "died within the cap; the lifetime is above the marker (95%).");
-  return p;
 }
 
 nlohmann::json value_json(const FitResult& f, Eigen::Index k) {
@@ -511,59 +250,42 @@ std::vector<std::string> default_labels(const std::vector<nlohmann::json>& param
   return labels;
 }
 
-int compare_sweeps(const CompareOptions& o) {
-  if (o.dirs.empty()) return bad_input("no folders to compare");
-  if (o.labels.size() > o.dirs.size())
-    return bad_input(std::to_string(o.labels.size()) + " labels for " +
-                     std::to_string(o.dirs.size()) + " folders (one --label per folder, in order)");
-  // Read and check everything before OUT appears.
-  std::vector<Folder> folders;
-  std::set<std::string> all_branches;
-  std::vector<std::vector<std::string>> branches_of;
-  for (const std::string& dir : o.dirs) {
-    Folder f;
-    f.dir = dir;
-    f.name = folder_name(dir);
-    const fs::path csv = fs::path(dir) / "results.csv";
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) return bad_input(dir + ": no such folder");
-    if (!fs::is_regular_file(csv, ec))
-      return bad_input(dir + ": no results.csv (a merged sweep folder has one: saltation merge " +
-                       dir + ")");
-    std::vector<ResultRow> rows;
-    try {
-      rows = read_results(csv.string());
-    } catch (const std::exception& e) {
-      return bad_input(e.what());
-    }
-    if (rows.empty()) return bad_input(csv.string() + ": no runs");
-    std::vector<std::string> branches;
-    for (const ResultRow& r : rows) {
-      if (std::find(branches.begin(), branches.end(), r.branch) == branches.end())
-        branches.push_back(r.branch);
-      if (r.branch != o.branch) continue;
-      ++f.runs;
-      if (f.first_run.empty()) f.first_run = r.run;
-      if (std::isnan(f.width) && r.width > 0) f.width = r.width;
-      f.builds.insert(r.commit.empty() ? "unrecorded" : r.commit + " " + r.build_type);
-    }
-    all_branches.insert(branches.begin(), branches.end());
-    branches_of.push_back(branches);
-    for (const Cell& c : aggregate(rows))
-      if (c.branch == o.branch) f.cells.push_back(c);
-    folders.push_back(std::move(f));
-  }
-  if (!all_branches.count(o.branch))
-    return bad_input(
-        "unknown branch " + o.branch + " (the folders have " +
-        join(std::vector<std::string>(all_branches.begin(), all_branches.end()), ", ") + ")");
-  for (std::size_t i = 0; i < folders.size(); ++i)
-    if (folders[i].runs == 0)
-      return bad_input((fs::path(folders[i].dir) / "results.csv").string() +
-                       ": no runs of branch " + o.branch + " (it has " +
-                       join(branches_of[i], ", ") + ")");
+namespace {
 
-  // Labels: the user's, else what differs between the folders' first runs.
+// Reads DIR/results.csv into `f` (the cells of `branch`) and the branches the folder has; "" or
+// what is wrong with the folder.
+std::string read_folder(const std::string& dir, const std::string& branch, Folder& f,
+                        std::vector<std::string>& branches) {
+  f.dir = dir;
+  f.name = folder_name(dir);
+  const fs::path csv = fs::path(dir) / "results.csv";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return dir + ": no such folder";
+  if (!fs::is_regular_file(csv, ec))
+    return dir + ": no results.csv (a merged sweep folder has one: saltation merge " + dir + ")";
+  std::vector<ResultRow> rows;
+  try {
+    rows = read_results(csv.string());
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  if (rows.empty()) return csv.string() + ": no runs";
+  for (const ResultRow& r : rows) {
+    if (std::find(branches.begin(), branches.end(), r.branch) == branches.end())
+      branches.push_back(r.branch);
+    if (r.branch != branch) continue;
+    ++f.runs;
+    if (f.first_run.empty()) f.first_run = r.run;
+    if (std::isnan(f.width) && r.width > 0) f.width = r.width;
+    f.builds.insert(r.commit.empty() ? "unrecorded" : r.commit + " " + r.build_type);
+  }
+  for (const Cell& c : aggregate(rows))
+    if (c.branch == branch) f.cells.push_back(c);
+  return "";
+}
+
+// Labels: the user's, else what differs between the folders' first runs.
+void label_folders(std::vector<Folder>& folders, const CompareOptions& o) {
   std::vector<nlohmann::json> parameters;
   std::vector<std::string> names;
   for (Folder& f : folders) {
@@ -594,218 +316,270 @@ int compare_sweeps(const CompareOptions& o) {
       f.label_source = labels[i] == f.name ? "folder name" : "parameters";
     }
   }
+}
 
-  // Fits, thresholds, verdicts: the functions behind `saltation figures`.
-  for (Folder& f : folders) {
-    f.fit = fit_branch_flux(f.cells, o.branch, &f.points);
-    f.thr = thresholds(f.cells, o.branch);
-    f.jump = jump_at_onset(f.cells, o.branch);
-    f.live = live_onset(live_points(f.cells, o.branch));
-    for (const Cell& c : f.cells)
-      if (c.theta == f.thr.lowest_sustained) f.onset_q = c.q_mean, f.onset_q_err = c.q_err;
-    if (f.fit.ok) {
-      const double s = f.fit.sigma.size() > 0 ? f.fit.sigma(0) : kNaN;
-      f.sigmas = s > 0 ? f.fit.p(0) / s : kNaN;
-      f.verdict = jump_verdict(f.fit.p(0), s);
-    } else {
-      f.verdict = "no fit: " + f.fit.message;
-      // Said even with --quiet: a row without a fit is easy to miss in a table.
-      std::fprintf(stderr, "saltation compare: %s (%s): no fit of the %s branch: %s\n",
-                   f.label.c_str(), f.dir.c_str(), o.branch.c_str(), f.fit.message.c_str());
-    }
+// Fits, thresholds, verdicts: the functions behind `saltation figures`.
+void fit_folder(Folder& f, const std::string& branch) {
+  f.fit = fit_branch_flux(f.cells, branch, &f.points);
+  f.thr = thresholds(f.cells, branch);
+  f.jump = jump_at_onset(f.cells, branch);
+  f.live = live_onset(live_points(f.cells, branch));
+  for (const Cell& c : f.cells)
+    if (c.theta == f.thr.lowest_sustained) f.onset_q = c.q_mean, f.onset_q_err = c.q_err;
+  if (f.fit.ok) {
+    const double s = f.fit.sigma.size() > 0 ? f.fit.sigma(0) : kNaN;
+    f.sigmas = s > 0 ? f.fit.p(0) / s : kNaN;
+    f.verdict = jump_verdict(f.fit.p(0), s);
+  } else {
+    f.verdict = "no fit: " + f.fit.message;
+    // Said even with --quiet: a row without a fit is easy to miss in a table.
+    std::fprintf(stderr, "saltation compare: %s (%s): no fit of the %s branch: %s\n",
+                 f.label.c_str(), f.dir.c_str(), branch.c_str(), f.fit.message.c_str());
   }
+}
 
-  // The finite-size test: the flux where saltation stops, box by box (folders of one width
-  // each; with one width there is nothing to test).
+// The finite-size test: the flux where saltation stops, box by box (folders of one width
+// each; with one width there is nothing to test).
+std::vector<BoxOnset> box_onsets(const std::vector<Folder>& folders) {
   std::vector<BoxOnset> boxes;
   std::set<double> box_widths;
   for (const Folder& f : folders)
     if (f.live.verdict == OnsetVerdict::kMeasured && std::isfinite(f.width) &&
         box_widths.insert(f.width).second)
       boxes.push_back({f.width, f.live.q_stop, f.live.q_stop_error, f.live.grid_spread});
+  return boxes;
+}
+
+// Per folder and theta: the cells, against the first folder, the live flux and the lifetimes.
+void write_compare_csv(const fs::path& path, const std::vector<Folder>& folders,
+                       const std::string& branch) {
+  std::ofstream csv(path);
+  csv << "label,folder,branch,theta,runs,sustained,q_tilde_mean,q_tilde_error,"
+         "ratio_to_first,difference_to_first,difference_error,difference_sigmas,width,"
+         "live_q_tilde,live_error,live_runs,live_seconds,airborne,lifetime_runs,deaths,"
+         "exposure,tau,tau_lo,tau_hi,km_median\n";
+  for (const Folder& f : folders) {
+    const std::vector<Versus> vs = against(f, folders.front());
+    for (const Cell& c : f.cells) {
+      Versus v{c.theta, kNaN, kNaN, kNaN, kNaN};
+      for (const Versus& x : vs)
+        if (x.theta == c.theta) v = x;
+      csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << branch << ','
+          << format_double(c.theta) << ',' << c.runs << ',' << c.sustained << ','
+          << format_double(c.q_mean) << ',' << format_double(c.q_err) << ','
+          << format_double(v.ratio) << ',' << format_double(v.difference) << ','
+          << format_double(v.error) << ',' << format_double(v.sigmas) << ','
+          << format_double(f.width) << ',' << format_double(c.live.mean) << ','
+          << format_double(c.live.error) << ',' << c.live.runs << ','
+          << format_double(c.live.seconds) << ',' << format_double(c.live.airborne) << ','
+          << c.lifetimes.runs << ',' << c.lifetimes.deaths << ','
+          << format_double(c.lifetimes.exposure) << ',' << format_double(c.lifetimes.tau) << ','
+          << format_double(c.lifetimes.tau_lo) << ',' << format_double(c.lifetimes.tau_hi) << ','
+          << format_double(c.lifetimes.km_median) << '\n';
+    }
+  }
+}
+
+// Per folder: the fit, the thresholds, the verdicts.
+void write_compare_fits_csv(const fs::path& path, const std::vector<Folder>& folders,
+                            const std::string& branch) {
+  std::ofstream csv(path);
+  csv << "label,folder,branch,runs,points,ok,theta_c,theta_c_error,q0,q0_error,A,A_error,"
+         "chi2_per_dof,dof,highest_theta_stopped,lowest_theta_sustained,q0_sigmas,verdict,"
+         "message,lowest_theta_all_sustained,q_tilde_at_onset,q_tilde_at_onset_error,"
+         "highest_theta_all_stopped,jump_q0,jump_q0_error,jump_verdict\n";
+  for (const Folder& f : folders)
+    csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << branch << ',' << f.runs << ','
+        << f.points << ',' << (f.fit.ok ? "true" : "false") << ',' << value_cells(f.fit, 2) << ','
+        << value_cells(f.fit, 0) << ',' << value_cells(f.fit, 1) << ','
+        << format_double(chi2_per_dof(f.fit)) << ',' << (f.fit.p.size() > 0 ? f.fit.dof : 0) << ','
+        << format_double(f.thr.highest_stopped) << ',' << format_double(f.thr.lowest_sustained)
+        << ',' << format_double(f.sigmas) << ',' << csv_cell(f.verdict) << ','
+        << csv_cell(f.fit.message) << ',' << format_double(f.thr.lowest_all_sustained) << ','
+        << format_double(f.onset_q) << ',' << format_double(f.onset_q_err) << ','
+        << format_double(f.thr.highest_all_stopped) << ','
+        << format_double(f.jump.ok ? f.jump.lo.p(0) : kNaN) << ','
+        << format_double(f.jump.ok ? f.jump.lo.sigma(0) : kNaN) << ','
+        << csv_cell(jump_at_onset_verdict(f.jump)) << '\n';
+}
+
+nlohmann::json folder_json(const Folder& f, const Folder& first) {
+  nlohmann::json e;
+  e["label"] = f.label;
+  e["label_from"] = f.label_source;
+  e["folder"] = f.dir;
+  e["runs"] = f.runs;
+  e["points"] = f.points;
+  nlohmann::json fit;
+  fit["ok"] = f.fit.ok;
+  if (!f.fit.message.empty()) fit["message"] = f.fit.message;
+  fit["theta_c"] = value_json(f.fit, 2);
+  fit["q0"] = value_json(f.fit, 0);
+  fit["A"] = value_json(f.fit, 1);
+  fit["chi2"] = f.fit.p.size() > 0 ? f.fit.chi2 : kNaN;
+  fit["dof"] = f.fit.p.size() > 0 ? f.fit.dof : 0;
+  fit["chi2_per_dof"] = chi2_per_dof(f.fit);
+  e["fit"] = fit;
+  e["thresholds"] = {
+      {"highest_theta_with_a_stopped_run", f.thr.highest_stopped},
+      {"lowest_theta_with_a_sustained_run", f.thr.lowest_sustained},
+      {"lowest_theta_from_which_all_runs_were_sustained", f.thr.lowest_all_sustained}};
+  e["onset"] = {
+      {"theta", f.thr.lowest_sustained},
+      {"q_tilde", f.onset_q},
+      {"error", f.onset_q_err},
+      {"meaning", "mean q~ of the sustained seeds at the lowest theta with a sustained run"}};
+  if (&f != &first) {
+    // The flux against the first folder's, theta by theta, and in one number: chi2 of the
+    // differences over the common theta (about 1 per theta when the two agree).
+    nlohmann::json list = nlohmann::json::array();
+    double chi2 = 0;
+    int n = 0;
+    for (const Versus& v : against(f, first)) {
+      list.push_back({{"theta", v.theta},
+                      {"ratio", v.ratio},
+                      {"difference", v.difference},
+                      {"error", v.error},
+                      {"sigmas", v.sigmas}});
+      if (std::isfinite(v.sigmas)) chi2 += v.sigmas * v.sigmas, ++n;
+    }
+    e["against_first"] = {{"folder", first.dir},
+                          {"thetas", list},
+                          {"chi2", chi2},
+                          {"n", n},
+                          {"chi2_per_theta", n > 0 ? chi2 / n : kNaN}};
+  }
+  e["jump_at_onset"] = jump_json(f.jump);
+  e["width"] = f.width;
+  e["builds"] = f.builds;
+  e["live_onset"] = live_onset_json(f.live);
+  nlohmann::json life = nlohmann::json::array();
+  for (const Cell& c : f.cells) {
+    if (c.lifetimes.runs == 0) continue;
+    const Survival& sv = c.lifetimes;
+    life.push_back(
+        {{"theta", c.theta},
+         {"runs", sv.runs},
+         {"deaths", sv.deaths},
+         {"exposure", sv.exposure},
+         {"tau", std::isinf(sv.tau) ? nlohmann::json("inf") : nlohmann::json(sv.tau)},
+         {"tau_95",
+          {sv.tau_lo, std::isinf(sv.tau_hi) ? nlohmann::json("inf") : nlohmann::json(sv.tau_hi)}},
+         {"km_median", sv.km_median},
+         {"longest", sv.longest},
+         {"live_q_tilde", c.live.mean},
+         {"live_error", c.live.error},
+         {"live_runs", c.live.runs},
+         {"airborne", c.live.airborne}});
+  }
+  e["lifetimes"] = life;
+  e["q0_sigmas"] = f.sigmas;
+  e["jump"] =
+      std::isfinite(f.sigmas) ? nlohmann::json(f.sigmas >= kJumpSigmas) : nlohmann::json(nullptr);
+  e["verdict"] = f.verdict;
+  e["first_run"] = f.first_run;
+  e["parameters"] = f.parameters;
+  return e;
+}
+
+void write_compare_json(const fs::path& path, const std::vector<Folder>& folders,
+                        const std::string& branch, const FiniteSizeOnset& finite) {
+  nlohmann::json j;
+  j["branch"] = branch;
+  j["verdict_rule"] = kVerdictRule;
+  j["jump_sigmas"] = kJumpSigmas;
+  j["uncertainties"] = "1 sigma from the covariance (J^T W J)^-1 scaled by chi2/dof";
+  j["finite_size"] = finite_size_json(finite);
+  j["folders"] = nlohmann::json::array();
+  for (const Folder& f : folders) j["folders"].push_back(folder_json(f, folders.front()));
+  std::ofstream(path) << j.dump(2) << '\n';
+}
+
+// compare.png (the flux, and its onset region) and lifetimes.png (the live flux, the lifetimes).
+void draw_compare(const fs::path& out, const std::vector<Folder>& folders,
+                  const CompareOptions& o) {
+  Figure fig;
+  fig.width = 1400;  // room for the labels in the legend and the caption
+  fig.panels.push_back(compare_panel(folders, o.branch));
+  if (auto onset = onset_panel(folders, o.branch)) fig.panels.push_back(std::move(*onset));
+  // Room for the caption lines under the panels (all panels are one height).
+  std::size_t notes = 0;
+  for (const Panel& p : fig.panels) notes = std::max(notes, p.notes.size());
+  fig.panel_height += 25 * static_cast<int>(notes);
+  const std::string err = plot::write_png(fig, (out / "compare.png").string());
+  if (!err.empty() && !o.quiet)
+    std::fprintf(stderr, "saltation compare: compare.png: %s\n", err.c_str());
+  Figure life;
+  life.width = 1400;
+  if (auto p = live_panel(folders)) life.panels.push_back(std::move(*p));
+  if (auto p = lifetime_panel(folders)) life.panels.push_back(std::move(*p));
+  if (!life.panels.empty()) {
+    life.panel_height += 50;
+    const std::string e = plot::write_png(life, (out / "lifetimes.png").string());
+    if (!e.empty() && !o.quiet)
+      std::fprintf(stderr, "saltation compare: lifetimes.png: %s\n", e.c_str());
+  }
+}
+
+void print_summary(const std::vector<Folder>& folders, std::size_t boxes,
+                   const FiniteSizeOnset& finite, const fs::path& out) {
+  for (const Folder& f : folders) {
+    if (!f.fit.ok) continue;
+    std::fprintf(stderr, "saltation compare: %s: theta_c = %s, q~0 = %s; %s\n", f.label.c_str(),
+                 format_plus_minus(f.fit.p(2), f.fit.sigma(2)).c_str(),
+                 format_plus_minus(f.fit.p(0), f.fit.sigma(0)).c_str(), f.verdict.c_str());
+  }
+  for (const Folder& f : folders)
+    if (f.live.verdict != OnsetVerdict::kCannotTell ||
+        f.live.message != "no theta with a live flux")
+      std::fprintf(stderr, "saltation compare: %s: %s\n", f.label.c_str(),
+                   live_onset_verdict(f.live).c_str());
+  if (boxes >= 2)
+    std::fprintf(stderr, "saltation compare: finite size: %s\n",
+                 finite_size_verdict(finite).c_str());
+  std::fprintf(stderr, "saltation compare: %zu folders -> %s/\n", folders.size(), out.c_str());
+}
+
+}  // namespace
+
+int compare_sweeps(const CompareOptions& o) {
+  if (o.dirs.empty()) return bad_input("no folders to compare");
+  if (o.labels.size() > o.dirs.size())
+    return bad_input(std::to_string(o.labels.size()) + " labels for " +
+                     std::to_string(o.dirs.size()) + " folders (one --label per folder, in order)");
+  // Read and check everything before OUT appears.
+  std::vector<Folder> folders(o.dirs.size());
+  std::set<std::string> all_branches;
+  std::vector<std::vector<std::string>> branches_of(o.dirs.size());
+  for (std::size_t i = 0; i < o.dirs.size(); ++i) {
+    const std::string error = read_folder(o.dirs[i], o.branch, folders[i], branches_of[i]);
+    if (!error.empty()) return bad_input(error);
+    all_branches.insert(branches_of[i].begin(), branches_of[i].end());
+  }
+  if (!all_branches.count(o.branch))
+    return bad_input(
+        "unknown branch " + o.branch + " (the folders have " +
+        join(std::vector<std::string>(all_branches.begin(), all_branches.end()), ", ") + ")");
+  for (std::size_t i = 0; i < folders.size(); ++i)
+    if (folders[i].runs == 0)
+      return bad_input((fs::path(folders[i].dir) / "results.csv").string() +
+                       ": no runs of branch " + o.branch + " (it has " +
+                       join(branches_of[i], ", ") + ")");
+
+  label_folders(folders, o);
+  for (Folder& f : folders) fit_folder(f, o.branch);
+  const std::vector<BoxOnset> boxes = box_onsets(folders);
   const FiniteSizeOnset finite = finite_size_onset(boxes);
 
   const fs::path out = o.out.empty() ? fs::path("out/compare") : fs::path(o.out);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) return bad_input("cannot create output folder " + out.string() + ": " + ec.message());
-
-  {
-    std::ofstream csv(out / "compare.csv");
-    csv << "label,folder,branch,theta,runs,sustained,q_tilde_mean,q_tilde_error,"
-           "ratio_to_first,difference_to_first,difference_error,difference_sigmas,width,"
-           "live_q_tilde,live_error,live_runs,live_seconds,airborne,lifetime_runs,deaths,"
-           "exposure,tau,tau_lo,tau_hi,km_median\n";
-    for (const Folder& f : folders) {
-      const std::vector<Versus> vs = against(f, folders.front());
-      for (const Cell& c : f.cells) {
-        Versus v{c.theta, kNaN, kNaN, kNaN, kNaN};
-        for (const Versus& x : vs)
-          if (x.theta == c.theta) v = x;
-        csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << o.branch << ','
-            << format_double(c.theta) << ',' << c.runs << ',' << c.sustained << ','
-            << format_double(c.q_mean) << ',' << format_double(c.q_err) << ','
-            << format_double(v.ratio) << ',' << format_double(v.difference) << ','
-            << format_double(v.error) << ',' << format_double(v.sigmas) << ','
-            << format_double(f.width) << ',' << format_double(c.live.mean) << ','
-            << format_double(c.live.error) << ',' << c.live.runs << ','
-            << format_double(c.live.seconds) << ',' << format_double(c.live.airborne) << ','
-            << c.lifetimes.runs << ',' << c.lifetimes.deaths << ','
-            << format_double(c.lifetimes.exposure) << ',' << format_double(c.lifetimes.tau) << ','
-            << format_double(c.lifetimes.tau_lo) << ',' << format_double(c.lifetimes.tau_hi) << ','
-            << format_double(c.lifetimes.km_median) << '\n';
-      }
-    }
-  }
-  {
-    std::ofstream csv(out / "compare_fits.csv");
-    csv << "label,folder,branch,runs,points,ok,theta_c,theta_c_error,q0,q0_error,A,A_error,"
-           "chi2_per_dof,dof,highest_theta_stopped,lowest_theta_sustained,q0_sigmas,verdict,"
-           "message,lowest_theta_all_sustained,q_tilde_at_onset,q_tilde_at_onset_error,"
-           "highest_theta_all_stopped,jump_q0,jump_q0_error,jump_verdict\n";
-    for (const Folder& f : folders)
-      csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << o.branch << ',' << f.runs << ','
-          << f.points << ',' << (f.fit.ok ? "true" : "false") << ',' << value_cells(f.fit, 2) << ','
-          << value_cells(f.fit, 0) << ',' << value_cells(f.fit, 1) << ','
-          << format_double(chi2_per_dof(f.fit)) << ',' << (f.fit.p.size() > 0 ? f.fit.dof : 0)
-          << ',' << format_double(f.thr.highest_stopped) << ','
-          << format_double(f.thr.lowest_sustained) << ',' << format_double(f.sigmas) << ','
-          << csv_cell(f.verdict) << ',' << csv_cell(f.fit.message) << ','
-          << format_double(f.thr.lowest_all_sustained) << ',' << format_double(f.onset_q) << ','
-          << format_double(f.onset_q_err) << ',' << format_double(f.thr.highest_all_stopped) << ','
-          << format_double(f.jump.ok ? f.jump.lo.p(0) : kNaN) << ','
-          << format_double(f.jump.ok ? f.jump.lo.sigma(0) : kNaN) << ','
-          << csv_cell(jump_at_onset_verdict(f.jump)) << '\n';
-  }
-  {
-    nlohmann::json j;
-    j["branch"] = o.branch;
-    j["verdict_rule"] = kVerdictRule;
-    j["jump_sigmas"] = kJumpSigmas;
-    j["uncertainties"] = "1 sigma from the covariance (J^T W J)^-1 scaled by chi2/dof";
-    j["finite_size"] = finite_size_json(finite);
-    j["folders"] = nlohmann::json::array();
-    for (const Folder& f : folders) {
-      nlohmann::json e;
-      e["label"] = f.label;
-      e["label_from"] = f.label_source;
-      e["folder"] = f.dir;
-      e["runs"] = f.runs;
-      e["points"] = f.points;
-      nlohmann::json fit;
-      fit["ok"] = f.fit.ok;
-      if (!f.fit.message.empty()) fit["message"] = f.fit.message;
-      fit["theta_c"] = value_json(f.fit, 2);
-      fit["q0"] = value_json(f.fit, 0);
-      fit["A"] = value_json(f.fit, 1);
-      fit["chi2"] = f.fit.p.size() > 0 ? f.fit.chi2 : kNaN;
-      fit["dof"] = f.fit.p.size() > 0 ? f.fit.dof : 0;
-      fit["chi2_per_dof"] = chi2_per_dof(f.fit);
-      e["fit"] = fit;
-      e["thresholds"] = {
-          {"highest_theta_with_a_stopped_run", f.thr.highest_stopped},
-          {"lowest_theta_with_a_sustained_run", f.thr.lowest_sustained},
-          {"lowest_theta_from_which_all_runs_were_sustained", f.thr.lowest_all_sustained}};
-      e["onset"] = {
-          {"theta", f.thr.lowest_sustained},
-          {"q_tilde", f.onset_q},
-          {"error", f.onset_q_err},
-          {"meaning", "mean q~ of the sustained seeds at the lowest theta with a sustained run"}};
-      if (&f != &folders.front()) {
-        // The flux against the first folder's, theta by theta, and in one number: chi2 of the
-        // differences over the common theta (about 1 per theta when the two agree).
-        nlohmann::json list = nlohmann::json::array();
-        double chi2 = 0;
-        int n = 0;
-        for (const Versus& v : against(f, folders.front())) {
-          list.push_back({{"theta", v.theta},
-                          {"ratio", v.ratio},
-                          {"difference", v.difference},
-                          {"error", v.error},
-                          {"sigmas", v.sigmas}});
-          if (std::isfinite(v.sigmas)) chi2 += v.sigmas * v.sigmas, ++n;
-        }
-        e["against_first"] = {{"folder", folders.front().dir},
-                              {"thetas", list},
-                              {"chi2", chi2},
-                              {"n", n},
-                              {"chi2_per_theta", n > 0 ? chi2 / n : kNaN}};
-      }
-      e["jump_at_onset"] = jump_json(f.jump);
-      e["width"] = f.width;
-      e["builds"] = f.builds;
-      e["live_onset"] = live_onset_json(f.live);
-      nlohmann::json life = nlohmann::json::array();
-      for (const Cell& c : f.cells) {
-        if (c.lifetimes.runs == 0) continue;
-        const Survival& sv = c.lifetimes;
-        life.push_back(
-            {{"theta", c.theta},
-             {"runs", sv.runs},
-             {"deaths", sv.deaths},
-             {"exposure", sv.exposure},
-             {"tau", std::isinf(sv.tau) ? nlohmann::json("inf") : nlohmann::json(sv.tau)},
-             {"tau_95",
-              {sv.tau_lo,
-               std::isinf(sv.tau_hi) ? nlohmann::json("inf") : nlohmann::json(sv.tau_hi)}},
-             {"km_median", sv.km_median},
-             {"longest", sv.longest},
-             {"live_q_tilde", c.live.mean},
-             {"live_error", c.live.error},
-             {"live_runs", c.live.runs},
-             {"airborne", c.live.airborne}});
-      }
-      e["lifetimes"] = life;
-      e["q0_sigmas"] = f.sigmas;
-      e["jump"] = std::isfinite(f.sigmas) ? nlohmann::json(f.sigmas >= kJumpSigmas)
-                                          : nlohmann::json(nullptr);
-      e["verdict"] = f.verdict;
-      e["first_run"] = f.first_run;
-      e["parameters"] = f.parameters;
-      j["folders"].push_back(e);
-    }
-    std::ofstream(out / "compare.json") << j.dump(2) << '\n';
-  }
-  if (o.png) {
-    Figure fig;
-    fig.width = 1400;  // room for the labels in the legend and the caption
-    fig.panels.push_back(compare_panel(folders, o.branch));
-    if (auto onset = onset_panel(folders, o.branch)) fig.panels.push_back(std::move(*onset));
-    // Room for the caption lines under the panels (all panels are one height).
-    std::size_t notes = 0;
-    for (const Panel& p : fig.panels) notes = std::max(notes, p.notes.size());
-    fig.panel_height += 25 * static_cast<int>(notes);
-    const std::string err = plot::write_png(fig, (out / "compare.png").string());
-    if (!err.empty() && !o.quiet)
-      std::fprintf(stderr, "saltation compare: compare.png: %s\n", err.c_str());
-    Figure life;
-    life.width = 1400;
-    if (auto p = live_panel(folders)) life.panels.push_back(std::move(*p));
-    if (auto p = lifetime_panel(folders)) life.panels.push_back(std::move(*p));
-    if (!life.panels.empty()) {
-      life.panel_height += 50;
-      const std::string e = plot::write_png(life, (out / "lifetimes.png").string());
-      if (!e.empty() && !o.quiet)
-        std::fprintf(stderr, "saltation compare: lifetimes.png: %s\n", e.c_str());
-    }
-  }
-  if (!o.quiet) {
-    for (const Folder& f : folders) {
-      if (!f.fit.ok) continue;
-      std::fprintf(stderr, "saltation compare: %s: theta_c = %s, q~0 = %s; %s\n", f.label.c_str(),
-                   format_plus_minus(f.fit.p(2), f.fit.sigma(2)).c_str(),
-                   format_plus_minus(f.fit.p(0), f.fit.sigma(0)).c_str(), f.verdict.c_str());
-    }
-    for (const Folder& f : folders)
-      if (f.live.verdict != OnsetVerdict::kCannotTell ||
-          f.live.message != "no theta with a live flux")
-        std::fprintf(stderr, "saltation compare: %s: %s\n", f.label.c_str(),
-                     live_onset_verdict(f.live).c_str());
-    if (boxes.size() >= 2)
-      std::fprintf(stderr, "saltation compare: finite size: %s\n",
-                   finite_size_verdict(finite).c_str());
-    std::fprintf(stderr, "saltation compare: %zu folders -> %s/\n", folders.size(), out.c_str());
-  }
+  write_compare_csv(out / "compare.csv", folders, o.branch);
+  write_compare_fits_csv(out / "compare_fits.csv", folders, o.branch);
+  write_compare_json(out / "compare.json", folders, o.branch, finite);
+  if (o.png) draw_compare(out, folders, o);
+  if (!o.quiet) print_summary(folders, boxes.size(), finite, out);
   return 0;
 }
 
