@@ -11,6 +11,25 @@
 
 namespace saltation::plot {
 
+Series fit_curve(Color color, double dash) {
+  Series s;
+  s.color = color;
+  s.marker = Marker::kNone;
+  s.line_width = 2.2;
+  s.dash = dash;
+  s.sets_range = false;
+  return s;
+}
+
+FilledAndOpen filled_and_open(const std::string& label, Color color, Marker marker) {
+  FilledAndOpen pair;
+  pair.filled.label = label;
+  pair.filled.color = pair.open.color = color;
+  pair.filled.marker = pair.open.marker = marker;
+  pair.open.hollow = true;
+  return pair;
+}
+
 #ifndef SALTATION_HAVE_RENDER
 
 bool plotting_available() {

@@ -47,6 +47,17 @@ struct Series {
   std::vector<std::string> point_labels;
 };
 
+/// A fitted curve through `color`: a line of 2.2 px without markers (dashed when dash > 0), left
+/// out of the axis ranges so that it never stretches them past the data.
+Series fit_curve(Color color, double dash = 0);
+
+/// One data set drawn as two series of one colour and marker: filled markers under the label (runs
+/// that kept going, say) and open ones without a legend entry (runs that stopped).
+struct FilledAndOpen {
+  Series filled, open;
+};
+FilledAndOpen filled_and_open(const std::string& label, Color color, Marker marker);
+
 struct Axis {
   std::string label;
   double min = std::numeric_limits<double>::quiet_NaN();  // NaN: from the data

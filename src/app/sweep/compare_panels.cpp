@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "app/sweep/compare.h"
+#include "app/sweep/figure_common.h"
 #include "core/text.h"
 
 namespace saltation::sweep {
@@ -40,23 +41,11 @@ Panel compare_panel(const std::vector<Folder>& folders, const std::string& branc
   std::vector<std::string> fit_notes;
   for (std::size_t i = 0; i < folders.size(); ++i) {
     const Folder& f = folders[i];
-    Series kept, stopped;
-    kept.label = f.label;
-    kept.color = stopped.color = palette(i);
-    kept.marker = stopped.marker = marker(i);
-    stopped.hollow = true;
+    auto [kept, stopped] = plot::filled_and_open(f.label, palette(i), marker(i));
     double tmax = 0;
     for (const Cell& c : f.cells) {
       tmax = std::max(tmax, c.theta);
-      if (c.sustained > 0) {
-        kept.x.push_back(c.theta);
-        kept.y.push_back(c.q_mean);
-        kept.yerr.push_back(c.q_err);
-      }
-      if (c.sustained < c.runs - c.failed) {
-        stopped.x.push_back(c.theta);
-        stopped.y.push_back(0);
-      }
+      add_flux_point(c, kept, stopped);
     }
     // A folder with stopped runs only still gets its legend entry.
     if (kept.x.empty()) std::swap(kept.label, stopped.label);
@@ -69,11 +58,7 @@ Panel compare_panel(const std::vector<Folder>& folders, const std::string& branc
     any_fit = true;
     const Eigen::VectorXd& q = f.fit.p;
     const Eigen::VectorXd& s = f.fit.sigma;
-    Series curve;
-    curve.color = palette(i);
-    curve.marker = Marker::kNone;
-    curve.line_width = 2.2;
-    curve.sets_range = false;
+    Series curve = plot::fit_curve(palette(i));
     const double t0 = std::max(q(2), 1e-9);
     for (int k = 0; k <= 200; ++k) {
       const double t = t0 + (tmax - t0) * k / 200.0;
@@ -156,11 +141,7 @@ std::optional<Panel> live_panel(const std::vector<Folder>& folders) {
   bool any = false;
   for (std::size_t i = 0; i < folders.size(); ++i) {
     const Folder& f = folders[i];
-    Series alive, dead;
-    alive.label = f.label;
-    alive.color = dead.color = palette(i);
-    alive.marker = dead.marker = marker(i);
-    dead.hollow = true;
+    auto [alive, dead] = plot::filled_and_open(f.label, palette(i), marker(i));
     double top = 0;
     for (const Cell& c : f.cells) {
       if (c.lifetimes.runs == 0) continue;

@@ -39,4 +39,16 @@ void save_png(plot::Figure fig, const std::filesystem::path& path, const FigureO
   if (!err.empty()) note(o, path.filename().string() + ": " + err);
 }
 
+void add_flux_point(const Cell& c, plot::Series& kept, plot::Series& stopped) {
+  if (c.sustained > 0) {
+    kept.x.push_back(c.theta);
+    kept.y.push_back(c.q_mean);
+    kept.yerr.push_back(c.q_err);
+  }
+  if (c.sustained < c.runs - c.failed) {
+    stopped.x.push_back(c.theta);
+    stopped.y.push_back(0);
+  }
+}
+
 }  // namespace saltation::sweep

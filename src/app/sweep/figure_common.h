@@ -21,6 +21,9 @@ std::string branch_title(const std::string& branch);
 std::string theta_text(double theta);
 /// A line on stderr, "saltation figures: ...", unless the options say quiet.
 void note(const FigureOptions& o, const std::string& msg);
+/// A cell on a flux panel: its mean saturated flux with its error bar among the filled markers
+/// when a run was sustained, and an open marker at q~ = 0 when a valid run stopped.
+void add_flux_point(const Cell& c, plot::Series& kept, plot::Series& stopped);
 /// Writes the figure as a PNG when the options ask for PNGs, with room for the notes under a
 /// single panel; a failure is a note, not an error (the CSVs are the record).
 void save_png(plot::Figure fig, const std::filesystem::path& path, const FigureOptions& o);

@@ -238,35 +238,19 @@ Panel flux_panel(const std::vector<Cell>& cells, const Fits& fits, double lo, do
     if (seen.insert(c.branch).second) order.push_back(c.branch);
   for (const std::string& b : order) {
     const BranchStyle st = style(b);
-    Series kept, stopped;
-    kept.label = branch_title(b);
-    kept.color = stopped.color = st.color;
-    kept.marker = stopped.marker = st.marker;
-    stopped.hollow = true;
+    auto [kept, stopped] = plot::filled_and_open(branch_title(b), st.color, st.marker);
     for (const Cell& c : cells) {
       if (c.branch != b) continue;
       if (std::isfinite(lo) && c.theta < lo) continue;
       if (std::isfinite(hi) && c.theta > hi) continue;
-      if (c.sustained > 0) {
-        kept.x.push_back(c.theta);
-        kept.y.push_back(c.q_mean);
-        kept.yerr.push_back(c.q_err);
-      }
-      if (c.sustained < c.runs - c.failed) {
-        stopped.x.push_back(c.theta);
-        stopped.y.push_back(0);
-      }
+      add_flux_point(c, kept, stopped);
     }
     if (!kept.x.empty()) p.series.push_back(kept);
     if (!stopped.x.empty()) p.series.push_back(stopped);
     const auto f = fits.flux.find(b);
     if (f != fits.flux.end() && f->second.ok) {
       const Eigen::VectorXd& q = f->second.p;
-      Series curve;
-      curve.color = st.color;
-      curve.marker = Marker::kNone;
-      curve.line_width = 2.2;
-      curve.sets_range = false;
+      Series curve = plot::fit_curve(st.color);
       double tmax = 0;
       for (const Cell& c : cells)
         if (c.branch == b) tmax = std::max(tmax, c.theta);
@@ -336,11 +320,7 @@ Panel settling_panel(const std::vector<Cell>& cells, const std::vector<std::stri
   for (const std::string& b : branches) {
     if (!settles_for_good(b)) continue;
     const BranchStyle st = style(b);
-    Series s, partial;
-    s.label = branch_title(b);
-    s.color = partial.color = st.color;
-    s.marker = partial.marker = st.marker;
-    partial.hollow = true;
+    auto [s, partial] = plot::filled_and_open(branch_title(b), st.color, st.marker);
     for (const Cell& c : cells) {
       if (c.branch != b || c.ts_runs == 0) continue;
       Series& into = c.ts_complete() ? s : partial;
@@ -357,12 +337,7 @@ Panel settling_panel(const std::vector<Cell>& cells, const std::vector<std::stri
     const auto f = fits.settling.find(b);
     if (f != fits.settling.end() && f->second.ok) {
       const Eigen::VectorXd& q = f->second.p;
-      Series curve;
-      curve.color = st.color;
-      curve.marker = Marker::kNone;
-      curve.line_width = 2.2;
-      curve.dash = 9;
-      curve.sets_range = false;
+      Series curve = plot::fit_curve(st.color, 9);
       const double t0 = *std::min_element(s.x.begin(), s.x.end()) * 0.8;
       for (int k = 0; k <= 300; ++k) {
         const double t = t0 + (q(1) - t0) * (1 - std::pow(1 - k / 300.0, 3)) * 0.999;
@@ -397,11 +372,7 @@ Panel lifetime_panel(const std::vector<Cell>& cells,
   bool open_any = false;
   for (const auto& [b, f] : lifetime_fits) {
     const BranchStyle st = style(b);
-    Series mid, open;
-    mid.label = branch_title(b);
-    mid.color = open.color = st.color;
-    mid.marker = open.marker = st.marker;
-    open.hollow = true;
+    auto [mid, open] = plot::filled_and_open(branch_title(b), st.color, st.marker);
     for (const Cell& c : cells) {
       if (c.branch != b || c.lifetimes.runs == 0) continue;
       const Survival& sv = c.lifetimes;
@@ -424,12 +395,7 @@ Panel lifetime_panel(const std::vector<Cell>& cells,
     if (!mid.x.empty()) p.series.push_back(mid);
     if (!open.x.empty()) p.series.push_back(open), open_any = true;
     if (f.ok) {
-      Series curve;
-      curve.color = st.color;
-      curve.marker = Marker::kNone;
-      curve.line_width = 2.2;
-      curve.dash = 9;
-      curve.sets_range = false;
+      Series curve = plot::fit_curve(st.color, 9);
       double lo = f.theta_c;
       for (const Cell& c : cells)
         if (c.branch == b) lo = std::min(lo, c.theta);
