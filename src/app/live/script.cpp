@@ -124,4 +124,19 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
   return out;
 }
 
+void check_script(const std::vector<ScriptCommand>& cmds, const Scene& scene,
+                  const std::string& source, bool can_render) {
+  for (const auto& c : cmds) {
+    const std::string where = source + ":" + std::to_string(c.line) + ": ";
+    if (c.name == "set" && c.args[0].rfind("wind.", 0) == 0 && !scene.wind.enabled)
+      throw std::runtime_error(where + c.args[0] + ": the scene has no [wind] table");
+    if (c.name == "set" && c.args[0] == "wind.lift" && scene.wind.drag == DragLaw::kNone &&
+        c.args[1] != "0")
+      throw std::runtime_error(where +
+                               "wind.lift: lift needs a drag law (the scene has wind.drag = none)");
+    if ((c.name == "snapshot" || (c.name == "record" && c.args[0] == "on")) && !can_render)
+      throw std::runtime_error(where + c.name + ": this build has no renderer");
+  }
+}
+
 }  // namespace saltation

@@ -8,6 +8,8 @@
 
 namespace saltation {
 
+struct Scene;
+
 /// A scripted lesson, one command per line (blank lines and # comments ignored):
 ///   set KEY VALUE     wind.shields, wind.lift, wind.feedback, perturbation.probability,
 ///                     perturbation.interval, render.color_by, render.overlays (comma list)
@@ -27,6 +29,11 @@ struct ScriptCommand {
 
 /// Parses and checks a script; throws std::runtime_error "SOURCE:LINE: what is wrong".
 std::vector<ScriptCommand> parse_script(const std::string& text, const std::string& source);
+
+/// Checks what a parsed script asks of this scene and build (a wind, a drag law for lift, a
+/// renderer for snapshots and recordings), before anything runs; throws as parse_script.
+void check_script(const std::vector<ScriptCommand>& cmds, const Scene& scene,
+                  const std::string& source, bool can_render);
 
 /// A number of the whole text (finite); false when the text is not one.
 bool parse_number(const std::string& text, double& out);
