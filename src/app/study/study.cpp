@@ -1,7 +1,7 @@
 // The accuracy study (see study.h): its grid (grid.h), the measurements at every point
-// (measurements.h) as jobs on parallel threads, the longest first, then the results (results.h)
-// into the tables (report.h) and the figure (figure.h). Everything runs in this process through
-// the core API.
+// (measurements.h) run as jobs of the work pool (util/work_pool.h), the longest first, then the
+// results (results.h) into the tables (report.h) and the figure (figure.h). Everything runs in
+// this process through the core API.
 #include "app/study/study.h"
 
 #include <unistd.h>
@@ -21,6 +21,7 @@
 #include "app/study/measurements.h"
 #include "app/study/report.h"
 #include "app/study/results.h"
+#include "app/util/work_pool.h"
 #include "core/errors.h"
 #include "core/scene.h"
 
@@ -100,27 +101,20 @@ int run_accuracy_study(const StudyOptions& o) {
                  "collision/gas checks, %d jobs\n",
                  o.reduced ? " (reduced)" : "", points.size(), runs.size(), plan.duration,
                  checks.size(), jobs);
-  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<std::size_t> done{0};
   std::mutex print;
-  auto worker = [&] {
-    for (;;) {
-      const std::size_t k = next++;
-      if (k >= tasks.size()) return;
-      const auto t0 = clock::now();
-      tasks[k].work();
-      const double s = std::chrono::duration<double>(clock::now() - t0).count();
-      const std::size_t n = ++done;
-      if (!o.quiet) {
-        std::lock_guard<std::mutex> g(print);
-        const double total = std::chrono::duration<double>(clock::now() - start).count();
-        std::fprintf(stderr, "  [%zu/%zu] %s: %.0f s (%.1f min in all)\n", n, tasks.size(),
-                     tasks[k].name.c_str(), s, total / 60);
-      }
+  run_jobs(tasks.size(), jobs, [&](std::size_t k, int) {
+    const auto t0 = clock::now();
+    tasks[k].work();
+    const double s = std::chrono::duration<double>(clock::now() - t0).count();
+    const std::size_t n = ++done;
+    if (!o.quiet) {
+      std::lock_guard<std::mutex> g(print);
+      const double total = std::chrono::duration<double>(clock::now() - start).count();
+      std::fprintf(stderr, "  [%zu/%zu] %s: %.0f s (%.1f min in all)\n", n, tasks.size(),
+                   tasks[k].name.c_str(), s, total / 60);
     }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  });
   fs::remove_all(tmp, ec);
 
   const std::vector<Result> results = results_of(points, runs, checks);

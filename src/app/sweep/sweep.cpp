@@ -11,7 +11,6 @@
 #include <cerrno>
 #include <charconv>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -23,6 +22,7 @@
 #include <sstream>
 #include <thread>
 
+#include "app/util/work_pool.h"
 #include "core/atomic_file.h"
 #include "core/bed.h"
 #include "core/errors.h"
@@ -735,10 +735,6 @@ class Board {
     std::chrono::steady_clock::time_point start;
   };
 
-  int take(const std::vector<const RunSpec*>& todo) {
-    std::lock_guard lock(mutex_);
-    return next_ < static_cast<int>(todo.size()) ? next_++ : -1;
-  }
   void set_planned(double seconds) { planned_left_ = seconds; }
   void started(int slot, double duration) {
     std::lock_guard lock(mutex_);
@@ -813,7 +809,7 @@ class Board {
   bool tty_, quiet_;
   std::chrono::steady_clock::time_point start_;
   std::vector<Slot> slots_;
-  int next_ = 0, done_ = 0, failed_ = 0, others_ = 0;
+  int done_ = 0, failed_ = 0, others_ = 0;
   double sim_done_ = 0, wall_done_ = 0, planned_left_ = 0;
 };
 
@@ -1070,108 +1066,90 @@ int SweepCommands::sweep() const {
   board.set_planned(planned);
   std::atomic<bool> warned{false};
   std::atomic<int> errors{0};
-  auto worker = [&](int slot) {
-    for (;;) {
-      const int k = board.take(todo);
-      if (k < 0) return;
-      const RunSpec& r = *todo[k];
-      const fs::path final_dir = dir / r.rel;
-      const fs::path tmp = final_dir.string() + temporary_suffix();
-      board.started(slot, r.duration);
-      try {
-        const RunClaim claim(final_dir);
-        if (!claim.held() || read_record(final_dir).state == RunRecord::kFinished) {
-          board.left_to_another(slot, r.rel + ": made by another sweep into this folder");
-          continue;
-        }
-        remove_stale(final_dir);
-        fs::remove_all(tmp);
-        fs::create_directories(tmp);
-        const Scene scene = scene_for(plan, r);
-        std::unique_ptr<Run> run;
-        {
-          BedLock lock(cache, scene);
-          RunOptions opt;
-          opt.bed_cache = cache;
-          run = std::make_unique<Run>(scene, opt);
-        }
-        if (!quiet_ && !run->warnings().empty() && !warned.exchange(true))
-          for (const auto& w : run->warnings())
-            std::fprintf(stderr, "saltation sweep: warning: %s\n", w.c_str());
-        const nlohmann::json summary =
-            run->execute(tmp.string(), {}, [&](const Progress& p) { board.progress(slot, p.t); });
-        // What the run was, and its state when the target theta was reached.
-        nlohmann::json info = {{"identity", r.identity()},
-                               {"branch", r.branch},
-                               {"theta", r.theta},
-                               {"seed", r.seed},
-                               {"index", r.index},
-                               {"t_target", r.t_target},
-                               {"plan", plan.name},
-                               {"scene", fs::absolute(plan.scene).lexically_normal().string()},
-                               {"scene_fingerprint", scene_print},
-                               {"pid", ::getpid()}};
-        for (const Sample& s : run->recorder().samples())
-          if (s.t + 0.5 * run->model().dt >= r.t_target) {
-            info["q_tilde_at_target"] = s.q_tilde;
-            info["airborne_at_target"] = s.airborne;
-            break;
-          }
-        // How much of the stationary window the flux flowed: lift keeps a grain or two hopping
-        // on a bed at rest (never "stopped"), perturbations make short bursts; neither is
-        // saltation.
-        int window = 0, flowing = 0;
-        for (const Sample& s : run->recorder().samples())
-          if (s.t + 0.5 * run->model().dt >= run->recorder().window_start()) {
-            ++window;
-            flowing += std::abs(s.q_tilde) >= run->model().measure.stop_flux;
-          }
-        info["flowing_fraction"] = window > 0 ? static_cast<double>(flowing) / window : kNaN;
-        // The lifetime at the target and the live flux, so that run.json and summary.json alone
-        // are a finished run (the time series need not be kept to merge it).
-        info["lifetime"] = lifetime_json(
-            run_lifetime(run->recorder().samples(), r.t_target, run->model().measure.stop_flux));
-        write_file_atomically((tmp / "run.json").string(), info.dump(2) + "\n");
-        // What is in the way is no finished run (this process holds the claim, and found none):
-        // a damaged one, set aside rather than deleted.
-        if (std::error_code in_the_way; fs::exists(final_dir, in_the_way)) {
-          const fs::path aside = set_aside(final_dir);
-          if (!quiet_)
-            std::fprintf(stderr, "saltation sweep: %s set aside as %s\n", final_dir.c_str(),
-                         aside.filename().c_str());
-        }
-        std::error_code rename_error;
-        fs::rename(tmp, final_dir, rename_error);
-        if (rename_error)
-          throw std::runtime_error("cannot move the finished run into " + final_dir.string() +
-                                   ": " + rename_error.message());
-        board.finished(slot, run_line(r, summary), summary.value("t_end", 0.0),
-                       summary.value("wall_seconds", 0.0), run->failed());
-      } catch (const std::exception& e) {
-        ++errors;
-        std::error_code ignore;
-        fs::remove_all(tmp, ignore);
-        board.finished(slot, r.rel + ": " + e.what(), 0, 0, true);
+  auto run_one = [&](std::size_t k, int slot) {
+    const RunSpec& r = *todo[k];
+    const fs::path final_dir = dir / r.rel;
+    const fs::path tmp = final_dir.string() + temporary_suffix();
+    board.started(slot, r.duration);
+    try {
+      const RunClaim claim(final_dir);
+      if (!claim.held() || read_record(final_dir).state == RunRecord::kFinished) {
+        board.left_to_another(slot, r.rel + ": made by another sweep into this folder");
+        return;
       }
+      remove_stale(final_dir);
+      fs::remove_all(tmp);
+      fs::create_directories(tmp);
+      const Scene scene = scene_for(plan, r);
+      std::unique_ptr<Run> run;
+      {
+        BedLock lock(cache, scene);
+        RunOptions opt;
+        opt.bed_cache = cache;
+        run = std::make_unique<Run>(scene, opt);
+      }
+      if (!quiet_ && !run->warnings().empty() && !warned.exchange(true))
+        for (const auto& w : run->warnings())
+          std::fprintf(stderr, "saltation sweep: warning: %s\n", w.c_str());
+      const nlohmann::json summary =
+          run->execute(tmp.string(), {}, [&](const Progress& p) { board.progress(slot, p.t); });
+      // What the run was, and its state when the target theta was reached.
+      nlohmann::json info = {{"identity", r.identity()},
+                             {"branch", r.branch},
+                             {"theta", r.theta},
+                             {"seed", r.seed},
+                             {"index", r.index},
+                             {"t_target", r.t_target},
+                             {"plan", plan.name},
+                             {"scene", fs::absolute(plan.scene).lexically_normal().string()},
+                             {"scene_fingerprint", scene_print},
+                             {"pid", ::getpid()}};
+      for (const Sample& s : run->recorder().samples())
+        if (s.t + 0.5 * run->model().dt >= r.t_target) {
+          info["q_tilde_at_target"] = s.q_tilde;
+          info["airborne_at_target"] = s.airborne;
+          break;
+        }
+      // How much of the stationary window the flux flowed: lift keeps a grain or two hopping
+      // on a bed at rest (never "stopped"), perturbations make short bursts; neither is
+      // saltation.
+      int window = 0, flowing = 0;
+      for (const Sample& s : run->recorder().samples())
+        if (s.t + 0.5 * run->model().dt >= run->recorder().window_start()) {
+          ++window;
+          flowing += std::abs(s.q_tilde) >= run->model().measure.stop_flux;
+        }
+      info["flowing_fraction"] = window > 0 ? static_cast<double>(flowing) / window : kNaN;
+      // The lifetime at the target and the live flux, so that run.json and summary.json alone
+      // are a finished run (the time series need not be kept to merge it).
+      info["lifetime"] = lifetime_json(
+          run_lifetime(run->recorder().samples(), r.t_target, run->model().measure.stop_flux));
+      write_file_atomically((tmp / "run.json").string(), info.dump(2) + "\n");
+      // What is in the way is no finished run (this process holds the claim, and found none):
+      // a damaged one, set aside rather than deleted.
+      if (std::error_code in_the_way; fs::exists(final_dir, in_the_way)) {
+        const fs::path aside = set_aside(final_dir);
+        if (!quiet_)
+          std::fprintf(stderr, "saltation sweep: %s set aside as %s\n", final_dir.c_str(),
+                       aside.filename().c_str());
+      }
+      std::error_code rename_error;
+      fs::rename(tmp, final_dir, rename_error);
+      if (rename_error)
+        throw std::runtime_error("cannot move the finished run into " + final_dir.string() + ": " +
+                                 rename_error.message());
+      board.finished(slot, run_line(r, summary), summary.value("t_end", 0.0),
+                     summary.value("wall_seconds", 0.0), run->failed());
+    } catch (const std::exception& e) {
+      ++errors;
+      std::error_code ignore;
+      fs::remove_all(tmp, ignore);
+      board.finished(slot, r.rel + ": " + e.what(), 0, 0, true);
     }
   };
-  std::mutex wait_mutex;
-  std::condition_variable wake;
-  bool all_done = false;
-  std::thread ticker([&] {
-    std::unique_lock lock(wait_mutex);
-    const auto every = tty ? std::chrono::seconds(1) : std::chrono::seconds(60);
-    while (!wake.wait_for(lock, every, [&] { return all_done; })) board.print();
-  });
-  std::vector<std::thread> threads;
-  for (int i = 0; i < jobs && !todo.empty(); ++i) threads.emplace_back(worker, i);
-  for (auto& t : threads) t.join();
-  {
-    std::lock_guard lock(wait_mutex);
-    all_done = true;
-  }
-  wake.notify_all();
-  ticker.join();
+  // The board is printed every second on a terminal, else every minute, while the runs go on.
+  const auto every = tty ? std::chrono::seconds(1) : std::chrono::seconds(60);
+  run_jobs(todo.size(), jobs, run_one, Ticker{every, [&] { board.print(); }});
   if (tty) std::fputc('\n', stderr);
   if (!quiet_)
     std::fprintf(stderr, "saltation sweep %s: ran %d run%s (%d failed), %d finished before%s\n",
