@@ -184,7 +184,8 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
   plot::Panel flux = log_panel(
       "Saturated flux: |q\u0303 \u2212 q\u0303_ref| / q\u0303_ref", "relative flux error",
       "bars: 1 sigma (block averaging, both runs); differences inside them are not resolved");
-  flux.hlines = {{kFluxTolerance, "3 % (the standard preset's bound)"}};
+  flux.hlines = {
+      {kFluxTolerance, format("%g", 100 * kFluxTolerance) + " % (the standard preset's bound)"}};
   flux.vlines = {reference_cost};
   flux.series = series_of(
       results,
@@ -196,8 +197,9 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
       },
       all);
 
-  plot::Panel wind = log_panel("Wind profile: rms of u(y) \u2212 u_ref(y) over 0-30 D above h0",
-                               "rms / u*", "time-averaged modified profile");
+  plot::Panel wind = log_panel(
+      "Wind profile: rms of u(y) \u2212 u_ref(y) over 0-" + format("%g", kLayer) + " D above h0",
+      "rms / u*", "time-averaged modified profile");
   wind.vlines = {reference_cost};
   wind.series = series_of(
       results,

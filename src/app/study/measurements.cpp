@@ -115,6 +115,22 @@ FluxRun flux_run(const std::string& scene_path, const Plan& plan, const Point& p
 // ---------------------------------------------------------------------------------------------
 // Collisions and the undamped gas (the set-ups of tests/core/test_contacts.cpp).
 
+SceneContacts SceneContacts::of(const Scene& scene) {
+  SceneContacts c;
+  c.d_mean = scene.grains.d_mean;
+  c.sets = {"grains.density=" + num(scene.grains.density),
+            std::string("contact.damping=") +
+                (scene.contact.damping == Damping::kFull ? "full" : "normal"),
+            std::string("contact.mass=") +
+                (scene.contact.mass == ContactMass::kReduced ? "reduced" : "own")};
+  // Without them the scene takes the paper's damping ratios, which an e would replace.
+  if (scene.contact.restitution)
+    c.restitutions.push_back("contact.restitution=" + num(*scene.contact.restitution));
+  if (scene.contact.wall_restitution)
+    c.restitutions.push_back("contact.wall_restitution=" + num(*scene.contact.wall_restitution));
+  return c;
+}
+
 namespace {
 
 constexpr double kBox = 40;  // D_mean, the collision and gas box
@@ -155,8 +171,9 @@ double impact_restitution(World& w, bool pair) {
 }
 
 void restitution_check(ContactCheck& c, bool pair) {
-  const double d = 200e-6, v = 1.0;
-  const Scene base = parse_scene(box_toml(d), "collision.toml", c.sets);
+  const double d = c.scene.d_mean, v = 1.0;
+  const std::vector<std::string> sets = with(with(c.scene.sets, c.scene.restitutions), c.sets);
+  const Scene base = parse_scene(box_toml(d), "collision.toml", sets);
   const Model m = resolve_model(base);
   const double e = pair ? m.restitution : m.restitution_bottom;
   double mean = 0, spread = 0;
@@ -169,7 +186,7 @@ void restitution_check(ContactCheck& c, bool pair) {
               grain_toml(x + 0.5 * d + 0.5 * gap, y, -0.5 * v, 0);
     else
       toml += grain_toml(x, 0.5 * d + gap, 0, -v);
-    const Scene scene = parse_scene(toml, "collision.toml", c.sets);
+    const Scene scene = parse_scene(toml, "collision.toml", sets);
     World w(m, make_bed(scene, m, ""));
     const double ratio = impact_restitution(w, pair) / e;
     mean += ratio / kPhases;
@@ -182,10 +199,10 @@ void restitution_check(ContactCheck& c, bool pair) {
 // An undamped, gravity-free gas of 100 equal grains (speeds 0.25-0.75 m/s) for a fixed number of
 // contact times; the worst relative deviation of kinetic + contact energy.
 void gas_check(ContactCheck& c, double contact_times) {
-  const double d = 200e-6;
+  const double d = c.scene.d_mean;
   const Scene scene =
       parse_scene(box_toml(d) + "[contact]\nrestitution = 1\nwall_restitution = 1\n", "gas.toml",
-                  with({"grains.d_sigma=0"}, c.sets));
+                  with(with({"grains.d_sigma=0"}, c.scene.sets), c.sets));
   const Model model = resolve_model(scene);
   Grains grains;
   std::mt19937_64 rng(2011);

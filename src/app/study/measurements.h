@@ -40,8 +40,20 @@ FluxRun flux_run(const std::string& scene_path, const Plan& plan, const Point& p
 
 constexpr int kPhases = 16;  // contact-start phases averaged over
 
+/// What the collision and gas checks take of the study's scene: its grains' size and density and
+/// its contact law (damping, mass, the restitutions where it gives them); the rest is theirs (no
+/// gravity, a 40 D box, the gas undamped) or the point's (dt/t_c, stiffness, skin).
+struct SceneContacts {
+  double d_mean = 200e-6;                 // m
+  std::vector<std::string> sets;          // grains.density, contact.damping, contact.mass
+  std::vector<std::string> restitutions;  // contact.restitution, contact.wall_restitution
+
+  static SceneContacts of(const Scene& scene);
+};
+
 struct ContactCheck {
   std::string key;
+  SceneContacts scene;
   std::vector<std::string> sets;  // run.dt_fraction, contact.stiffness, run.skin
   double e_grain = NAN,
          e_grain_spread = NAN;  // mean over phases of e/e_analytic - 1; max |single - 1|
@@ -51,8 +63,9 @@ struct ContactCheck {
   std::string error;
 };
 
-/// The collision and gas checks of c.sets (the set-ups of tests/core/test_contacts.cpp), the gas
-/// for `contact_times` contact times; a failure is kept in c.error.
+/// The collision and gas checks of c.scene and c.sets (the set-ups of
+/// tests/core/test_contacts.cpp), the gas for `contact_times` contact times; a failure is kept in
+/// c.error.
 void contact_checks(ContactCheck& c, double contact_times);
 
 }  // namespace saltation::study

@@ -52,13 +52,16 @@ int run_accuracy_study(const StudyOptions& o) {
                        ("saltation-study-" + std::to_string(static_cast<long>(::getpid())));
   fs::create_directories(tmp);
 
-  // Collision and gas checks, one per distinct (dt_fraction, stiffness, skin).
+  // Collision and gas checks with the scene's grains and contact law, one per distinct
+  // (dt_fraction, stiffness, skin).
+  const SceneContacts scene_contacts = SceneContacts::of(load_scene(o.scene, plan.common));
   std::map<std::string, ContactCheck> checks;
   for (const Point& p : points) {
     const std::string key = p.knobs.contact_key();
     if (checks.count(key)) continue;
     ContactCheck& c = checks[key];
     c.key = key;
+    c.scene = scene_contacts;
     c.sets = {"run.dt_fraction=" + num(p.knobs.dt_fraction),
               "contact.stiffness=" + num(p.knobs.stiffness), "run.skin=" + num(p.knobs.skin)};
   }

@@ -1,10 +1,11 @@
 // `saltation study accuracy`: what the numerical approximations cost and what they buy. A grid
 // over the knobs (dt/t_c, stiffness, wind-update interval, feedback relaxation, neighbour skin,
 // profile grid), one knob at a time around the default, plus a reference point and the presets.
-// Each point: restitution errors of a two-grain and a wall collision (phase-averaged), energy
-// drift of an undamped gas, the saturated flux and the wind profile of onset runs against the
-// reference, and the cost (CPU and wall seconds per simulated second, particle-steps per second).
-// Writes accuracy.csv, accuracy.md and accuracy.png.
+// Each point: restitution errors of a two-grain and a wall collision (phase-averaged) with the
+// scene's grains and contact law, energy drift of an undamped gas, the saturated flux and the
+// wind profile of runs of the scene (--scene, onset.toml by default) against the reference, and
+// the cost (CPU and wall seconds per simulated second, particle-steps per second). Writes
+// accuracy.csv, accuracy.md and accuracy.png.
 #pragma once
 
 #include <string>
