@@ -1,9 +1,11 @@
-// The lesson scripts: commands, comments and their arguments, and errors that name the line.
+// The lesson scripts: commands, comments and their arguments, errors that name the line, and the
+// check of what a script asks of the scene and the build.
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 
 #include "app/live/script.h"
+#include "core/scene.h"
 
 using namespace saltation;
 
@@ -52,4 +54,30 @@ TEST(Script, NumbersAndSwitches) {
   EXPECT_EQ(parse_bool("no"), false);
   EXPECT_EQ(parse_bool("maybe"), std::nullopt);
   EXPECT_TRUE(split_overlays("none").empty());
+}
+
+TEST(Script, TheCheckNamesWhatTheSceneOrTheBuildLacks) {
+  auto error = [](const std::string& script, const std::string& scene_toml, bool can_render) {
+    try {
+      check_script(parse_script(script, "l.txt"), parse_scene(scene_toml, "s.toml"), "l.txt",
+                   can_render);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string wind = "[wind]\nshields = 0.1\n", no_wind = "[wind]\nenabled = false\n";
+  EXPECT_EQ(error("run 1\nset wind.shields 0.2\nsnapshot a.png\nrecord on\n", wind, true),
+            "no error");
+  EXPECT_EQ(error("run 1\nset wind.shields 0.2\n", no_wind, true),
+            "l.txt:2: wind.shields: the scene has no [wind] table");
+  EXPECT_NE(error("set wind.lift 0.4\n", "[wind]\ndrag = \"none\"\n", true)
+                .find("l.txt:1: wind.lift: lift needs a drag law"),
+            std::string::npos);
+  EXPECT_EQ(error("set wind.lift 0\n", "[wind]\ndrag = \"none\"\n", true), "no error");
+  EXPECT_EQ(error("run 1\nrecord on\n", wind, false),
+            "l.txt:2: record: this build has no renderer");
+  EXPECT_EQ(error("snapshot a.png\n", wind, false),
+            "l.txt:1: snapshot: this build has no renderer");
+  EXPECT_EQ(error("record off\n", wind, false), "no error");
 }
