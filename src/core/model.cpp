@@ -92,6 +92,22 @@ void check_step_count(const Scene& sc, const Model& m) {
   if (sc.grains.count > 0) steps("the bed's settling", kSettleTimeMax, kMaxSettleSteps);
 }
 
+// A run shorter than one step ends before its first step (or after one that overshoots its end):
+// its outputs would hold the initial state and nothing else, without a word. Named by run.dt when
+// the scene gives dt, else by run.duration (dt then comes from t_c, which other keys set).
+void check_run_holds_a_step(const Scene& sc, const Model& m) {
+  if (sc.run.duration >= m.dt) return;
+  if (sc.run.dt > 0)
+    throw SceneError{sc.where("run.dt") + ": dt = " + fmt(m.dt) +
+                     " s is longer than the run (run.duration = " + fmt(sc.run.duration) +
+                     " s), which would take no step; allowed: run.dt <= run.duration"};
+  throw SceneError{sc.where("run.duration") + ": " + fmt(sc.run.duration) +
+                   " s is shorter than one time step dt = " + fmt(m.dt) +
+                   " s (run.dt_fraction x t_c, t_c = " + fmt(m.t_contact) +
+                   " s), so the run would take no step; allowed: run.duration >= " + fmt(m.dt) +
+                   " s"};
+}
+
 // k = k_hat g0 / D_mean must be a finite, normal number for t_c, the dashpots and dt to be ones:
 // k_hat = 1e308 (k = inf) made t_c NaN and the stability limit 0 s. Far inside these bounds the
 // step count (check_step_count) says what a stiffness costs.
@@ -293,6 +309,7 @@ Model resolve_model(const Scene& sc) {
   m.dt_limit = limit.dt;
   m.dt = sc.run.dt > 0 ? sc.run.dt : sc.run.dt_fraction * m.t_contact;
   if (!(m.dt < m.dt_limit)) refuse_step(sc, m, limit);
+  check_run_holds_a_step(sc, m);
   check_step_count(sc, m);
   // The periodic perturbation is due every interval: shorter than a step, World would apply
   // interval / dt of them at every step (1e-300 s: forever).

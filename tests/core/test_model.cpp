@@ -237,5 +237,26 @@ TEST(Model, APeriodicPerturbationShorterThanAStepIsRefused) {
   EXPECT_EQ(error_of("[perturbation]\ninterval = 1e-300\n"), "");  // probability 0: off
 }
 
+// A dt longer than the run (or a run shorter than the derived dt) was run: no step, or one past
+// the end, and outputs of the initial state without a word.
+TEST(Model, ARunShorterThanOneStepIsRefusedNamingTheKeyThatSetsIt) {
+  // run.dt given: it is named, with what is allowed.
+  const std::string dt =
+      error_of("[run]\nduration = 1e-6\ndt = 1e-5\n[contact]\nstiffness = 1e3\n");
+  EXPECT_EQ(dt,
+            "test.toml:3: run.dt: dt = 1e-05 s is longer than the run (run.duration = 1e-06 s), "
+            "which would take no step; allowed: run.dt <= run.duration")
+      << dt;
+  // dt from t_c (1.66 us at the defaults): run.duration is named.
+  const std::string duration = error_of("[run]\nduration = 1e-6\n");
+  EXPECT_EQ(
+      duration.rfind("test.toml:2: run.duration: 1e-06 s is shorter than one time step dt = ", 0),
+      0u)
+      << duration;
+  EXPECT_NE(duration.find("allowed: run.duration >= "), std::string::npos) << duration;
+  // One step is a run.
+  EXPECT_EQ(error_of("[run]\nduration = 1e-5\ndt = 1e-5\n[contact]\nstiffness = 1e3\n"), "");
+}
+
 }  // namespace
 }  // namespace saltation
