@@ -349,7 +349,7 @@ std::vector<Field> make_fields() {
       choice(KEY(contact, mass),
              Choices<ContactMass>{{"own", ContactMass::kOwn}, {"reduced", ContactMass::kReduced}}),
       boolean(KEY(wind, enabled)),
-      real(KEY(wind, shields), Limits().ge(0)),
+      real(KEY(wind, shields), Limits().ge(0).le(kMaxShields)),
       boolean(KEY(wind, feedback)),
       choice(KEY(wind, drag),
              Choices<DragLaw>{
@@ -619,7 +619,7 @@ Event read_event(Scene& s, const toml::table& entry, const std::string& prefix) 
                  } else if (name == "probability") {
                    e.probability = read_real(v, at, Limits().ge(0).le(1));
                  } else if (name == "shields") {
-                   e.shields = read_real(v, at, Limits().ge(0));
+                   e.shields = read_real(v, at, Limits().ge(0).le(kMaxShields));
                    e.kind = EventKind::kShields;
                  } else if (name == "caption") {
                    e.caption = read_string(v, at);  // "" is allowed: it clears the caption

@@ -12,6 +12,14 @@
 
 namespace saltation {
 
+/// The largest Shields number a scene, an [[event]], a plan or a live session may ask for. At
+/// theta ~ 1 the wind's stress equals the submerged weight of a layer of grains: the bed surface
+/// moves as a whole (sheet flow), and the model's premises (a bed at rest under saltating grains,
+/// h0 its highest resting grain) are gone. 10 leaves room to look past that and stays far below
+/// where the step breaks (the small test bed runs 0.5 s at theta = 1000, with grains reflected
+/// by the floor at 35 m/s, and fails at 1e4; 1e308 gave NaN forces at the first step).
+inline constexpr double kMaxShields = 10;
+
 enum class DragLaw { kCheng, kDurst, kNone };
 // How a step integrates the drag: exact relaxation of the relative velocity, or inside Verlet.
 enum class DragIntegrator { kExponential, kExplicit };

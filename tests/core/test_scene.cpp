@@ -380,6 +380,17 @@ TEST(SceneError, OutOfRange) {
             "x.toml:2: trigger.height_min: must be <= trigger.height_max = 30 D_mean (got 40)");
 }
 
+// wind.shields = 1e308 ran into a numerical failure (exit 3) that did not name the key. The scene,
+// its events and --set keep to the model's bound (kMaxShields).
+TEST(SceneError, ShieldsNumbersPastTheModelsBoundAreRefused) {
+  EXPECT_EQ(error_of("", {"wind.shields=1e308"}), "--set wind.shields: must be <= 10 (got 1e+308)");
+  EXPECT_EQ(error_of("[wind]\nshields = 10.5\n"),
+            "x.toml:2: wind.shields: must be <= 10 (got 10.5)");
+  EXPECT_EQ(error_of("[[event]]\nt = 1\nshields = 1e308\n"),
+            "x.toml:3: event[0].shields: must be <= 10 (got 1e+308)");
+  EXPECT_EQ(error_of("[wind]\nshields = 10\n[[event]]\nt = 1\nshields = 10\n"), "");
+}
+
 TEST(SceneError, BadEnum) {
   EXPECT_EQ(error_of("[wind]\n\n\n\n\n\n\n\ndrag = \"stokes\"\n"),
             "x.toml:9: wind.drag: must be one of cheng, durst, none (got \"stokes\")");

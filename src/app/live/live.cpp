@@ -226,7 +226,7 @@ class Session {
       return;
     }
     World& w = run_->world_mutable();
-    w.set_shields(std::max(0.0, theta));
+    w.set_shields(std::clamp(theta, 0.0, kMaxShields));  // the keys stop at the scene's bounds
     log(how + " theta = " + format("%.4g", w.theta()));
     message("wind: theta = " + format("%.4f", w.theta()) + ", u* = " + format("%.3f", w.u_star()) +
             " m/s");

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/scene.h"
+#include "core/text.h"
 
 namespace saltation {
 
@@ -77,7 +78,11 @@ std::vector<ScriptCommand> parse_script(const std::string& text, const std::stri
       if (nargs != 2) fail("set takes a key and a value, e.g. 'set wind.shields 0.05'");
       const std::string& key = c.args[0];
       const std::string& value = c.args[1];
-      if (key == "wind.shields" || key == "wind.lift") {
+      if (key == "wind.shields") {
+        if (!parse_number(value, v) || v < 0 || v > kMaxShields)
+          fail(key + ": expected a number from 0 to " + format("%g", kMaxShields) + " (got '" +
+               value + "')");
+      } else if (key == "wind.lift") {
         if (!parse_number(value, v) || v < 0)
           fail(key + ": expected a number >= 0 (got '" + value + "')");
       } else if (key == "perturbation.probability") {

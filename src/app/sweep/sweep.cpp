@@ -71,6 +71,13 @@ struct PlanReader {
                shortest(v) + ")");
     return v;
   }
+  // A Shields number of a run: within the scene's bound for wind.shields (kMaxShields).
+  double shields(const toml::node& n, const std::string& key, bool strict) const {
+    const double v = real(n, key, 0, strict);
+    if (v > kMaxShields)
+      fail(n, key, "must be <= " + shortest(kMaxShields) + " (got " + shortest(v) + ")");
+    return v;
+  }
   std::uint64_t seed(const toml::node& n, const std::string& key) const {
     const auto* i = n.as_integer();
     if (!i || i->get() < 0) fail(n, key, "expected an integer >= 0");
@@ -136,7 +143,7 @@ Plan load_plan(const std::string& path) {
           if (fs::path(p.scene).is_relative())
             p.scene = (fs::path(path).parent_path() / p.scene).lexically_normal().string();
         } else if (leaf == "shields") {
-          for (const auto& e : r.array(v, key)) p.shields.push_back(r.real(e, key, 0, true));
+          for (const auto& e : r.array(v, key)) p.shields.push_back(r.shields(e, key, true));
           have_shields = true;
         } else if (leaf == "seeds") {
           if (const auto* n = v.as_integer()) {
@@ -196,7 +203,7 @@ Plan load_plan(const std::string& path) {
       for (auto&& [kk, v] : r.table(node, table)) {
         const std::string key = table + "." + std::string(kk.str());
         if (kk.str() == "from")
-          p.down_from = r.real(v, key, 0, true);
+          p.down_from = r.shields(v, key, true);
         else if (kk.str() == "hold")
           p.down_hold = r.real(v, key, 0, true);
         else if (kk.str() == "ramp")

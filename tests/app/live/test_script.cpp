@@ -41,6 +41,21 @@ TEST(Script, ErrorsNameTheSourceTheLineAndWhatIsAllowed) {
   EXPECT_NE(error("perturb 1.5\n").find("optional probability in [0, 1]"), std::string::npos);
 }
 
+// A lesson's Shields number keeps to the scene's bound (it ran into a numerical failure).
+TEST(Script, AShieldsNumberPastTheScenesBoundIsRefused) {
+  auto error = [](const std::string& text) {
+    try {
+      parse_script(text, "l.txt");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("set wind.shields 1e308\n"),
+            "l.txt:1: wind.shields: expected a number from 0 to 10 (got '1e308')");
+  EXPECT_EQ(error("set wind.shields 10\n"), "no error");
+}
+
 TEST(Script, NumbersAndSwitches) {
   double v = 0;
   EXPECT_TRUE(parse_number("2.5e-3", v));

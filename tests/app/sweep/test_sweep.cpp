@@ -390,6 +390,28 @@ TEST(Sweep, BadPlansAndShardsAreRefused) {
   fs::remove(plan);
 }
 
+// A plan's Shields numbers keep to the scene's bound for wind.shields, named by the plan's key
+// (they became --set wind.shields of every run, and 1e308 a numerical failure).
+TEST(Sweep, PlanShieldsPastTheScenesBoundAreRefusedNamingThePlansKey) {
+  const fs::path plan = temp("big_theta.toml"), dir = temp("big_theta-out");
+  const std::string head = "[plan]\nscene = \"" + source("assets/scenes/test_small_bed.toml") +
+                           "\"\nduration = 0.1\nbranches = [\"trigger\", \"down\"]\n";
+  std::ofstream(plan) << head << "shields = [0.1, 1e308]\n";
+  Result r = run_saltation("sweep " + plan.string() + " --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(plan.string() + ":5: plan.shields: must be <= 10 (got 1e+308)"),
+            std::string::npos)
+      << r.output;
+  std::ofstream(plan) << head << "shields = [0.1]\n[down]\nfrom = 11\n";
+  r = run_saltation("sweep " + plan.string() + " --out " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(plan.string() + ":7: down.from: must be <= 10 (got 11)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir));
+  fs::remove(plan);
+}
+
 // The runs of a sweep use the scene as it was when the plan was read: an edit of the file while
 // the sweep runs (a key that binary does not know, a changed value) touches none of them. It
 // once failed 39 of 44 runs of a 13-hour sweep.
