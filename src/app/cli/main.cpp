@@ -93,9 +93,14 @@ int run_command(const RunArgs& a) {
   }
   std::unique_ptr<Run> run;
   Scene scene;
+  fs::path out;
+  std::string trajectory;  // where --trajectory goes
   try {
     scene = load_scene(a.scene, sets);
     if (a.no_render) scene.render.enabled = false;
+    out = a.out.empty() ? fs::path("out") / scene.name : fs::path(a.out);
+    // A trajectory that cannot be written is bad input too: said now, not after the bed.
+    if (!a.trajectory.empty()) trajectory = trajectory_path(a.trajectory, out.string());
     // --frames is the quick way to see a run: without a movie named (no [render] table, or
     // render.movie empty) it also makes <scene name>.mp4, so the frames need no ffmpeg by hand.
     // Without ffmpeg on PATH the frame sink says so and writes the PNGs only.
@@ -111,7 +116,7 @@ int run_command(const RunArgs& a) {
     term::install_signal_handlers();
     run = std::make_unique<Run>(scene, opt);
     run->stop_when([] { return term::pending_signal() != 0; });
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     std::fprintf(stderr, "saltation: %s\n", e.what());
     return kExitBadInput;
   } catch (const NumericalError& e) {
@@ -125,7 +130,6 @@ int run_command(const RunArgs& a) {
     return 128 + signal;
   }
   // The input is good: only now does the output folder appear.
-  const fs::path out = a.out.empty() ? fs::path("out") / scene.name : fs::path(a.out);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) {
@@ -164,12 +168,11 @@ int run_command(const RunArgs& a) {
 #endif
   }
   try {
-    if (!a.trajectory.empty()) {
-      // A relative FILE lands in the output folder, as every other output (an absolute one is
-      // kept: that is what path's / does); the summary says where.
-      const fs::path traj = out / a.trajectory;
-      sinks.push_back(make_trajectory_sink(traj.string(), scene, run->model()));
-      run->add_to_summary("trajectory", traj.string());
+    if (!trajectory.empty()) {
+      // A relative FILE lands in the output folder, as every other output; the summary says
+      // where.
+      sinks.push_back(make_trajectory_sink(trajectory, scene, run->model()));
+      run->add_to_summary("trajectory", trajectory);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation: %s\n", e.what());

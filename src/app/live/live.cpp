@@ -190,13 +190,11 @@ class Session {
     follow_scene_caption();  // a caption at t = 0 is there for a snapshot before any step
   }
 
-  /// A relative path lands in the output folder, as every other output (out_ / an absolute path
-  /// is that path).
-  void open_trajectory(const std::string& file) {
-    const fs::path path = out_ / file;
-    trajectory_path_ = path.string();
+  /// `path` as trajectory_path() made it (a relative --trajectory lands in the output folder).
+  void open_trajectory(const std::string& path) {
+    trajectory_path_ = path;
     trajectory_ = std::make_unique<TrajectorySink>(
-        path.string(), trajectory_header(scene_, model(), world().effects()));
+        path, trajectory_header(scene_, model(), world().effects()));
     connect_frames();
   }
 
@@ -1234,6 +1232,9 @@ int live_command(const LiveArgs& a) {
   std::unique_ptr<Session> session;
   const fs::path out = a.out.empty() ? fs::path("out") / (scene.name + "-live") : fs::path(a.out);
   try {
+    // Bad input too, said before the bed: a trajectory that cannot be written.
+    const std::string trajectory =
+        a.trajectory.empty() ? "" : trajectory_path(a.trajectory, out.string());
     if (!a.quiet)
       std::fprintf(stderr, "saltation live: preparing %s (bed of %d grains)\n", scene.name.c_str(),
                    scene.grains.count);
@@ -1245,7 +1246,7 @@ int live_command(const LiveArgs& a) {
                    ec.message().c_str());
       return kExitBadInput;
     }
-    if (!a.trajectory.empty()) session->open_trajectory(a.trajectory);
+    if (!trajectory.empty()) session->open_trajectory(trajectory);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation live: %s\n", e.what());
     return exit_status(e);

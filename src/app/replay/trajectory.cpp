@@ -1,6 +1,10 @@
 #include "app/replay/trajectory.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -155,6 +159,81 @@ void TrajectorySink::finish() {
   if (!out_.is_open()) return;
   out_.close();
   if (out_.fail()) throw std::runtime_error("trajectory: cannot write " + path_);
+}
+
+namespace {
+
+// Whether one byte can be written into `folder`: a file of this process made there and removed.
+// Empty when it can; else why not (a read-only or full disk, no permission).
+std::string cannot_write_in(const fs::path& folder) {
+  const fs::path probe = folder / (".saltation-probe-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return std::strerror(errno);
+  const bool written = ::write(fd, "S", 1) == 1;
+  const int error = written ? 0 : errno;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return written ? "" : std::strerror(error != 0 ? error : EIO);
+}
+
+// An absolute, normal path without a trailing separator, for comparing folders.
+fs::path normal(const fs::path& p) {
+  fs::path n = fs::absolute(p).lexically_normal();
+  return n.has_filename() ? n : n.parent_path();
+}
+
+// Whether `p` is `base` or lies inside it (lexically).
+bool within(const fs::path& p, const fs::path& base) {
+  const fs::path a = normal(p), b = normal(base);
+  return std::mismatch(b.begin(), b.end(), a.begin(), a.end()).first == b.end();
+}
+
+}  // namespace
+
+std::string trajectory_path(const std::string& file, const std::string& out) {
+  const fs::path given(file);
+  const fs::path path = fs::path(out) / given;  // an absolute FILE stays what it is
+  auto refuse = [&](const std::string& why) {
+    return InputError("--trajectory " + file + ": " + why);
+  };
+  if (given.is_relative()) {
+    const fs::path inside = given.lexically_normal();
+    if (!inside.empty() && *inside.begin() == "..")
+      throw refuse("a relative FILE lands in the output folder " + out +
+                   ", and this one leaves it (..); give a file name in it, or an absolute path");
+  }
+  const std::string name = path.lexically_normal().filename().string();
+  std::error_code ec;
+  if (name.empty() || name == "." || name == ".." || fs::is_directory(path, ec))
+    throw refuse("is a folder; give a file name (e.g. run.traj)");
+  // Its folder must be there, or be made with the output folder (the folder itself, one inside
+  // it, or one above it): a typo in a path makes no folders elsewhere.
+  fs::path folder = path.parent_path();
+  if (!fs::exists(folder, ec) && !within(folder, out) && !within(out, folder))
+    throw refuse("its folder " + folder.string() +
+                 " does not exist (the run makes no folder but the output folder " + out + ")");
+  while (!folder.empty() && !fs::exists(folder, ec)) folder = folder.parent_path();
+  if (folder.empty()) folder = ".";
+  if (!fs::is_directory(folder, ec)) throw refuse(folder.string() + " is not a folder");
+  const fs::file_status status = fs::status(path, ec);
+  if (!fs::exists(status)) {
+    if (const std::string why = cannot_write_in(folder); !why.empty())
+      throw refuse("cannot write in " + folder.string() + " (" + why + ")");
+    return path.string();
+  }
+  // An existing file is opened, not changed; a device takes a byte (/dev/null swallows it,
+  // /dev/full refuses it).
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
+    throw refuse(std::string("cannot open it for writing (") + std::strerror(errno) + ")");
+  std::string why;
+  if (::isatty(fd))
+    why = "is a terminal (a trajectory is a binary file)";
+  else if (fs::is_character_file(status) && ::write(fd, "S", 1) != 1)
+    why = std::string("cannot write it (") + std::strerror(errno) + ")";
+  ::close(fd);
+  if (!why.empty()) throw refuse(why);
+  return path.string();
 }
 
 std::unique_ptr<SnapshotSink> make_trajectory_sink(const std::string& path, const Scene& scene,

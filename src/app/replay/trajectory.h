@@ -60,6 +60,13 @@ class TrajectorySink final : public SnapshotSink {
   long frames_ = 0;
 };
 
+/// Where `--trajectory FILE` goes: a relative FILE lands in the output folder `out` (which need not
+/// exist yet), an absolute one where it says. Checked before a bed is prepared or a folder made:
+/// not a folder, not out of the output folder (..), its folder there (an absolute FILE's) and
+/// writable, one byte written to a device (/dev/full refuses it). Leaves nothing behind. Throws
+/// InputError naming --trajectory and why.
+std::string trajectory_path(const std::string& file, const std::string& out);
+
 /// The sink `saltation run --trajectory FILE` attaches.
 std::unique_ptr<SnapshotSink> make_trajectory_sink(const std::string& path, const Scene& scene,
                                                    const Model& model);

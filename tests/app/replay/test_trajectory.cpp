@@ -17,6 +17,8 @@
 #include <new>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "app/cli_harness.h"
 #include "app/replay/trajectory.h"
@@ -157,6 +159,43 @@ TEST(Trajectory, ARelativeTrajectoryLandsInTheOutputFolderAndTheSummaryNamesIt) 
   std::ifstream(live / "summary.json") >> s;
   EXPECT_EQ(s["session"]["trajectory"], (live / "sub" / "rec.traj").string());
   fs::remove_all(run), fs::remove_all(live);
+}
+
+// A trajectory that could not be written (a full device, a folder, a folder that is not there,
+// a relative path out of the output folder) was found out after the bed had settled, with exit 1
+// and the output folder left behind. Now it is bad input, said before the bed is prepared.
+TEST(Trajectory, AnUnwritableTrajectoryIsRefusedBeforeTheBedAndLeavesNoFolder) {
+  const fs::path out = temp("unwritable-out"), folder = temp("unwritable-folder");
+  fs::remove_all(out);
+  fs::create_directories(folder);
+  for (const std::string& file :
+       {std::string("/dev/full"), folder.string(), (folder / "missing" / "x.traj").string(),
+        std::string("../x.traj"), std::string("."), std::string("sub/")}) {
+    for (const std::string command : {"run", "live"}) {
+      SCOPED_TRACE(command + " --trajectory " + file);
+      const Result r = run_saltation(command + " " + scene("test_small_bed.toml") +
+                                         " --set run.duration=0.02 --set render.fps=100 --out " +
+                                         out.string() + " --trajectory '" + file + "'",
+                                     "run 0.02\n");
+      EXPECT_EQ(r.status, 2) << r.output;
+      EXPECT_NE(r.output.find("--trajectory " + file + ": "), std::string::npos) << r.output;
+      EXPECT_EQ(r.output.find("preparing"), std::string::npos) << "the bed was prepared first";
+      EXPECT_FALSE(fs::exists(out));
+    }
+  }
+  const Result full = run_saltation("run " + scene("test_small_bed.toml") + " --out " +
+                                    out.string() + " --trajectory /dev/full");
+  EXPECT_NE(full.output.find("No space left on device"), std::string::npos) << full.output;
+  // A file in a folder that is there: written, and nothing else is left beside it (the check
+  // writes a byte into the folder and takes it back).
+  const Result r = run_saltation("run " + scene("test_small_bed.toml") +
+                                 " --set run.duration=0.02 --set render.fps=100 -q --out " +
+                                 out.string() + " --trajectory " + (folder / "x.traj").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::vector<std::string> beside;
+  for (const auto& e : fs::directory_iterator(folder)) beside.push_back(e.path().filename());
+  EXPECT_EQ(beside, std::vector<std::string>{"x.traj"});
+  fs::remove_all(out), fs::remove_all(folder);
 }
 
 TEST(Trajectory, ReplayedFramesEqualTheFramesOfTheRunByteForByte) {
