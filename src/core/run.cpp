@@ -62,8 +62,45 @@ Snapshot take_snapshot(const World& world, long frame, double q_tilde) {
   return s;
 }
 
+namespace {
+
+// No frame due in a run of fixed length: the frames asked for (a [render] table, --frames,
+// --trajectory) would be none, so it is bad input, like an empty render window
+// (render.t_end <= render.t_start). Named by render.t_start when the window starts at or past
+// the end, else by render.fps (too few frames a second for the window).
+[[noreturn]] void refuse_no_frames(const Scene& sc, double frame_end) {
+  const RenderSection& rs = sc.render;
+  const bool at_end = rs.t_end < 0 || rs.t_end >= sc.run.duration;
+  std::ostringstream end;
+  end << frame_end << " s (" << (at_end ? "run.duration" : "render.t_end") << ")";
+  std::ostringstream s;
+  if (rs.t_start >= frame_end) {
+    s << sc.where("render.t_start") << ": " << rs.t_start << " s is at or past the end of the "
+      << "rendered time, " << end.str() << ": no frame would be drawn or recorded; allowed: "
+      << "render.t_start < " << frame_end << " s";
+  } else {
+    const double window = frame_end - rs.t_start;
+    s << sc.where("render.fps") << ": " << rs.fps << " frames/s over the " << window
+      << " s from render.t_start = " << rs.t_start << " s to " << end.str() << " makes no frame ("
+      << window * rs.fps << " frame intervals, rounded to 0); allowed: "
+      << "render.fps >= " << 0.5 / window << " frames/s, or a longer window";
+  }
+  throw SceneError{s.str()};
+}
+
+}  // namespace
+
 Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene), options_(options) {
   model_ = resolve_model(scene_);  // throws SceneError, lift without drag among others
+  // Frames 0 .. frame_limit_ - 1 are due, at render.t_start + k / render.fps; checked before the
+  // bed is prepared.
+  const RenderSection& rs = scene_.render;
+  double frame_end = rs.t_end >= 0 ? rs.t_end : std::numeric_limits<double>::infinity();
+  if (!options_.open_ended) frame_end = std::min(frame_end, scene_.run.duration);
+  frame_limit_ = std::isfinite(frame_end)
+                     ? static_cast<long>(std::llround((frame_end - rs.t_start) * rs.fps))
+                     : std::numeric_limits<long>::max();
+  if (options_.frames && frame_limit_ <= 0) refuse_no_frames(scene_, frame_end);
   if (scene_.grains.floor == Floor::kFlat && scene_.grains.count > 0) {
     warnings_.push_back(
         "grains.floor = flat: frictionless grains on a flat wall meet no sideways resistance, so "
@@ -77,12 +114,6 @@ Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene), options
   world_->release_triggers(scene_.trigger);
   recorder_ = std::make_unique<Recorder>(model_);
   if (window_at_end()) recorder_->set_window_start(0.0);
-  const RenderSection& rs = scene_.render;
-  double frame_end = rs.t_end >= 0 ? rs.t_end : std::numeric_limits<double>::infinity();
-  if (!options_.open_ended) frame_end = std::min(frame_end, scene_.run.duration);
-  frame_limit_ = std::isfinite(frame_end)
-                     ? static_cast<long>(std::llround((frame_end - rs.t_start) * rs.fps))
-                     : std::numeric_limits<long>::max();
 }
 
 nlohmann::json Run::execute(const std::string& out_dir, const std::vector<SnapshotSink*>& sinks,

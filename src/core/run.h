@@ -34,6 +34,10 @@ struct RunOptions {
   /// from render.t_start to render.t_end (or for ever), and with measure.start < 0 the stationary
   /// window is the last 60% of the time reached when the outputs are written.
   bool open_ended = false;
+  /// The caller attaches sinks that take the frames (rendering, a trajectory): a run of fixed
+  /// length with no frame due (render.t_start at or past its end, or a window shorter than half a
+  /// frame interval) is refused as bad input rather than leaving an empty frames/ folder.
+  bool frames = false;
 };
 
 /// Takes a copy of the state for a sink.

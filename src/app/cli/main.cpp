@@ -108,6 +108,7 @@ int run_command(const RunArgs& a) {
       scene.render.movie = scene.name + ".mp4";
     RunOptions opt;
     opt.bed_cache = a.no_bed_cache ? "" : a.bed_cache;
+    opt.frames = scene.render.enabled || !trajectory.empty();
     if (!a.quiet)
       std::fprintf(stderr, "saltation: preparing %s (bed of %d grains)\n", scene.name.c_str(),
                    scene.grains.count);

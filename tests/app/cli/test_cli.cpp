@@ -252,6 +252,36 @@ TEST(Cli, AMeasurementWindowWithoutSamplesOrErrorBarIsSaidNotReportedAsZero) {
   fs::remove_all(out);
 }
 
+// Frames asked for but none due (render.t_start at or past the end, or too few frames a second
+// for the window) left an empty frames/ folder and said nothing. They are refused like an empty
+// render window, before any folder is made; without frames asked for, the run goes on.
+TEST(Cli, FramesAskedForWithNoneDueAreRefusedBeforeAnyFolder) {
+  const fs::path out = temp("no-frames");
+  fs::remove_all(out);
+  const std::string base = "run " + scene("test_small_bed.toml") +
+                           " --set run.duration=0.02 --size 64x32 --out " + out.string() + " ";
+  struct Case {
+    std::string args, said;
+  };
+  for (const Case& c :
+       {Case{"--frames --set render.t_start=0.02",
+             "--set render.t_start: 0.02 s is at or past the end of the rendered time, 0.02 s "
+             "(run.duration)"},
+        Case{"--frames --set render.t_start=5", "allowed: render.t_start < 0.02 s"},
+        Case{"--trajectory x.traj --no-render --set render.t_start=1", "--set render.t_start: "},
+        Case{"--frames --fps 10", "render.fps: 10 frames/s over the 0.02 s"}}) {
+    const Result r = cli(base + c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.said), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  // No frames asked for: the window is not used, and the run goes on.
+  const Result r = cli(base + "--no-render -q --set render.t_start=5");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "frames"));
+  fs::remove_all(out);
+}
+
 // Issue 15 item 1: an ffmpeg that quits after 1000 bytes cost the whole run (exit 1, no time
 // series, profiles or summary). Now it costs the movie: exit 1, everything else written.
 TEST(Cli, AFailingMovieEncoderCostsTheMovieNotTheRun) {

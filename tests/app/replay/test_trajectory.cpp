@@ -144,8 +144,8 @@ TEST(Trajectory, ReplayOfALessonKeepsTheRunsColourRange) {
 TEST(Trajectory, ARelativeTrajectoryLandsInTheOutputFolderAndTheSummaryNamesIt) {
   const fs::path run = temp("relative_run"), live = temp("relative_live");
   Result r = run_saltation("run " + scene("test_small_bed.toml") +
-                           " --set run.duration=0.01 --no-render --out " + run.string() +
-                           " --trajectory rec.traj -q");
+                           " --set run.duration=0.01 --set render.fps=100 --no-render --out " +
+                           run.string() + " --trajectory rec.traj -q");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(run / "rec.traj"));
   nlohmann::json s;
