@@ -82,6 +82,8 @@ void settle(const Model& m, Grains& g, BedInfo& info) {
   }
   info.settle_time = world.time();
   info.settle_steps = world.steps();
+  info.wall_rescues = world.wall_rescues();
+  info.fastest_wall_rescue = world.fastest_wall_rescue();
   g = world.grains();
   std::fill(g.vx.begin(), g.vx.end(), 0.0);
   std::fill(g.vy.begin(), g.vy.end(), 0.0);
@@ -89,13 +91,16 @@ void settle(const Model& m, Grains& g, BedInfo& info) {
   std::fill(g.ay_old.begin(), g.ay_old.end(), 0.0);
 }
 
-// A cache file: the recipe (bed_key), a line per grain, and a last line "end <grains>
-// <fingerprint of all lines before it>", so a file cut short or changed is never taken for a bed.
+// A cache file: the recipe (bed_key), a line per grain, a line "rescues <count> <fastest m/s>"
+// when the settling had hard-wall collisions (so that a bed from the cache says so too; beds
+// without them keep the format of older versions), and a last line "end <grains> <fingerprint of
+// all lines before it>", so a file cut short or changed is never taken for a bed.
 
-/// The bed in the file, when the file is whole and made from this recipe; otherwise nothing,
-/// and `problem` says why when the file exists but cannot be used.
+/// The bed in the file, when the file is whole and made from this recipe (its settling's wall
+/// rescues into `info`); otherwise nothing, and `problem` says why when the file exists but cannot
+/// be used.
 std::optional<Grains> read_cache(const std::string& path, const std::string& key, double rho_s,
-                                 std::string& problem) {
+                                 BedInfo& info, std::string& problem) {
   std::ifstream in(path);
   if (!in) return std::nullopt;  // not made yet
   std::string header;
@@ -105,14 +110,24 @@ std::optional<Grains> read_cache(const std::string& path, const std::string& key
   }
   std::string body = header + '\n', line;
   Grains out;
+  long rescues = 0;
+  double fastest = 0;
   while (std::getline(in, line)) {
     if (line.starts_with("end ")) {
       std::size_t count = 0;
       char sum[17] = {};
       if (std::sscanf(line.c_str(), "end %zu %16s", &count, sum) == 2 && count == out.size() &&
-          fingerprint_hex(body) == sum && !std::getline(in, line))
+          fingerprint_hex(body) == sum && !std::getline(in, line)) {
+        info.wall_rescues = rescues;
+        info.fastest_wall_rescue = fastest;
         return out;
+      }
       break;
+    }
+    if (line.starts_with("rescues ")) {
+      if (std::sscanf(line.c_str(), "rescues %ld %la", &rescues, &fastest) != 2) break;
+      body += line + '\n';
+      continue;
     }
     double x, y, d;
     int fixed;
@@ -128,11 +143,16 @@ std::optional<Grains> read_cache(const std::string& path, const std::string& key
 }
 
 /// Writes the bed (whole or not at all); returns why it could not, "" when written.
-std::string write_cache(const std::string& path, const std::string& key, const Grains& g) {
+std::string write_cache(const std::string& path, const std::string& key, const Grains& g,
+                        const BedInfo& info) {
   std::string text = key + '\n';
   char buf[128];
   for (std::size_t i = 0; i < g.size(); ++i) {
     std::snprintf(buf, sizeof buf, "%a %a %a %d\n", g.x[i], g.y[i], g.d[i], g.is_fixed(i) ? 1 : 0);
+    text += buf;
+  }
+  if (info.wall_rescues > 0) {
+    std::snprintf(buf, sizeof buf, "rescues %ld %a\n", info.wall_rescues, info.fastest_wall_rescue);
     text += buf;
   }
   text += "end " + std::to_string(g.size()) + " " + fingerprint_hex(text) + "\n";
@@ -168,7 +188,7 @@ Grains make_bed(const Scene& sc, const Model& m, const std::string& cache_dir, B
       std::snprintf(name, sizeof name, "bed-%s.txt", fingerprint_hex(key).c_str());
       info.cache_file = (std::filesystem::path(cache_dir) / name).string();
       if (std::optional<Grains> cached =
-              read_cache(info.cache_file, key, m.rho_s, info.cache_problem)) {
+              read_cache(info.cache_file, key, m.rho_s, info, info.cache_problem)) {
         g = std::move(*cached);
         info.from_cache = true;
       }
@@ -182,7 +202,7 @@ Grains make_bed(const Scene& sc, const Model& m, const std::string& cache_dir, B
         std::error_code ec;
         std::filesystem::create_directories(cache_dir, ec);
         const std::string problem = ec ? "cannot create " + cache_dir + ": " + ec.message()
-                                       : write_cache(info.cache_file, key, g);
+                                       : write_cache(info.cache_file, key, g, info);
         if (!problem.empty())
           info.cache_problem += (info.cache_problem.empty() ? "" : "; ") + problem;
       }

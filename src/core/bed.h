@@ -17,6 +17,10 @@ struct BedInfo {
   double settle_time = 0;   // s of simulated settling (0 when read from the cache)
   long settle_steps = 0;
   std::string cache_problem;  // why a cache file was not read or not written ("" if none)
+  // Wall impacts too fast for the wall's spring while the bed settled (hard-wall collisions, as
+  // World counts them), and the fastest one's speed (m/s); kept in the cache with the bed.
+  long wall_rescues = 0;
+  double fastest_wall_rescue = 0;
 };
 
 /// The bed the scene describes, plus its explicit [[grain]] entries. cache_dir "" disables the

@@ -110,6 +110,11 @@ Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene), options
   // The bed is right either way (settled afresh when the cache could not be read), but the user
   // should know the cache is not doing its job.
   if (!bed_.cache_problem.empty()) warnings_.push_back("bed cache: " + bed_.cache_problem);
+  // The bed settles in a world of its own, whose hard-wall collisions the run's count misses.
+  if (bed_.wall_rescues > 0)
+    warnings_.push_back(std::string("while the bed settled") +
+                        (bed_.from_cache ? " (when this cached bed was made)" : "") + ": " +
+                        wall_rescue_warning(model_, bed_.wall_rescues, bed_.fastest_wall_rescue));
   world_ = std::make_unique<World>(model_, std::move(grains));
   world_->release_triggers(scene_.trigger);
   recorder_ = std::make_unique<Recorder>(model_);
@@ -289,7 +294,8 @@ nlohmann::json Run::summary() const {
   j["bed"] = {{"from_cache", bed_.from_cache},
               {"cache_file", bed_.cache_file},
               {"settle_time", bed_.settle_time},
-              {"settle_steps", bed_.settle_steps}};
+              {"settle_steps", bed_.settle_steps},
+              {"wall_rescues", bed_.wall_rescues}};
   // No samples after measure.start: no saturated flux (not 0 +- 0). Fewer than two blocks: a
   // mean without an error bar.
   const char* window = sat.samples == 0 ? "empty" : sat.blocks < 2 ? "too short" : "ok";

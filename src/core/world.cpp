@@ -414,18 +414,18 @@ void World::check_at(long step, double t) const {
   }
 }
 
-std::string World::wall_rescue_warning() const {
-  if (wall_rescues_ == 0) return "";
-  const double d = model_.d_mean;
+std::string wall_rescue_warning(const Model& model, long rescues, double fastest) {
+  if (rescues == 0) return "";
+  const double d = model.d_mean;
   std::ostringstream s;
   s.precision(3);
-  s << wall_rescues_ << " wall impact" << (wall_rescues_ == 1 ? " was" : "s were")
-    << " too fast for the wall's spring (up to " << fastest_rescue_
-    << " m/s; for a D_mean grain the spring stops at most " << d / model_.peak_per_speed_bottom
-    << " m/s at the bottom wall and " << d / model_.peak_per_speed_top
+  s << rescues << " wall impact" << (rescues == 1 ? " was" : "s were")
+    << " too fast for the wall's spring (up to " << fastest
+    << " m/s; for a D_mean grain the spring stops at most " << d / model.peak_per_speed_bottom
+    << " m/s at the bottom wall and " << d / model.peak_per_speed_top
     << " m/s at the top one before the grain sinks past its diameter) and "
-    << (wall_rescues_ == 1 ? "was resolved as a hard-wall collision"
-                           : "were resolved as hard-wall collisions")
+    << (rescues == 1 ? "was resolved as a hard-wall collision"
+                     : "were resolved as hard-wall collisions")
     << " with the wall's restitution; a larger contact.stiffness keeps such impacts on the spring";
   return s.str();
 }

@@ -18,6 +18,10 @@
 
 namespace saltation {
 
+/// What a summary says of `rescues` wall impacts too fast for the wall's spring, the fastest at
+/// `fastest` m/s ("" when there were none): World's during a run, the bed's while it settled.
+std::string wall_rescue_warning(const Model& model, long rescues, double fastest);
+
 class World {
  public:
   /// Builds the model's effects around the given grains (a deposited bed and/or the scene's
@@ -77,7 +81,9 @@ class World {
   long wall_rescues() const { return wall_rescues_; }
   double fastest_wall_rescue() const { return fastest_rescue_; }
   /// What the run's summary says of them ("" when there were none).
-  std::string wall_rescue_warning() const;
+  std::string wall_rescue_warning() const {
+    return saltation::wall_rescue_warning(model_, wall_rescues_, fastest_rescue_);
+  }
 
   // Measurements of the current state.
   double flux() const;            // q = (1/A) sum m v_x over mobile grains, kg/(m s)

@@ -2,14 +2,17 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/bed.h"
 #include "core/neighbors.h"
+#include "core/run.h"
 
 using namespace saltation;
 namespace fs = std::filesystem;
@@ -25,6 +28,13 @@ fs::path fresh_dir(const std::string& name) {
       fs::temp_directory_path() / ("saltation-test-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(p);
   return p;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace
@@ -84,6 +94,41 @@ TEST(Bed, SameSceneReusesTheCachedBedAndAnotherSeedDoesNot) {
   BedInfo windy;
   make_bed(sc3, resolve_model(sc3), dir.string(), &windy);
   EXPECT_TRUE(windy.from_cache);
+  fs::remove_all(dir);
+}
+
+// The bed settles in a world of its own: a grain it threw too fast into a wall was reflected as
+// by a hard wall, and nothing said so (the run's warning counts only the run's world). Now the
+// count goes with the bed, into its cache file too, and the run warns of it, naming the settling.
+TEST(Bed, WallImpactsWhileTheBedSettlesAreKeptWithItAndTheRunSaysSo) {
+  const fs::path dir = fresh_dir("rescued-beds");
+  // One row of 20 grains on the bare wall, under gravity 800 times the Earth's on a spring
+  // k_hat = 1000: the 1.6 D fall reaches ~2.5 m/s, past the ~2 m/s the spring stops.
+  const Scene sc = small({"grains.floor=\"flat\"", "grains.count=20", "contact.stiffness=1000",
+                          "run.gravity=8000", "run.duration=0.001"});
+  const Model m = resolve_model(sc);
+  BedInfo settled, cached;
+  make_bed(sc, m, dir.string(), &settled);
+  make_bed(sc, m, dir.string(), &cached);
+  ASSERT_FALSE(settled.from_cache);
+  EXPECT_GT(settled.wall_rescues, 0);
+  EXPECT_GT(settled.fastest_wall_rescue, 1.0);
+  ASSERT_TRUE(cached.from_cache) << cached.cache_problem;
+  EXPECT_EQ(cached.wall_rescues, settled.wall_rescues);
+  EXPECT_EQ(cached.fastest_wall_rescue, settled.fastest_wall_rescue);
+  const std::string said = "while the bed settled (when this cached bed was made): " +
+                           std::to_string(settled.wall_rescues) + " wall impact";
+  const saltation::Run run(sc, RunOptions{dir.string()});
+  const auto& warnings = run.warnings();
+  EXPECT_TRUE(std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) {
+    return w.rfind(said, 0) == 0;
+  })) << said;
+  // A bed settled without them keeps the cache format of older versions (no rescues line).
+  const Scene quiet = small();
+  BedInfo plain;
+  make_bed(quiet, resolve_model(quiet), dir.string(), &plain);
+  EXPECT_EQ(plain.wall_rescues, 0);
+  EXPECT_EQ(read_text(plain.cache_file).find("rescues"), std::string::npos);
   fs::remove_all(dir);
 }
 
