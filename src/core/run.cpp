@@ -101,6 +101,7 @@ Run::Run(const Scene& scene, const RunOptions& options) : scene_(scene), options
                      ? static_cast<long>(std::llround((frame_end - rs.t_start) * rs.fps))
                      : std::numeric_limits<long>::max();
   if (options_.frames && frame_limit_ <= 0) refuse_no_frames(scene_, frame_end);
+  warnings_ = scene_.warnings;
   if (scene_.grains.floor == Floor::kFlat && scene_.grains.count > 0) {
     warnings_.push_back(
         "grains.floor = flat: frictionless grains on a flat wall meet no sideways resistance, so "

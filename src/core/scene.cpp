@@ -809,6 +809,26 @@ void resolve(Scene& s) {
   check_explicit_grains(s);
 }
 
+// A file cut short at a line end is a valid, shorter scene: the tables after the cut take their
+// defaults, and nothing in the text can tell (TOML has no end marker). A cut inside a header, a
+// string or an array does not parse. What is left is a cut inside a line that still parses, a
+// number cut short (shields = 0.0 from 0.05) among them: the last line then has no newline, as a
+// text file's last line has. Said as a warning, not refused: some editors save a last line
+// without one.
+std::string cut_short_warning(const std::string& text, const std::string& path) {
+  if (text.empty())
+    return path +
+           " is empty: every key takes its default (if the file was cut short, its "
+           "tables are lost)";
+  if (text.back() == '\n') return "";
+  const auto start = text.find_last_of('\n');
+  const std::string last = start == std::string::npos ? text : text.substr(start + 1);
+  const long line = std::count(text.begin(), text.end(), '\n') + 1;
+  return path + ":" + std::to_string(line) + ": the last line ('" + last +
+         "') does not end with a newline: if the file was cut short, its last value may be cut "
+         "too and the tables after it lost; end the file with a newline when it is whole";
+}
+
 }  // namespace
 
 Scene parse_scene(const std::string& toml_text, const std::string& path,
@@ -827,6 +847,8 @@ Scene parse_scene(const std::string& toml_text, const std::string& path,
   read_root(s, root);
   for (const auto& arg : overrides) apply_override(s, arg);
   resolve(s);
+  if (std::string cut = cut_short_warning(toml_text, path); !cut.empty())
+    s.warnings.push_back(std::move(cut));
   return s;
 }
 

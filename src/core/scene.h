@@ -179,6 +179,10 @@ struct Scene {
   RenderSection render;
   std::vector<Event> events;
 
+  // What the reader noticed that is allowed but may be a mistake (a file that may have been cut
+  // short); the run adds them to its warnings (summary.json and stderr).
+  std::vector<std::string> warnings;
+
   // Where each key given in the file stood ("wind.shields" -> line), for messages about values
   // that can only be checked once the model is resolved (a dt past the stability limit, ...).
   std::map<std::string, int> key_lines;

@@ -79,6 +79,40 @@ TEST(Scene, EveryShippedSceneParses) {
   EXPECT_GE(count, 2);
 }
 
+// A scene cut short fell back to defaults without a word. A cut at a line end cannot be told
+// from a shorter scene (TOML has no end marker); every other cut of a shipped scene is refused
+// (a header, string or array cut) or said (the last line has no newline: a value may be cut).
+TEST(Scene, ACutShortSceneIsRefusedOrSaidUnlessCutAtALineEnd) {
+  for (const char* name : {"onset.toml", "fig2a.toml", "test_small_bed.toml"}) {
+    std::ifstream in(kScenes + "/" + name);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_FALSE(text.empty());
+    EXPECT_TRUE(parse_scene(text, name).warnings.empty()) << name << " is whole";
+    int refused = 0, said = 0;
+    for (std::size_t n = 1; n < text.size(); ++n) {
+      if (text[n - 1] == '\n') continue;  // a line end: a valid shorter scene
+      try {
+        const Scene cut = parse_scene(text.substr(0, n), name);
+        ASSERT_EQ(cut.warnings.size(), 1u) << name << " cut after " << n << " bytes";
+        EXPECT_NE(cut.warnings[0].find("does not end with a newline"), std::string::npos);
+        ++said;
+      } catch (const SceneError&) {
+        ++refused;
+      }
+    }
+    EXPECT_GT(said, 0) << name;
+    EXPECT_GT(refused, 0) << name;
+  }
+  // What the warning says: where, the line, and what to do.
+  const Scene cut = parse_scene("[wind]\nshields = 0.0", "x.toml");
+  ASSERT_EQ(cut.warnings.size(), 1u);
+  EXPECT_EQ(cut.warnings[0],
+            "x.toml:2: the last line ('shields = 0.0') does not end with a newline: if the file "
+            "was cut short, its last value may be cut too and the tables after it lost; end the "
+            "file with a newline when it is whole");
+  EXPECT_NE(parse_scene("", "x.toml").warnings.at(0).find("x.toml is empty"), std::string::npos);
+}
+
 TEST(Scene, OnsetValues) {
   const Scene s = load_scene(kScenes + "/onset.toml");
   EXPECT_EQ(s.name, "onset");
