@@ -77,7 +77,12 @@ void install_signal_handlers() {
   sigemptyset(&end.sa_mask);
   end.sa_flags =
       0;  // no SA_RESTART: a blocking poll or read returns, and the loop looks at the flag
-  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &end, nullptr);
+  for (int s : {SIGINT, SIGTERM}) sigaction(s, &end, nullptr);
+  // A hang-up ignored from the start (nohup: a sweep meant to outlive its terminal) stays
+  // ignored.
+  struct sigaction hup {};
+  if (sigaction(SIGHUP, nullptr, &hup) != 0 || hup.sa_handler != SIG_IGN)
+    sigaction(SIGHUP, &end, nullptr);
   struct sigaction winch {};
   winch.sa_handler = on_resize;
   sigemptyset(&winch.sa_mask);

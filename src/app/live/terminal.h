@@ -15,7 +15,8 @@ namespace saltation::term {
 
 // ---- Signals -------------------------------------------------------------------------------
 
-/// SIGINT, SIGTERM and SIGHUP set a flag (the session ends cleanly and writes its outputs);
+/// SIGINT, SIGTERM and SIGHUP (unless ignored from the start, as under nohup) set a flag (the
+/// session ends cleanly and writes its outputs);
 /// SIGWINCH sets a resize flag; SIGPIPE is ignored (a closed terminal shows up as a failed write);
 /// a crash (SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT) restores the terminal before it kills us.
 void install_signal_handlers();

@@ -12,6 +12,7 @@
 #include <charconv>
 #include <chrono>
 #include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -23,6 +24,7 @@
 #include <sstream>
 #include <thread>
 
+#include "app/live/terminal.h"
 #include "core/atomic_file.h"
 #include "core/bed.h"
 #include "core/errors.h"
@@ -30,6 +32,7 @@
 #include "core/output.h"
 #include "core/provenance.h"
 #include "core/run.h"
+#include "core/text.h"
 
 namespace fs = std::filesystem;
 
@@ -742,8 +745,10 @@ class Board {
     std::chrono::steady_clock::time_point start;
   };
 
+  /// The next run to make; -1 when there is none, or a signal asked the sweep to end.
   int take(const std::vector<const RunSpec*>& todo) {
     std::lock_guard lock(mutex_);
+    if (term::pending_signal() != 0) return -1;
     return next_ < static_cast<int>(todo.size()) ? next_++ : -1;
   }
   void set_planned(double seconds) { planned_left_ = seconds; }
@@ -770,6 +775,16 @@ class Board {
       print_locked();
     }
   }
+  /// The run was stopped by a signal before its end: not kept (a restart makes it again).
+  void abandoned(int slot, const std::string& line) {
+    std::lock_guard lock(mutex_);
+    slots_[slot].busy = false;
+    abandoned_.push_back(line);
+    if (!quiet_) {
+      if (tty_) std::fputs("\r\033[K", stderr);
+      std::fprintf(stderr, "  %s: stopped before its end, not kept\n", line.c_str());
+    }
+  }
   /// The run was another process's (a second sweep into the same folder): not run here.
   void left_to_another(int slot, const std::string& line) {
     std::lock_guard lock(mutex_);
@@ -785,6 +800,7 @@ class Board {
     if (!quiet_) print_locked();
   }
   int done() const { return done_; }
+  const std::vector<std::string>& abandoned() const { return abandoned_; }
   int others() const { return others_; }
   int failed() const { return failed_; }
   bool tty() const { return tty_; }
@@ -821,6 +837,7 @@ class Board {
   std::chrono::steady_clock::time_point start_;
   std::vector<Slot> slots_;
   int next_ = 0, done_ = 0, failed_ = 0, others_ = 0;
+  std::vector<std::string> abandoned_;  // runs a signal stopped
   double sim_done_ = 0, wall_done_ = 0, planned_left_ = 0;
 };
 
@@ -1073,6 +1090,9 @@ int SweepCommands::sweep() const {
                         : "",
         skipped, todo.size(), jobs, jobs == 1 ? "" : "s");
   }
+  // Ctrl-C or SIGTERM ends the sweep between steps: finished runs stay, runs under way are
+  // stopped and dropped (a restart makes them again); a second one leaves at once.
+  term::install_signal_handlers();
   Board board(plan.name, static_cast<int>(mine.size()), skipped, jobs, tty, quiet_);
   board.set_planned(planned);
   std::atomic<bool> warned{false};
@@ -1102,11 +1122,17 @@ int SweepCommands::sweep() const {
           opt.bed_cache = cache;
           run = std::make_unique<Run>(scene, opt);
         }
+        run->stop_when([] { return term::pending_signal() != 0; });
         if (!quiet_ && !run->warnings().empty() && !warned.exchange(true))
           for (const auto& w : run->warnings())
             std::fprintf(stderr, "saltation sweep: warning: %s\n", w.c_str());
         const nlohmann::json summary =
             run->execute(tmp.string(), {}, [&](const Progress& p) { board.progress(slot, p.t); });
+        if (run->interrupted()) {  // half a run is no finished run
+          fs::remove_all(tmp);
+          board.abandoned(slot, r.rel);
+          continue;
+        }
         // What the run was, and its state when the target theta was reached.
         nlohmann::json info = {{"identity", r.identity()},
                                {"branch", r.branch},
@@ -1180,6 +1206,22 @@ int SweepCommands::sweep() const {
   wake.notify_all();
   ticker.join();
   if (tty) std::fputc('\n', stderr);
+  if (const int signal = term::pending_signal()) {
+    // Said even with --quiet: what the folder holds now, and how to go on.
+    int finished = 0;
+    for (const RunSpec* r : mine)
+      finished += read_record(dir / r->rel).state == RunRecord::kFinished;
+    std::fprintf(stderr,
+                 "saltation sweep %s: %s: kept %d finished run%s of %zu in %s; %zu stopped under "
+                 "way and dropped%s; the same command resumes\n",
+                 plan.name.c_str(), term::signal_name(signal).c_str(), finished,
+                 finished == 1 ? "" : "s", mine.size(), dir.c_str(), board.abandoned().size(),
+                 board.abandoned().empty() ? "" : (" (" + join(board.abandoned()) + ")").c_str());
+    return 128 + signal;
+  }
+  // The runs are over: from here (merge, figures, all written atomically) a signal ends the
+  // process as it would have without the handlers.
+  for (const int s : {SIGINT, SIGTERM}) std::signal(s, SIG_DFL);
   if (!quiet_)
     std::fprintf(stderr, "saltation sweep %s: ran %d run%s (%d failed), %d finished before%s\n",
                  plan.name.c_str(), board.done(), board.done() == 1 ? "" : "s", board.failed(),

@@ -221,6 +221,65 @@ TEST(Sweep, KilledSweepRestartsWithoutLosingOrRepeatingARun) {
   fs::remove(log);
 }
 
+// Ctrl-C killed a sweep where it stood (its half runs left for the next start to clear, nothing
+// said). Now SIGINT or SIGTERM stop it between steps: the finished runs stay, the run under way is
+// dropped, not recorded as finished, the sweep says what it kept and exits 128 + the signal, and
+// the same command resumes. Started with SIGHUP ignored (nohup), it stays ignored.
+TEST(Sweep, InterruptedSweepKeepsItsFinishedRunsAndResumes) {
+  const fs::path plan = temp("interrupted.toml"), dir = temp("interrupted"),
+                 log = temp("interrupted.log");
+  fs::remove_all(dir);
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1, 0.08, 0.06]\nseeds = [1]\nduration = 0.5\n"
+                         "branches = [\"trigger\"]\nstop_when_settled = false\n";
+  const std::vector<std::string> args = {
+      "sweep",  plan.string(), "--out",       dir.string(),
+      "--jobs", "1",           "--bed-cache", temp("beds").string()};
+  // Signalled with the first run finished and the second under way: one to keep, one to drop, one
+  // to go.
+  struct sigaction ignore {
+  }, previous{};
+  ignore.sa_handler = SIG_IGN;
+  ::sigaction(SIGHUP, &ignore, &previous);  // the child inherits it, as under nohup
+  const pid_t child = spawn(args, log);
+  ::sigaction(SIGHUP, &previous, nullptr);
+  std::set<std::string> done;
+  for (int i = 0; i < 30000 && done.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    done = finished_runs(dir);
+  }
+  ASSERT_EQ(done.size(), 1u) << read_text(log);
+  for (int i = 0; i < 3000 && temporary_runs(dir).empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(temporary_runs(dir).size(), 1u) << read_text(log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // well into its steps
+  // A hang-up it handled would make the SIGINT after it a second signal: an exit at once,
+  // without the report checked below.
+  ::kill(child, SIGHUP);
+  ::kill(child, SIGINT);
+  const int status = wait_for(child);
+  const std::string output = read_text(log);
+  EXPECT_EQ(status, 128 + SIGINT) << output;
+  EXPECT_NE(output.find("SIGINT: kept 1 finished run of 3 in " + dir.string()), std::string::npos)
+      << output;
+  EXPECT_NE(output.find("1 stopped under way and dropped (runs/trigger/theta_0.08/seed_1)"),
+            std::string::npos)
+      << output;
+  EXPECT_EQ(finished_runs(dir), done);
+  EXPECT_TRUE(temporary_runs(dir).empty());
+  EXPECT_FALSE(fs::exists(dir / "results.csv")) << "an interrupted sweep does not merge";
+
+  const Result restart = run_saltation("sweep " + plan.string() + " --out " + dir.string() +
+                                       " --jobs 1" + bed_cache());
+  ASSERT_EQ(restart.status, 0) << restart.output;
+  EXPECT_NE(restart.output.find("ran 2 runs (0 failed), 1 finished before"), std::string::npos)
+      << restart.output;
+  EXPECT_EQ(finished_runs(dir).size(), 3u);
+  EXPECT_EQ(results(dir / "results.csv").size(), 3u);
+  fs::remove_all(dir);
+  fs::remove(plan), fs::remove(log);
+}
+
 TEST(Sweep, TwoShardsCoverEveryRunOnceAndMergeToTheSameResults) {
   const fs::path& full = reduced_sweep();
   const fs::path a = temp("shard0"), b = temp("shard1"), merged = temp("merged");
