@@ -68,6 +68,26 @@ void refuse_empty_paths(CLI::App& app) {
   }
 }
 
+// CLI11 takes the word after an option as its value even when that word is an option
+// (`--out --frames` ran into a folder named --frames, `--trajectory -q` recorded into a file
+// named -q). A value that names an option of its command, or starts with --, is refused.
+void refuse_options_as_values(CLI::App& app) {
+  for (CLI::App* command : app.get_subcommands({})) {
+    const CLI::Validator not_an_option(
+        [command](std::string& value) {
+          const bool option =
+              value.rfind("--", 0) == 0 || (value.size() > 1 && value[0] == '-' &&
+                                            command->get_option_no_throw(value) != nullptr);
+          if (!option) return std::string();
+          return "got " + value + ", an option, not a value (a file of that name: ./" + value + ")";
+        },
+        "VALUE");
+    for (CLI::Option* option : command->get_options())
+      if (option->get_type_size() > 0 && option->nonpositional()) option->check(not_an_option);
+    refuse_options_as_values(*command);
+  }
+}
+
 int run_command(const RunArgs& a) {
   std::vector<std::string> sets = a.sets;
   if (a.frames) sets.push_back("render.enabled=true");
@@ -303,6 +323,7 @@ int main(int argc, char** argv) {
   const ReplayCommands replay_commands = add_replay_commands(app);  // render, export
 
   refuse_empty_paths(app);
+  refuse_options_as_values(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -510,6 +510,30 @@ TEST(Cli, FramesWithABadMovieNameAreRefused) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// The option parser took the word after an option for its value even when it was an option:
+// `--out --frames` ran into a folder named --frames, `--trajectory -q` recorded into a file
+// named -q. Found by Fuzz.MutatedRunOptions*. Such a value is refused, and nothing is written.
+TEST(Cli, AnOptionIsNotTakenForTheValueOfTheOptionBeforeIt) {
+  const fs::path work = temp("option-values");
+  fs::remove_all(work);
+  fs::create_directories(work);
+  for (const std::string& args :
+       {std::string("--out --frames"), std::string("--out --out"),
+        std::string("--out o --trajectory -q"), std::string("--out o --movie --no-render"),
+        std::string("--out o --color-by --frobnicate")}) {
+    const Result r = cli("run " + scene("test_small_bed.toml") + " --set run.duration=0.01 " + args,
+                         "cd " + work.string() + " && ");
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(", an option, not a value"), std::string::npos) << r.output;
+  }
+  EXPECT_TRUE(fs::is_empty(work));
+  // A value that only starts with a dash is a value: --fps -1 reaches the scene's check.
+  const Result fps = cli("run " + scene("test_small_bed.toml") + " --fps -1 --out o",
+                         "cd " + work.string() + " && ");
+  EXPECT_NE(fps.output.find("render.fps: must be > 0"), std::string::npos) << fps.output;
+  fs::remove_all(work);
+}
+
 // A movie path, a scene named "..", or an empty --out once wrote outside the output folder (or
 // into the working directory): each is refused before anything is written.
 TEST(Cli, OutputsCannotLandOutsideTheOutputFolder) {
