@@ -68,6 +68,26 @@ void refuse_empty_paths(CLI::App& app) {
   }
 }
 
+// CLI11 takes the word after an option as its value even when that word is an option
+// (`--out --frames` ran into a folder named --frames, `--trajectory -q` recorded into a file
+// named -q). A value that names an option of its command, or starts with --, is refused.
+void refuse_options_as_values(CLI::App& app) {
+  for (CLI::App* command : app.get_subcommands({})) {
+    const CLI::Validator not_an_option(
+        [command](std::string& value) {
+          const bool option =
+              value.rfind("--", 0) == 0 || (value.size() > 1 && value[0] == '-' &&
+                                            command->get_option_no_throw(value) != nullptr);
+          if (!option) return std::string();
+          return "got " + value + ", an option, not a value (a file of that name: ./" + value + ")";
+        },
+        "VALUE");
+    for (CLI::Option* option : command->get_options())
+      if (option->get_type_size() > 0 && option->nonpositional()) option->check(not_an_option);
+    refuse_options_as_values(*command);
+  }
+}
+
 int run_command(const RunArgs& a) {
   std::vector<std::string> sets = a.sets;
   if (a.frames) sets.push_back("render.enabled=true");
@@ -93,9 +113,14 @@ int run_command(const RunArgs& a) {
   }
   std::unique_ptr<Run> run;
   Scene scene;
+  fs::path out;
+  std::string trajectory;  // where --trajectory goes
   try {
     scene = load_scene(a.scene, sets);
     if (a.no_render) scene.render.enabled = false;
+    out = a.out.empty() ? fs::path("out") / scene.name : fs::path(a.out);
+    // A trajectory that cannot be written is bad input too: said now, not after the bed.
+    if (!a.trajectory.empty()) trajectory = trajectory_path(a.trajectory, out.string());
     // --frames is the quick way to see a run: without a movie named (no [render] table, or
     // render.movie empty) it also makes <scene name>.mp4, so the frames need no ffmpeg by hand.
     // Without ffmpeg on PATH the frame sink says so and writes the PNGs only.
@@ -103,6 +128,7 @@ int run_command(const RunArgs& a) {
       scene.render.movie = scene.name + ".mp4";
     RunOptions opt;
     opt.bed_cache = a.no_bed_cache ? "" : a.bed_cache;
+    opt.frames = scene.render.enabled || !trajectory.empty();
     if (!a.quiet)
       std::fprintf(stderr, "saltation: preparing %s (bed of %d grains)\n", scene.name.c_str(),
                    scene.grains.count);
@@ -111,7 +137,7 @@ int run_command(const RunArgs& a) {
     term::install_signal_handlers();
     run = std::make_unique<Run>(scene, opt);
     run->stop_when([] { return term::pending_signal() != 0; });
-  } catch (const SceneError& e) {
+  } catch (const InputError& e) {
     std::fprintf(stderr, "saltation: %s\n", e.what());
     return kExitBadInput;
   } catch (const NumericalError& e) {
@@ -125,7 +151,6 @@ int run_command(const RunArgs& a) {
     return 128 + signal;
   }
   // The input is good: only now does the output folder appear.
-  const fs::path out = a.out.empty() ? fs::path("out") / scene.name : fs::path(a.out);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) {
@@ -164,12 +189,11 @@ int run_command(const RunArgs& a) {
 #endif
   }
   try {
-    if (!a.trajectory.empty()) {
-      // A relative FILE lands in the output folder, as every other output (an absolute one is
-      // kept: that is what path's / does); the summary says where.
-      const fs::path traj = out / a.trajectory;
-      sinks.push_back(make_trajectory_sink(traj.string(), scene, run->model()));
-      run->add_to_summary("trajectory", traj.string());
+    if (!trajectory.empty()) {
+      // A relative FILE lands in the output folder, as every other output; the summary says
+      // where.
+      sinks.push_back(make_trajectory_sink(trajectory, scene, run->model()));
+      run->add_to_summary("trajectory", trajectory);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation: %s\n", e.what());
@@ -299,6 +323,7 @@ int main(int argc, char** argv) {
   const ReplayCommands replay_commands = add_replay_commands(app);  // render, export
 
   refuse_empty_paths(app);
+  refuse_options_as_values(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -22,6 +22,7 @@
 #include "app/live/session.h"
 #include "app/live/terminal.h"
 #include "app/live/view.h"
+#include "app/replay/trajectory.h"
 #include "core/bed.h"
 #include "core/errors.h"
 #include "core/scene.h"
@@ -122,6 +123,9 @@ int live_command(const LiveArgs& a) {
   std::unique_ptr<live::Session> session;
   const fs::path out = a.out.empty() ? fs::path("out") / (scene.name + "-live") : fs::path(a.out);
   try {
+    // Bad input too, said before the bed: a trajectory that cannot be written.
+    const std::string trajectory =
+        a.trajectory.empty() ? "" : trajectory_path(a.trajectory, out.string());
     if (!a.quiet)
       std::fprintf(stderr, "saltation live: preparing %s (bed of %d grains)\n", scene.name.c_str(),
                    scene.grains.count);
@@ -133,7 +137,7 @@ int live_command(const LiveArgs& a) {
                    ec.message().c_str());
       return kExitBadInput;
     }
-    if (!a.trajectory.empty()) session->open_trajectory(a.trajectory);
+    if (!trajectory.empty()) session->open_trajectory(trajectory);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "saltation live: %s\n", e.what());
     return exit_status(e);

@@ -96,11 +96,10 @@ Session::Session(const Scene& scene, const std::string& bed_cache, fs::path out)
 
 Session::~Session() = default;
 
-void Session::open_trajectory(const std::string& file) {
-  const fs::path path = out_ / file;
-  trajectory_path_ = path.string();
-  trajectory_ = std::make_unique<TrajectorySink>(
-      path.string(), trajectory_header(scene_, model(), world().effects()));
+void Session::open_trajectory(const std::string& path) {
+  trajectory_path_ = path;
+  trajectory_ =
+      std::make_unique<TrajectorySink>(path, trajectory_header(scene_, model(), world().effects()));
   connect_frames();
 }
 
@@ -130,7 +129,7 @@ void Session::set_shields(double theta, const std::string& how) {
     return;
   }
   World& w = run_->world_mutable();
-  w.set_shields(std::max(0.0, theta));
+  w.set_shields(std::clamp(theta, 0.0, kMaxShields));  // the keys stop at the scene's bounds
   log(how + " theta = " + format("%.4g", w.theta()));
   message("wind: theta = " + format("%.4f", w.theta()) + ", u* = " + format("%.3f", w.u_star()) +
           " m/s");

@@ -78,9 +78,8 @@ class Session {
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
-  /// A relative path lands in the output folder, as every other output (out_ / an absolute path
-  /// is that path).
-  void open_trajectory(const std::string& file);
+  /// `path` as trajectory_path() made it (a relative --trajectory lands in the output folder).
+  void open_trajectory(const std::string& path);
 
   const World& world() const { return run_->world(); }
   const Model& model() const { return run_->model(); }

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <charconv>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include <sstream>
 #include <thread>
 
+#include "app/live/terminal.h"
 #include "app/util/work_pool.h"
 #include "core/atomic_file.h"
 #include "core/bed.h"
@@ -30,6 +32,7 @@
 #include "core/output.h"
 #include "core/provenance.h"
 #include "core/run.h"
+#include "core/text.h"
 
 namespace fs = std::filesystem;
 
@@ -69,6 +72,13 @@ struct PlanReader {
       fail(n, key,
            std::string("must be ") + (strict ? "> " : ">= ") + shortest(lo) + " (got " +
                shortest(v) + ")");
+    return v;
+  }
+  // A Shields number of a run: within the scene's bound for wind.shields (kMaxShields).
+  double shields(const toml::node& n, const std::string& key, bool strict) const {
+    const double v = real(n, key, 0, strict);
+    if (v > kMaxShields)
+      fail(n, key, "must be <= " + shortest(kMaxShields) + " (got " + shortest(v) + ")");
     return v;
   }
   std::uint64_t seed(const toml::node& n, const std::string& key) const {
@@ -136,7 +146,7 @@ Plan load_plan(const std::string& path) {
           if (fs::path(p.scene).is_relative())
             p.scene = (fs::path(path).parent_path() / p.scene).lexically_normal().string();
         } else if (leaf == "shields") {
-          for (const auto& e : r.array(v, key)) p.shields.push_back(r.real(e, key, 0, true));
+          for (const auto& e : r.array(v, key)) p.shields.push_back(r.shields(e, key, true));
           have_shields = true;
         } else if (leaf == "seeds") {
           if (const auto* n = v.as_integer()) {
@@ -196,7 +206,7 @@ Plan load_plan(const std::string& path) {
       for (auto&& [kk, v] : r.table(node, table)) {
         const std::string key = table + "." + std::string(kk.str());
         if (kk.str() == "from")
-          p.down_from = r.real(v, key, 0, true);
+          p.down_from = r.shields(v, key, true);
         else if (kk.str() == "hold")
           p.down_hold = r.real(v, key, 0, true);
         else if (kk.str() == "ramp")
@@ -769,11 +779,22 @@ class Board {
       std::fprintf(stderr, "  %s\n", line.c_str());
     }
   }
+  /// The run was stopped by a signal before its end: not kept (a restart makes it again).
+  void abandoned(int slot, const std::string& line) {
+    std::lock_guard lock(mutex_);
+    slots_[slot].busy = false;
+    abandoned_.push_back(line);
+    if (!quiet_) {
+      if (tty_) std::fputs("\r\033[K", stderr);
+      std::fprintf(stderr, "  %s: stopped before its end, not kept\n", line.c_str());
+    }
+  }
   void print() {
     std::lock_guard lock(mutex_);
     if (!quiet_) print_locked();
   }
   int done() const { return done_; }
+  const std::vector<std::string>& abandoned() const { return abandoned_; }
   int others() const { return others_; }
   int failed() const { return failed_; }
   bool tty() const { return tty_; }
@@ -810,6 +831,7 @@ class Board {
   std::chrono::steady_clock::time_point start_;
   std::vector<Slot> slots_;
   int done_ = 0, failed_ = 0, others_ = 0;
+  std::vector<std::string> abandoned_;  // runs a signal stopped
   double sim_done_ = 0, wall_done_ = 0, planned_left_ = 0;
 };
 
@@ -1062,11 +1084,15 @@ int SweepCommands::sweep() const {
                         : "",
         skipped, todo.size(), jobs, jobs == 1 ? "" : "s");
   }
+  // Ctrl-C or SIGTERM ends the sweep between steps: finished runs stay, runs under way are
+  // stopped and dropped (a restart makes them again); a second one leaves at once.
+  term::install_signal_handlers();
   Board board(plan.name, static_cast<int>(mine.size()), skipped, jobs, tty, quiet_);
   board.set_planned(planned);
   std::atomic<bool> warned{false};
   std::atomic<int> errors{0};
   auto run_one = [&](std::size_t k, int slot) {
+    if (term::pending_signal() != 0) return;  // no new run once a signal asked the sweep to end
     const RunSpec& r = *todo[k];
     const fs::path final_dir = dir / r.rel;
     const fs::path tmp = final_dir.string() + temporary_suffix();
@@ -1091,8 +1117,14 @@ int SweepCommands::sweep() const {
       if (!quiet_ && !run->warnings().empty() && !warned.exchange(true))
         for (const auto& w : run->warnings())
           std::fprintf(stderr, "saltation sweep: warning: %s\n", w.c_str());
+      run->stop_when([] { return term::pending_signal() != 0; });
       const nlohmann::json summary =
           run->execute(tmp.string(), {}, [&](const Progress& p) { board.progress(slot, p.t); });
+      if (run->interrupted()) {  // half a run is no finished run
+        fs::remove_all(tmp);
+        board.abandoned(slot, r.rel);
+        return;
+      }
       // What the run was, and its state when the target theta was reached.
       nlohmann::json info = {{"identity", r.identity()},
                              {"branch", r.branch},
@@ -1151,6 +1183,22 @@ int SweepCommands::sweep() const {
   const auto every = tty ? std::chrono::seconds(1) : std::chrono::seconds(60);
   run_jobs(todo.size(), jobs, run_one, Ticker{every, [&] { board.print(); }});
   if (tty) std::fputc('\n', stderr);
+  if (const int signal = term::pending_signal()) {
+    // Said even with --quiet: what the folder holds now, and how to go on.
+    int finished = 0;
+    for (const RunSpec* r : mine)
+      finished += read_record(dir / r->rel).state == RunRecord::kFinished;
+    std::fprintf(stderr,
+                 "saltation sweep %s: %s: kept %d finished run%s of %zu in %s; %zu stopped under "
+                 "way and dropped%s; the same command resumes\n",
+                 plan.name.c_str(), term::signal_name(signal).c_str(), finished,
+                 finished == 1 ? "" : "s", mine.size(), dir.c_str(), board.abandoned().size(),
+                 board.abandoned().empty() ? "" : (" (" + join(board.abandoned()) + ")").c_str());
+    return 128 + signal;
+  }
+  // The runs are over: from here (merge, figures, all written atomically) a signal ends the
+  // process as it would have without the handlers.
+  for (const int s : {SIGINT, SIGTERM}) std::signal(s, SIG_DFL);
   if (!quiet_)
     std::fprintf(stderr, "saltation sweep %s: ran %d run%s (%d failed), %d finished before%s\n",
                  plan.name.c_str(), board.done(), board.done() == 1 ? "" : "s", board.failed(),

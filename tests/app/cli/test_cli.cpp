@@ -252,6 +252,36 @@ TEST(Cli, AMeasurementWindowWithoutSamplesOrErrorBarIsSaidNotReportedAsZero) {
   fs::remove_all(out);
 }
 
+// Frames asked for but none due (render.t_start at or past the end, or too few frames a second
+// for the window) left an empty frames/ folder and said nothing. They are refused like an empty
+// render window, before any folder is made; without frames asked for, the run goes on.
+TEST(Cli, FramesAskedForWithNoneDueAreRefusedBeforeAnyFolder) {
+  const fs::path out = temp("no-frames");
+  fs::remove_all(out);
+  const std::string base = "run " + scene("test_small_bed.toml") +
+                           " --set run.duration=0.02 --size 64x32 --out " + out.string() + " ";
+  struct Case {
+    std::string args, said;
+  };
+  for (const Case& c :
+       {Case{"--frames --set render.t_start=0.02",
+             "--set render.t_start: 0.02 s is at or past the end of the rendered time, 0.02 s "
+             "(run.duration)"},
+        Case{"--frames --set render.t_start=5", "allowed: render.t_start < 0.02 s"},
+        Case{"--trajectory x.traj --no-render --set render.t_start=1", "--set render.t_start: "},
+        Case{"--frames --fps 10", "render.fps: 10 frames/s over the 0.02 s"}}) {
+    const Result r = cli(base + c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.said), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  // No frames asked for: the window is not used, and the run goes on.
+  const Result r = cli(base + "--no-render -q --set render.t_start=5");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "frames"));
+  fs::remove_all(out);
+}
+
 // Issue 15 item 1: an ffmpeg that quits after 1000 bytes cost the whole run (exit 1, no time
 // series, profiles or summary). Now it costs the movie: exit 1, everything else written.
 TEST(Cli, AFailingMovieEncoderCostsTheMovieNotTheRun) {
@@ -478,6 +508,30 @@ TEST(Cli, FramesWithABadMovieNameAreRefused) {
   EXPECT_NE(r.output.find("render.movie: unsupported extension in 'clip.avi'"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The option parser took the word after an option for its value even when it was an option:
+// `--out --frames` ran into a folder named --frames, `--trajectory -q` recorded into a file
+// named -q. Found by Fuzz.MutatedRunOptions*. Such a value is refused, and nothing is written.
+TEST(Cli, AnOptionIsNotTakenForTheValueOfTheOptionBeforeIt) {
+  const fs::path work = temp("option-values");
+  fs::remove_all(work);
+  fs::create_directories(work);
+  for (const std::string& args :
+       {std::string("--out --frames"), std::string("--out --out"),
+        std::string("--out o --trajectory -q"), std::string("--out o --movie --no-render"),
+        std::string("--out o --color-by --frobnicate")}) {
+    const Result r = cli("run " + scene("test_small_bed.toml") + " --set run.duration=0.01 " + args,
+                         "cd " + work.string() + " && ");
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(", an option, not a value"), std::string::npos) << r.output;
+  }
+  EXPECT_TRUE(fs::is_empty(work));
+  // A value that only starts with a dash is a value: --fps -1 reaches the scene's check.
+  const Result fps = cli("run " + scene("test_small_bed.toml") + " --fps -1 --out o",
+                         "cd " + work.string() + " && ");
+  EXPECT_NE(fps.output.find("render.fps: must be > 0"), std::string::npos) << fps.output;
+  fs::remove_all(work);
 }
 
 // A movie path, a scene named "..", or an empty --out once wrote outside the output folder (or
