@@ -49,7 +49,7 @@ if(TARGET saltation_render AND RENDER_TESTS)
   target_compile_definitions(saltation_render_tests PRIVATE ${SALTATION_TEST_DEFS}
                              SALTATION_RENDER_INTERNAL=1)
   saltation_discover(saltation_render_tests render. render
-                     "Colormap.*:ColorScale.*:Png.*:ContactSheet.*:Ticks.*")
+                     "Colormap.*:ColorScale.*:Png.*:ContactSheet.*:Ticks.*:ShapeBatch.*")
 
   # The internals are private: a file outside the renderer that includes one does not build (the
   # first check, which must fail with internal.h's message), while a public header does.

@@ -72,7 +72,8 @@ class Canvas::Passes {
         height_(height),
         target_(target),
         context_(make_gl_context(width, height, target)),
-        shapes_(std::make_unique<ShapePass>()) {
+        shapes_(std::make_unique<ShapePass>()),
+        batch_(width, height) {
     glViewport(0, 0, width, height);
     glClearColor(background.r / 255.0f, background.g / 255.0f, background.b / 255.0f,
                  background.a / 255.0f);

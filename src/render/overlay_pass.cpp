@@ -92,6 +92,9 @@ OverlayPass::OverlayPass(const RenderSection& render)
       time_decimals_(std::clamp(static_cast<int>(std::ceil(std::log10(render.fps) - 1e-9)), 1, 6)),
       slow_motion_(render.fps / render.playback_fps),
       text_(text_size(render.width, render.height)),
+      band_(render.width, render.height),
+      curves_(render.width, render.height),
+      batch_(render.width, render.height),
       header_(render.width, render.height) {
   const int size = text_size(width_, height_);
   margin_ = std::max(3.0, std::round(0.6 * size));

@@ -36,6 +36,42 @@ std::vector<bool> simplified(const std::vector<Point>& points, double tolerance)
   return keep;
 }
 
+namespace {
+
+/// The fractions [u0, u1] of the segment from a to b that lie inside `box` (Liang-Barsky);
+/// false when none of it does.
+bool clip(Point a, Point b, const Box& box, double& u0, double& u1) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {a.x - box.left, box.right - a.x, a.y - box.top, box.bottom - a.y};
+  u0 = 0, u1 = 1;
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0) {
+      if (q[k] < 0) return false;  // parallel to this edge and outside it
+      continue;
+    }
+    const double r = q[k] / p[k];
+    if (p[k] < 0)
+      u0 = std::max(u0, r);
+    else
+      u1 = std::min(u1, r);
+  }
+  return u0 < u1;
+}
+
+bool inside(Point p, const Box& box) {
+  return p.x >= box.left && p.x <= box.right && p.y >= box.top && p.y <= box.bottom;
+}
+
+Point clamped(Point p, const Box& box) {
+  return {std::clamp(p.x, box.left, box.right), std::clamp(p.y, box.top, box.bottom)};
+}
+
+}  // namespace
+
+ShapeBatch::ShapeBatch(int width, int height)
+    : dash_bounds_{-double(width), -double(height), 2.0 * width, 2.0 * height} {}
+
 void ShapeBatch::line(Point a, Point b, double width, Rgba8 color) {
   line(a, b, width, color, color);
 }
@@ -76,8 +112,27 @@ void ShapeBatch::polyline(const std::vector<Point>& all_points, double width, Rg
   // Walk the polyline by arc length, so the dashes run on across its corners.
   double phase = 0;  // arc length into the current dash + gap period
   for (std::size_t i = 1; i < points.size(); ++i) {
-    const Point a = points[i - 1], b = points[i];
-    const double length = std::hypot(b.x - a.x, b.y - a.y);
+    Point a = points[i - 1], b = points[i];
+    const double full_length = std::hypot(b.x - a.x, b.y - a.y);
+    if (!std::isfinite(full_length)) continue;  // a point at infinity: nothing that could show
+    double length = full_length;
+    const double phase_at_a = phase;
+    // A segment that leaves the bounds is walked over its part inside them only, from the phase
+    // the walk would have reached there, so the dashes that show keep their places.
+    const bool clipped = !inside(a, dash_bounds_) || !inside(b, dash_bounds_);
+    if (clipped) {
+      double u0 = 0, u1 = 0;
+      if (!clip(a, b, dash_bounds_, u0, u1)) {
+        phase = std::fmod(phase_at_a + full_length, 2 * dash);
+        continue;
+      }
+      const Point from = {a.x + (b.x - a.x) * u0, a.y + (b.y - a.y) * u0};
+      const Point to = {a.x + (b.x - a.x) * u1, a.y + (b.y - a.y) * u1};
+      phase = std::fmod(phase_at_a + u0 * full_length, 2 * dash);
+      // Clamped: far out, the ends are computed from huge numbers and only roughly inside.
+      a = clamped(from, dash_bounds_), b = clamped(to, dash_bounds_);
+      length = std::hypot(b.x - a.x, b.y - a.y);
+    }
     double s = 0;
     while (s < length) {
       const bool on = phase < dash;
@@ -91,6 +146,7 @@ void ShapeBatch::polyline(const std::vector<Point>& all_points, double width, Rg
       s += step;
       phase = std::fmod(phase + step, 2 * dash);
     }
+    if (clipped) phase = std::fmod(phase_at_a + full_length, 2 * dash);
   }
 }
 

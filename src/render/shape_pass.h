@@ -20,6 +20,12 @@ std::vector<bool> simplified(const std::vector<Point>& points, double tolerance)
 
 class ShapeBatch {
  public:
+  /// Strokes for a frame of width x height px. Dashes are laid only over the frame and a margin
+  /// of its own size around it, so a curve that runs far out of the frame (a wild value in a
+  /// replayed trajectory) costs no more than one across it. Without a size: 32768 px, beyond
+  /// any frame there is.
+  ShapeBatch() : ShapeBatch(32768, 32768) {}
+  ShapeBatch(int width, int height);
   /// A straight stroke of the given width (px), its ends squared off by half the width.
   void line(Point a, Point b, double width, Rgba8 color);
   /// The same, its colour (and opacity) going over linearly from color_a at a to color_b at b.
@@ -42,6 +48,7 @@ class ShapeBatch {
   std::span<const std::byte> bytes() const { return std::as_bytes(std::span(vertices_)); }
 
  private:
+  Box dash_bounds_;  // px: where dashes are laid
   std::vector<Vertex> vertices_;
 };
 

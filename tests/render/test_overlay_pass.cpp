@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -151,6 +152,29 @@ TEST(OverlayPass, NumbersThatAreNotFiniteAreWrittenNotCrashedOn) {
   s.q_tilde = std::numeric_limits<double>::quiet_NaN();
   s.momentum.assign(s.momentum.size(), -std::numeric_limits<float>::infinity());
   EXPECT_NO_THROW(renderer.draw(s));
+}
+
+// The trajectory fuzz (robustness issue 15): a log-law wind of 1e10 m/s at one node, or a node
+// at -3.4e38 m, in a replayed frame put the dashed log-law curve that far out of the frame, and
+// its dashes were laid all the way (a render that never ended). They are laid where they show.
+TEST(OverlayPass, AProfileNodeFarOutOfTheFrameIsDrawnInTime) {
+  RenderSection render = testing::small_section({"wind", "concentration", "momentum", "h0"});
+  Renderer renderer(render);
+  Snapshot s = testing::small_scene();
+  renderer.draw(s);
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t k = s.profile_y.size() / 2;
+  for (float v : {1e7f, 1e10f, 1e30f, -std::numeric_limits<float>::max()}) {
+    Snapshot wild = s;
+    wild.t += 0.01;
+    wild.wind_u_log[k] = v;
+    EXPECT_NO_THROW(renderer.draw(wild)) << v;
+    wild.wind_u_log = s.wind_u_log;
+    wild.profile_y[k] = v;
+    wild.t += 0.01;
+    EXPECT_NO_THROW(renderer.draw(wild)) << v;
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20);
 }
 
 }  // namespace
