@@ -67,13 +67,13 @@ void DiskPass::draw(const Snapshot& snapshot, const View& view, const ColorScale
     const double r = 0.5 * snapshot.d[i];
     const auto radius = static_cast<float>(r * view.scale());
     const auto y = static_cast<float>(view.py(snapshot.y[i]));
+    if (!std::isfinite(y) || !std::isfinite(radius)) continue;  // nowhere in the frame
     const bool fits_point = 2 * (radius + 1) <= max_point_size_;
     // The domain is periodic in x: a grain across the boundary shows on both sides, and a view
     // wider than the box shows it again in each copy, faded so the copies read as copies.
     const double x = snapshot.x[i];
-    const long first = box > 0 ? static_cast<long>(std::floor((left - x - r) / box)) : 0;
-    const long last = box > 0 ? static_cast<long>(std::ceil((right - x + r) / box)) : 0;
-    for (long k = first; k <= last; ++k) {
+    const Copies copies = periodic_copies(x - r, x + r, left, right, box);
+    for (long k = copies.first; k <= copies.last; ++k) {
       const double xk = x + static_cast<double>(k) * box;
       if (xk + r < left || xk - r > right) continue;
       const bool copy = box > 0 && (xk + r <= 0 || xk - r >= box);

@@ -148,12 +148,13 @@ FrameLayout OverlayPass::draw(const Snapshot& snapshot, const View& view, const 
     curves_.polyline({{0, y}, {double(width_), y}}, 2, kBedInk, 3 * line_width_);
   }
   // The box's edges, where the view shows periodic copies beside it.
-  if (snapshot.width > 0 && view.right() - view.left() > snapshot.width * (1 + 1e-9))
-    for (double k = std::ceil(view.left() / snapshot.width); k * snapshot.width <= view.right();
-         ++k) {
-      const double x = snap(view.px(k * snapshot.width));
+  if (snapshot.width > 0 && view.right() - view.left() > snapshot.width * (1 + 1e-9)) {
+    const Copies edges = periodic_copies(0, 0, view.left(), view.right(), snapshot.width);
+    for (long k = edges.first; k <= edges.last; ++k) {
+      const double x = snap(view.px(static_cast<double>(k) * snapshot.width));
       curves_.polyline({{x, 0}, {x, double(height_)}}, 1, kInk, line_width_);
     }
+  }
 
   const int header_rows = static_cast<int>(layout_.plot_top);
   glEnable(GL_SCISSOR_TEST);

@@ -180,13 +180,7 @@ void TrailPass::stroke(const Snapshot& snapshot, std::size_t i, const View& view
     // The copies of this segment, a domain width apart, that reach into the frame: both sides
     // of the boundary, and more when the trail is longer than the domain is wide.
     const double low = std::min(a.x, b.x) - reach, high = std::max(a.x, b.x) + reach;
-    long from = 0, to = 0;
-    if (lap > 0) {
-      from = std::lround(std::ceil(-high / lap));
-      to = std::lround(std::floor((view.width() - low) / lap));
-    } else if (high < 0 || low > view.width()) {
-      continue;
-    }
+    const Copies copies = periodic_copies(low, high, 0, view.width(), lap);
     const double dx = b.x - a.x, dy = b.y - a.y, d = std::hypot(dx, dy);
     if (d > width) {
       // Butt ends (line() adds half a width at each end: take it off first), run on past a
@@ -195,7 +189,7 @@ void TrailPass::stroke(const Snapshot& snapshot, std::size_t i, const View& view
       a = {a.x + dx / d * start, a.y + dy / d * start};
       b = {b.x - dx / d * end, b.y - dy / d * end};
     }
-    for (long copy = from; copy <= to; ++copy) {
+    for (long copy = copies.first; copy <= copies.last; ++copy) {
       const double shift = static_cast<double>(copy) * lap;
       batch_.line({a.x + shift, a.y}, {b.x + shift, b.y}, width, newer, older);
     }

@@ -1,6 +1,7 @@
 #include "render/view.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace saltation::render {
@@ -30,6 +31,23 @@ View::View(const RenderSection& render, const Snapshot& snapshot)
   scale_ = std::min(width_ / window_width, height_ / window_height);
   offset_x_ = 0.5 * (width_ - window_width * scale_);
   offset_y_ = 0.5 * (height_ - window_height * scale_);
+}
+
+Copies periodic_copies(double lo, double hi, double left, double right, double period) {
+  if (!(lo <= hi) || !(left <= right) || !std::isfinite(hi - lo) || !std::isfinite(right - left))
+    return {};
+  if (!(period > 0) || !std::isfinite(period))
+    return hi < left || lo > right ? Copies{} : Copies{0, 0};
+  double first = std::ceil((left - hi) / period), last = std::floor((right - lo) / period);
+  if (!(first <= last)) return {};
+  if (last - first >= kMostCopies) {
+    const double middle = std::round((0.5 * (left + right) - 0.5 * (lo + hi)) / period);
+    first = std::max(first, middle - kMostCopies / 2);
+    last = std::min(last, first + (kMostCopies - 1));
+  }
+  constexpr double kPlaced = 0x1p53;
+  if (!(std::abs(first) < kPlaced && std::abs(last) < kPlaced)) return {};
+  return {static_cast<long>(first), static_cast<long>(last)};
 }
 
 }  // namespace saltation::render

@@ -35,4 +35,15 @@ class View {
   double offset_x_ = 0, offset_y_ = 0;  // px of frame left of and below the window
 };
 
+/// The copies k of the span [lo, hi] shifted by k * period (the periodic domain) that reach into
+/// [left, right]: k from first to last (none when first > last). At most kMostCopies, those
+/// nearest the middle of [left, right]: a view thousands of periods wide, or a grain that wide (a
+/// wild value in a replayed trajectory), would cost a stroke per period, and copies beyond 2^53
+/// periods have no place a double can tell. Without a period (<= 0): copy 0 alone, if it reaches.
+struct Copies {
+  long first = 0, last = -1;
+};
+inline constexpr long kMostCopies = 64;
+Copies periodic_copies(double lo, double hi, double left, double right, double period);
+
 }  // namespace saltation::render

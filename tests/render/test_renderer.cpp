@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -161,6 +163,45 @@ TEST(Renderer, ViewWiderThanTheBoxShowsItsCopiesFadedAndItsEdges) {
                          kBackground),
               60)
         << "no edge at x = " << edge;
+}
+
+// The trajectory fuzz (robustness issue 15): a replayed grain of 1e5 m in the 8 mm box was drawn
+// once per box width it spans, disk and trail (10^7 quads a frame: a replay that never ended),
+// and a view of 10^9 boxes drew an edge per box. Wild grains and views draw at most kMostCopies
+// copies; a grain that is nowhere (not finite) is not drawn.
+TEST(Renderer, WildGrainsAndViewsAreDrawnInTime) {
+  const auto start = std::chrono::steady_clock::now();
+  LoneGrain scene;
+  scene.render.trails = 0.05;
+  scene.render.overlays = {"h0"};
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::nanf("");
+  const float huge = std::numeric_limits<float>::max();
+  Renderer renderer(scene.render);
+  Snapshot s = scene.snapshot;
+  double t = 0;
+  auto draw = [&](Snapshot frame) {
+    frame.t = t += 0.01;
+    EXPECT_NO_THROW(renderer.draw(frame));
+  };
+  for (const float d : {1e5f, huge, inf, nan, -1.0f}) {
+    Snapshot frame = s;
+    frame.d[0] = d;
+    draw(s), draw(frame);  // a trail from the grain as it was to the wild one
+  }
+  for (float* v : {&s.x[0], &s.y[0]})
+    for (const float value : {1e30f, -huge, inf, nan}) {
+      Snapshot frame = s;
+      *(v == &s.x[0] ? &frame.x[0] : &frame.y[0]) = value;
+      draw(s), draw(frame);
+    }
+  // A view a billion boxes wide, and one far away.
+  for (const auto& [x, width] : std::vector<std::pair<double, double>>{{0, 4e10}, {1e300, 40}}) {
+    RenderSection render = scene.render;
+    render.view_x = x, render.view_width = width;
+    Renderer wide(render);
+    EXPECT_NO_THROW(wide.draw(scene.snapshot)) << x << " " << width;
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30);
 }
 
 TEST(Renderer, DivergingMapGivesPaleGrainsADarkRim) {

@@ -37,6 +37,35 @@ TEST(View, WideBoxInA16By9FrameFillsTheHeightAndShowsPartOfTheWidth) {
   EXPECT_NEAR(whole.py(0), 576, 1e-6);
 }
 
+// The copies of a span of the periodic domain that a view shows (robustness issue 15: a grain of
+// 1e5 m in an 8 mm box, replayed from a trajectory, was drawn once per box it spans, 10^7 times a
+// frame; one at 1e30 m had copy numbers past the range of long).
+TEST(View, PeriodicCopiesAreThoseThatReachTheViewAndAtMostSixtyFour) {
+  auto copies = [](double lo, double hi, double left, double right, double period) {
+    const Copies c = periodic_copies(lo, hi, left, right, period);
+    return std::pair<long, long>{c.first, c.last};
+  };
+  using Range = std::pair<long, long>;
+  EXPECT_EQ(copies(0.3, 0.7, 0, 3, 1), Range(0, 2));   // a view three boxes wide
+  EXPECT_EQ(copies(-0.1, 0.1, 0, 1, 1), Range(0, 1));  // across the boundary: both sides
+  EXPECT_EQ(copies(0.3, 0.7, 0, 1, 0), Range(0, 0));   // no period: the span itself
+  EXPECT_GT(copies(1.3, 1.7, 0, 1, 0).first, copies(1.3, 1.7, 0, 1, 0).second);  // out of view
+  // Wider than 64 boxes: the 64 copies around the view's middle.
+  const Range wide = copies(-1e6, 1e6, 0, 1, 1);
+  EXPECT_EQ(wide.second - wide.first + 1, kMostCopies);
+  EXPECT_LE(wide.first, 0);
+  EXPECT_GE(wide.second, 0);
+  const Range wide_view = copies(0.3, 0.7, 0, 1e9, 1);
+  EXPECT_EQ(wide_view.second - wide_view.first + 1, kMostCopies);
+  EXPECT_NEAR(0.5 * (wide_view.first + wide_view.second), 5e8, kMostCopies);
+  // Beyond what a double can place, or not a number: none.
+  for (const auto& [lo, hi] : std::vector<std::pair<double, double>>{
+           {1e30, 1e30 + 1e14}, {-1e300, -1e300}, {NAN, 1}, {0, INFINITY}, {-INFINITY, 0}}) {
+    const Range none = copies(lo, hi, 0, 1, 1e-3);
+    EXPECT_GT(none.first, none.second) << lo << " " << hi;
+  }
+}
+
 TEST(View, NarrowBoxIsCentredWithRoomForItsCopies) {
   Snapshot s;
   s.d_mean = 200e-6;
