@@ -1,6 +1,7 @@
 #include "app/replay/trajectory.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -245,9 +246,19 @@ TrajectoryReader::TrajectoryReader(const std::string& path)
                      "(the file was changed after it was written)");
   try {
     header_ = nlohmann::json::parse(head.substr(16));
-    width_ = header_.at("width").get<double>();
-    height_ = header_.at("height").get<double>();
-    d_mean_ = header_.at("d_mean").get<double>();
+    if (!header_.is_object())
+      throw InputError("it must be a JSON object (got " + header_.dump().substr(0, 80) + ")");
+    // Every frame is drawn and exported in this box: one of no size is no recorded run.
+    auto size = [&](const char* key) {
+      const nlohmann::json* v = header_.contains(key) ? &header_[key] : nullptr;
+      if (!v || !v->is_number() || !(v->get<double>() > 0) || !std::isfinite(v->get<double>()))
+        throw InputError(std::string("\"") + key + "\" must be a length > 0 in m (got " +
+                         (v ? v->dump().substr(0, 80) : "none") + ")");
+      return v->get<double>();
+    };
+    width_ = size("width");
+    height_ = size("height");
+    d_mean_ = size("d_mean");
     // The keys the replay reads later, checked here, so a bad one is a bad file, not a crash.
     for (const char* key : {"parameters", "render"})
       if (header_.contains(key) && !header_[key].is_object())
@@ -260,7 +271,11 @@ TrajectoryReader::TrajectoryReader(const std::string& path)
           scene.get<std::string>() == "." || scene.get<std::string>() == "..")
         throw InputError("\"scene\" must be a name without / or \\ (got " + scene.dump() + ")");
     }
-    u_star_max_ = header_.value("parameters", nlohmann::json::object()).value("u_star_max", 0.0);
+    const nlohmann::json parameters = header_.value("parameters", nlohmann::json::object());
+    if (parameters.contains("u_star_max") && !parameters["u_star_max"].is_number())
+      throw InputError("\"parameters.u_star_max\" must be a number (got " +
+                       parameters["u_star_max"].dump().substr(0, 80) + ")");
+    u_star_max_ = parameters.value("u_star_max", 0.0);
   } catch (const std::runtime_error& e) {
     throw InputError(path + ": bad trajectory header: " + e.what());
   } catch (const nlohmann::json::exception& e) {

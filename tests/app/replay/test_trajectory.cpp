@@ -273,16 +273,42 @@ TEST(Trajectory, HostileHeadersAndLengthsAreRefusedNotCrashedOn) {
   const std::string bytes = slurp(traj);
   const nlohmann::json header = parse(bytes).header;
 
-  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
-           {"scene", 5}, {"scene", "../../escape"}, {"render", "wide"}, {"parameters", 1}}) {
+  // A box of no size (the trajectory fuzz, issue 15) made the replay's view fail with exit 1.
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, nlohmann::json>>{{"scene", 5},
+                                                           {"scene", "../../escape"},
+                                                           {"render", "wide"},
+                                                           {"parameters", 1},
+                                                           {"height", 0},
+                                                           {"width", -8e-3},
+                                                           {"d_mean", 0},
+                                                           {"width", "wide"}}) {
     nlohmann::json bad = header;
     bad[key] = value;
     std::ofstream(traj, std::ios::binary | std::ios::trunc) << with_header(bytes, bad);
     r = run_saltation("render " + traj.string() + " --out " + replay.string());
     EXPECT_EQ(r.status, 2) << key << " = " << value << ": " << r.output;
-    EXPECT_NE(r.output.find("bad trajectory header"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(traj.string() + ": bad trajectory header: \"" + key + "\""),
+              std::string::npos)
+        << r.output;
     EXPECT_FALSE(fs::exists(replay)) << key;
   }
+  // Not an object at all, and a parameter of the wrong type: named too.
+  for (const nlohmann::json& bad : {nlohmann::json::array({1, 2}), nlohmann::json(5)}) {
+    std::ofstream(traj, std::ios::binary | std::ios::trunc) << with_header(bytes, bad);
+    r = run_saltation("export " + traj.string() + " --format xyz --out " + replay.string());
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("bad trajectory header: it must be a JSON object"), std::string::npos)
+        << r.output;
+  }
+  nlohmann::json bad = header;
+  bad["parameters"]["u_star_max"] = "fast";
+  std::ofstream(traj, std::ios::binary | std::ios::trunc) << with_header(bytes, bad);
+  r = run_saltation("render " + traj.string() + " --out " + replay.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("\"parameters.u_star_max\" must be a number"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(replay));
 
   // The first frame's length (after its tag) says 4 GiB: with its inverted copy left as it was,
   // the frame is damaged; with the copy changed too, it reads as a frame cut short.
