@@ -41,9 +41,18 @@ endif()
 # -fno-math-errno and -fno-trapping-math let loops with sqrt and selects vectorize; neither
 # changes a computed value.
 add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math -fopenmp-simd)
+# scripts/sanitize.sh (CI) builds the core and its tests with AddressSanitizer (LeakSanitizer with
+# it) and UBSan, plus float-to-integer conversions out of range; any finding ends the program.
+# float-divide-by-zero is not among them: IEEE division by zero is defined, and the branch-free
+# cube root of the drag pass (core/drag.h) divides 0 by 0 at x = 0 in every lane and then selects
+# 0, which keeps the pass vectorized (27 of the core tests stop there with it: README, "Tests and
+# CI").
 if(SALTATION_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  set(SALTATION_SANITIZERS "address,undefined,float-cast-overflow"
+      CACHE STRING "The -fsanitize= list of SALTATION_SANITIZE")
+  add_compile_options(-fsanitize=${SALTATION_SANITIZERS} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=${SALTATION_SANITIZERS})
 endif()
 
 function(saltation_warnings target)
