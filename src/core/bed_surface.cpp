@@ -2,21 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/contacts.h"
 
 namespace saltation {
 
+namespace {
+
+// Resting: frozen, or touching something (touching[i] > 0) and slower than the rest speed.
+std::vector<std::uint8_t> rest_of(const Model& model, const Grains& g,
+                                  std::vector<std::uint8_t> touching) {
+  const double v2 = model.rest_speed * model.rest_speed;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    touching[i] = g.is_fixed(i) || (touching[i] > 0 && g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] < v2);
+  }
+  return touching;
+}
+
+}  // namespace
+
 std::vector<std::uint8_t> resting_grains(const Model& model, const NeighborList& pairs,
                                          const Grains& g) {
   std::vector<std::uint8_t> touching;
   count_contacts(model, pairs, g, touching);
-  std::vector<std::uint8_t> rest(g.size(), 0);
-  const double v2 = model.rest_speed * model.rest_speed;
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    rest[i] = g.is_fixed(i) || (touching[i] > 0 && g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i] < v2);
-  }
-  return rest;
+  return rest_of(model, g, std::move(touching));
+}
+
+std::vector<std::uint8_t> resting_grains(const Model& model, const Grains& g,
+                                         std::vector<std::uint8_t> touching) {
+  mark_wall_contacts(model, g, touching.data());
+  return rest_of(model, g, std::move(touching));
 }
 
 double bed_height(const Grains& g, const std::vector<std::uint8_t>& resting) {

@@ -16,6 +16,10 @@ namespace saltation {
 /// Flags the resting grains (1) among all grains.
 std::vector<std::uint8_t> resting_grains(const Model& model, const NeighborList& pairs,
                                          const Grains& g);
+/// The same from `touching`, the grains that touch another grain (add_contact_forces flags them
+/// at the positions of g); the walls are tested here. Reuses `touching` for the result.
+std::vector<std::uint8_t> resting_grains(const Model& model, const Grains& g,
+                                         std::vector<std::uint8_t> touching);
 /// Highest centre among resting grains (m); 0 (the wall) when none rests.
 double bed_height(const Grains& g, const std::vector<std::uint8_t>& resting);
 /// Mobile resting grains with no higher resting grain overlapping them in x.

@@ -7,8 +7,10 @@ namespace saltation {
 namespace {
 
 // One pass over a pair list. kBothMobile: j and i both move (else i is frozen and only j moves).
-template <Damping kDamping, ContactMass kMass, bool kBothMobile>
-void pair_pass(const ContactLaw& law, const std::vector<Pair>& pairs, double width, Grains& g) {
+// kMark: flag both grains of each touching pair in `touching`.
+template <Damping kDamping, ContactMass kMass, bool kBothMobile, bool kMark>
+void pair_pass(const ContactLaw& law, const std::vector<Pair>& pairs, double width, Grains& g,
+               std::uint8_t* touching) {
   const double k = law.k, gamma = law.gamma;
   double* __restrict ax = g.ax.data();
   double* __restrict ay = g.ay.data();
@@ -25,6 +27,7 @@ void pair_pass(const ContactLaw& law, const std::vector<Pair>& pairs, double wid
     const double reach = 0.5 * (d[i] + d[j]);
     const double r2 = dx * dx + dy * dy;
     if (r2 >= reach * reach) continue;
+    if constexpr (kMark) touching[i] = touching[j] = 1;
     const double r = std::sqrt(r2);
     const double nx = dx / r, ny = dy / r;  // from i to j
     const double xi = reach - r;
@@ -54,22 +57,37 @@ void pair_pass(const ContactLaw& law, const std::vector<Pair>& pairs, double wid
   }
 }
 
-template <Damping kDamping, ContactMass kMass>
-void all_pairs(const Model& model, const NeighborList& pairs, Grains& g) {
-  pair_pass<kDamping, kMass, true>(model.grain, pairs.mobile_pairs(), model.width, g);
+template <Damping kDamping, ContactMass kMass, bool kMark>
+void all_pairs(const Model& model, const NeighborList& pairs, Grains& g, std::uint8_t* touching) {
+  pair_pass<kDamping, kMass, true, kMark>(model.grain, pairs.mobile_pairs(), model.width, g,
+                                          touching);
   // A frozen floor grain acts like the wall: xi'' = -k xi - gamma xi' with the grain gamma.
-  pair_pass<kDamping, kMass, false>(model.grain, pairs.fixed_pairs(), model.width, g);
+  pair_pass<kDamping, kMass, false, kMark>(model.grain, pairs.fixed_pairs(), model.width, g,
+                                           touching);
+}
+
+template <bool kMark>
+void all_laws(const Model& model, const NeighborList& pairs, Grains& g, std::uint8_t* touching) {
+  const bool full = model.damping == Damping::kFull;
+  const bool reduced = model.mass == ContactMass::kReduced;
+  if (!full && !reduced)
+    all_pairs<Damping::kNormal, ContactMass::kOwn, kMark>(model, pairs, g, touching);
+  if (!full && reduced)
+    all_pairs<Damping::kNormal, ContactMass::kReduced, kMark>(model, pairs, g, touching);
+  if (full && !reduced)
+    all_pairs<Damping::kFull, ContactMass::kOwn, kMark>(model, pairs, g, touching);
+  if (full && reduced)
+    all_pairs<Damping::kFull, ContactMass::kReduced, kMark>(model, pairs, g, touching);
 }
 
 }  // namespace
 
-void add_contact_forces(const Model& model, const NeighborList& pairs, Grains& g) {
-  const bool full = model.damping == Damping::kFull;
-  const bool reduced = model.mass == ContactMass::kReduced;
-  if (!full && !reduced) all_pairs<Damping::kNormal, ContactMass::kOwn>(model, pairs, g);
-  if (!full && reduced) all_pairs<Damping::kNormal, ContactMass::kReduced>(model, pairs, g);
-  if (full && !reduced) all_pairs<Damping::kFull, ContactMass::kOwn>(model, pairs, g);
-  if (full && reduced) all_pairs<Damping::kFull, ContactMass::kReduced>(model, pairs, g);
+void add_contact_forces(const Model& model, const NeighborList& pairs, Grains& g,
+                        std::uint8_t* touching) {
+  if (touching)
+    all_laws<true>(model, pairs, g, touching);
+  else
+    all_laws<false>(model, pairs, g, nullptr);
 }
 
 namespace {
@@ -110,6 +128,15 @@ void add_wall_forces(const Model& model, Grains& g) {
     wall_pass<false>(model, g);
 }
 
+namespace {
+
+bool touches_a_wall(const Model& model, const Grains& g, std::size_t i) {
+  const double r = 0.5 * g.d[i];
+  return g.y[i] < r || g.y[i] + r > model.height;
+}
+
+}  // namespace
+
 void count_contacts(const Model& model, const NeighborList& pairs, const Grains& g,
                     std::vector<std::uint8_t>& count) {
   count.assign(g.size(), 0);
@@ -126,10 +153,13 @@ void count_contacts(const Model& model, const NeighborList& pairs, const Grains&
   };
   touch(pairs.mobile_pairs());
   touch(pairs.fixed_pairs());
-  for (std::size_t i = g.n_fixed; i < g.size(); ++i) {
-    const double r = 0.5 * g.d[i];
-    if ((g.y[i] < r || g.y[i] + r > model.height) && count[i] < 255) ++count[i];
-  }
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i)
+    if (touches_a_wall(model, g, i) && count[i] < 255) ++count[i];
+}
+
+void mark_wall_contacts(const Model& model, const Grains& g, std::uint8_t* touching) {
+  for (std::size_t i = g.n_fixed; i < g.size(); ++i)
+    if (touches_a_wall(model, g, i)) touching[i] = 1;
 }
 
 double contact_energy(const Model& model, const NeighborList& pairs, const Grains& g) {

@@ -114,7 +114,11 @@ void World::step() {
     neighbors_.refresh(grains_);  // the dilute grains' pairs (if any)
   }
   start_forces();  // a = -g e_y
-  add_contact_forces(model_, neighbors_, grains_);
+  // The wind update at the end of this step needs the grains that touch each other, at these
+  // positions: the contact pass flags them as it goes.
+  const bool wind_due = wind_ && (steps_ + 1) % wind_interval_ == 0;
+  if (wind_due) touching_.assign(grains_.size(), 0);
+  add_contact_forces(model_, neighbors_, grains_, wind_due ? touching_.data() : nullptr);
   add_wall_forces(model_, grains_);
   if (settling_damping_ > 0) add_settling_damping();
   if (fluid_) fluid_->step(grains_, *wind_);  // drag, lift, grain-stress tally
@@ -123,7 +127,7 @@ void World::step() {
   }                       // (exponential: done by the fluid pass)
   t_ += model_.dt;
   ++steps_;
-  if (wind_ && steps_ % wind_interval_ == 0) update_wind();  // h0 and the wind profile
+  if (wind_due) update_wind();  // h0 and the wind profile
   if (t_ >= next_due_) apply_due_events();
 }
 // ---------------------------------------------------------------------------------------------
@@ -244,7 +248,11 @@ void World::finish_velocities() {
 }
 
 void World::update_bed() {
-  h0_ = bed_height(grains_, resting_grains(model_, neighbors_, grains_));
+  set_bed(resting_grains(model_, neighbors_, grains_));
+}
+
+void World::set_bed(const std::vector<std::uint8_t>& resting) {
+  h0_ = bed_height(grains_, resting);
   if (wind_) {
     wind_->set_bed(h0_);
     wind_->set_shear(model_.shear_velocity(theta_));
@@ -263,7 +271,7 @@ void World::update_wind() {
     theta_ = ramp_from_ + f * (ramp_to_ - ramp_from_);
     if (f >= 1.0) ramp_t1_ = -1;
   }
-  update_bed();
+  set_bed(resting_grains(model_, grains_, std::move(touching_)));
 }
 
 void World::apply_due_events() {

@@ -3,6 +3,7 @@
 // name are not built and cost nothing.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -100,7 +101,10 @@ class World {
   void start_forces();
   void add_settling_damping();
   void finish_velocities();
+  // h0 and the wind profile from the grains the step's contact pass flagged as touching.
   void update_wind();
+  // h0 from the resting grains, and the wind profile at that h0.
+  void set_bed(const std::vector<std::uint8_t>& resting);
   void apply_due_events();
   void grains_changed();
   void list_effects();
@@ -124,6 +128,7 @@ class World {
   double theta_ = 0;
   double h0_ = 0;
   int wind_interval_ = 1;
+  std::vector<std::uint8_t> touching_;  // grains touching another, flagged before a wind update
   double last_wind_update_ = 0;
   double settling_damping_ = 0;
   int perturbations_ = 0;

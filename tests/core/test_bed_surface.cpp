@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/bed_surface.h"
+#include "core/contacts.h"
 #include "core/scene.h"
 
 using namespace saltation;
@@ -76,4 +77,28 @@ TEST(BedSurface, SurfaceGrainsHaveNoRestingGrainAboveThem) {
   std::sort(surface.begin(), surface.end());
   // Mobile grains are 20..23: 20 and 21 are covered by 22; 22 and 23 are at the surface.
   EXPECT_EQ(surface, (std::vector<std::size_t>{22, 23}));
+}
+
+TEST(BedSurface, RestingFromTheContactPassFlagsIsTheRestingTest) {
+  // The step's contact pass flags the grains touching another; resting_grains from those flags
+  // (walls tested there) must be the resting test with its own pass over the pairs.
+  Layout s;
+  const double dip = 0.5 + std::sqrt(3.0) / 2 - 1e-6;
+  // 20 touches the floor; 21 is within the list's skin of it but touches nothing; 22 touches only
+  // the lid (20 D up); 23 touches the floor but moves.
+  Grains g = build(s, {{1.0, dip}, {5.0, dip + 0.05}, {10.0, 19.6}, {15.0, dip}});
+  g.vx[23] = 1.0;
+  NeighborList nl(s.model.width, s.model.height, s.model.skin);
+  nl.rebuild(g);
+  ASSERT_GT(nl.fixed_pairs().size(), 0u);
+  std::vector<std::uint8_t> touching(g.size(), 0);
+  add_contact_forces(s.model, nl, g, touching.data());
+  EXPECT_EQ(touching[20], 1);
+  EXPECT_EQ(touching[21], 0);
+  EXPECT_EQ(touching[22], 0);  // a wall is not a pair
+  EXPECT_EQ(touching[23], 1);
+  const std::vector<std::uint8_t> fused = resting_grains(s.model, g, touching);
+  EXPECT_EQ(fused, resting_grains(s.model, nl, g));
+  EXPECT_EQ(std::vector<std::uint8_t>(fused.begin() + 20, fused.end()),
+            (std::vector<std::uint8_t>{1, 0, 1, 0}));
 }
