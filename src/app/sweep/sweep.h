@@ -24,81 +24,22 @@
 //                 No lift, no periodic perturbation; t_target is the perturbation.
 // Runs of trigger and down stop once their flux has stopped for run.settle_window (it cannot
 // restart), unless the plan says stop_when_settled = false.
+//
+// The steps live in files of their own: the plan (plan.*) and its runs (run_list.*); where a
+// resumed sweep stands (resume.*); one run made into its folder (make_run.*, run_folder.*,
+// locks.*); the progress line (progress.*); and merge (merge.*).
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "app/sweep/figures.h"
-#include "core/scene.h"
+#include "app/sweep/merge.h"
+#include "app/sweep/plan.h"
+#include "app/sweep/run_list.h"
 
 namespace saltation::sweep {
-
-/// A bad plan file: names the file, line and key (exit status 2).
-struct PlanError : InputError {
-  using InputError::InputError;
-};
-
-struct Plan {
-  std::string path;             // the plan file
-  std::string name;             // [plan] name (default: the file's stem)
-  std::string scene;            // base scene, resolved against the plan's folder
-  std::string scene_text;       // that file as read with the plan: every run parses this, so an
-                                // edit of the file while the sweep runs changes none of its runs
-  std::vector<double> shields;  // target Shields numbers
-  std::vector<std::uint64_t>
-      seeds;                  // run.seed of each run (also the bed's, unless the scene fixes it)
-  double duration = 0;        // s simulated at the target theta
-  double measure_start = -1;  // s after reaching the target; < 0: the scene's, else 0.4 duration
-  std::vector<std::string> branches = {"trigger", "perturbation", "lift", "down"};  // or restart
-  bool stop_when_settled = true;
-  std::vector<std::string> sets;  // --set overrides for every run
-  double perturbation_probability = 0.2;
-  double perturbation_interval = -1;  // s; < 0: the scene's
-  double lift = 0.425;
-  double down_from = 0.1, down_hold = 2.0, down_ramp = 1.0;
-  double restart_at = 0.2, restart_probability = 0.2;
-  std::vector<Fig2Pick> fig2;
-  double zoom_min = kNaN, zoom_max = kNaN;
-};
-
-/// Reads and checks a plan; throws PlanError.
-Plan load_plan(const std::string& path);
-
-/// One run of a sweep.
-struct RunSpec {
-  int index = 0;  // position in the plan's order
-  std::string branch;
-  double theta = 0;
-  std::uint64_t seed = 0;
-  std::string rel;                // runs/<branch>/theta_<x>/seed_<n>
-  std::vector<std::string> sets;  // overrides on the base scene, in order
-  double t_target = 0;            // s, when the target theta is reached
-  double duration = 0;            // s, the whole run
-  bool ramp = false;              // down: a shields event from down_from to theta
-  double ramp_t0 = 0, ramp_t1 = -1;
-  double perturb_at = -1;  // restart: the one perturbation (s; < 0: none)
-  double perturb_probability = 0;
-  /// What identifies the run (kept in its run.json; a finished run is reused only if it matches).
-  nlohmann::json identity() const;
-};
-
-/// Folder name of a Shields number: theta_0.05 (shortest text that reads back the same).
-std::string theta_folder(double theta);
-
-/// Every run of the plan, in its fixed order. `extra_sets` (from the command line) follow the
-/// plan's own. Throws SceneError when the base scene or an override is bad.
-std::vector<RunSpec> expand(const Plan& plan, const std::vector<std::string>& extra_sets);
-
-/// The scene of one run: the base scene with the run's overrides and (down) its shields ramp.
-Scene scene_for(const Plan& plan, const RunSpec& run);
-
-/// Gathers the finished runs of the sweep folders into out/results.csv; returns the rows.
-std::vector<ResultRow> merge_runs(const std::vector<std::string>& dirs, const std::string& out,
-                                  bool quiet);
 
 /// The `sweep`, `merge` and `figures` subcommands.
 class SweepCommands {

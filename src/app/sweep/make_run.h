@@ -1,0 +1,39 @@
+// One run of a sweep, made: claimed (another sweep into the same folder may be making it),
+// simulated into its temporary folder, recorded in run.json, and renamed into place when
+// complete, so that a folder seed_<n> always holds a finished run. A run that a signal stopped is
+// dropped; one that failed is counted.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <string>
+
+#include "app/sweep/plan.h"
+#include "app/sweep/progress.h"
+#include "app/sweep/run_list.h"
+
+namespace saltation::sweep {
+
+class RunMaker {
+ public:
+  /// Runs of `plan` into `dir`, with beds from `bed_cache` ("" : every bed settled anew), told to
+  /// the board.
+  RunMaker(const Plan& plan, std::filesystem::path dir, std::string bed_cache, bool quiet,
+           Board& board);
+  /// Makes the run on the worker `slot` (from every worker at once).
+  void make(const RunSpec& r, int slot);
+  /// Runs that could not be made (an error, not a numerical failure of the simulation).
+  int errors() const { return errors_; }
+
+ private:
+  const Plan& plan_;
+  std::filesystem::path dir_;
+  std::string cache_;
+  std::string scene_print_;  // the fingerprint of the plan's scene text, kept in run.json
+  bool quiet_;
+  Board& board_;
+  std::atomic<bool> warned_{false};  // the scene's warnings are said once a sweep
+  std::atomic<int> errors_{0};
+};
+
+}  // namespace saltation::sweep
