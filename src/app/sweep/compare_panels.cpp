@@ -58,14 +58,7 @@ Panel compare_panel(const std::vector<Folder>& folders, const std::string& branc
     any_fit = true;
     const Eigen::VectorXd& q = f.fit.p;
     const Eigen::VectorXd& s = f.fit.sigma;
-    Series curve = plot::fit_curve(palette(i));
-    const double t0 = std::max(q(2), 1e-9);
-    for (int k = 0; k <= 200; ++k) {
-      const double t = t0 + (tmax - t0) * k / 200.0;
-      curve.x.push_back(t);
-      curve.y.push_back(flux_law(t, q(0), q(1), q(2)));
-    }
-    p.series.push_back(curve);
+    p.series.push_back(flux_fit_curve(q, tmax, palette(i)));
     // The verdict in a few words (compare.json has the sentence); the plot font has no σ.
     std::string jump;
     if (std::isfinite(f.sigmas))

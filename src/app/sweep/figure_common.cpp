@@ -1,7 +1,9 @@
 #include "app/sweep/figure_common.h"
 
+#include <algorithm>
 #include <cstdio>
 
+#include "app/analysis/fits.h"
 #include "core/text.h"
 
 namespace saltation::sweep {
@@ -29,6 +31,17 @@ std::string theta_text(double theta) {
 
 void note(const FigureOptions& o, const std::string& msg) {
   if (!o.quiet) std::fprintf(stderr, "saltation figures: %s\n", msg.c_str());
+}
+
+plot::Series flux_fit_curve(const Eigen::VectorXd& p, double theta_max, plot::Color color) {
+  plot::Series curve = plot::fit_curve(color);
+  const double t0 = std::max(p(2), 1e-9);
+  for (int k = 0; k <= 200; ++k) {
+    const double t = t0 + (theta_max - t0) * k / 200.0;
+    curve.x.push_back(t);
+    curve.y.push_back(flux_law(t, p(0), p(1), p(2)));
+  }
+  return curve;
 }
 
 void save_png(plot::Figure fig, const std::filesystem::path& path, const FigureOptions& o) {

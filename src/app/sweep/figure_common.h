@@ -1,7 +1,8 @@
-// What the figures of a sweep share: a colour and marker per branch, its title, and how a figure
-// is saved (PNG only when asked, a note on stderr unless quiet).
+// What the figures of a sweep share: a colour and marker per branch, its title, the line of a
+// fitted flux law, and how a figure is saved (PNG only when asked, a note on stderr unless quiet).
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 
@@ -24,6 +25,9 @@ void note(const FigureOptions& o, const std::string& msg);
 /// A cell on a flux panel: its mean saturated flux with its error bar among the filled markers
 /// when a run was sustained, and an open marker at q~ = 0 when a valid run stopped.
 void add_flux_point(const Cell& c, plot::Series& kept, plot::Series& stopped);
+/// The fitted flux law q~ = q~0 + A (theta - theta_c) theta^(1/2), p = (q~0, A, theta_c), as a
+/// line in `color` from theta_c (where the law starts) to `theta_max`.
+plot::Series flux_fit_curve(const Eigen::VectorXd& p, double theta_max, plot::Color color);
 /// Writes the figure as a PNG when the options ask for PNGs, with room for the notes under a
 /// single panel; a failure is a note, not an error (the CSVs are the record).
 void save_png(plot::Figure fig, const std::filesystem::path& path, const FigureOptions& o);

@@ -250,17 +250,10 @@ Panel flux_panel(const std::vector<Cell>& cells, const Fits& fits, double lo, do
     const auto f = fits.flux.find(b);
     if (f != fits.flux.end() && f->second.ok) {
       const Eigen::VectorXd& q = f->second.p;
-      Series curve = plot::fit_curve(st.color);
       double tmax = 0;
       for (const Cell& c : cells)
         if (c.branch == b) tmax = std::max(tmax, c.theta);
-      const double t0 = std::max(q(2), 1e-9);
-      for (int k = 0; k <= 200; ++k) {
-        const double t = t0 + (tmax - t0) * k / 200.0;
-        curve.x.push_back(t);
-        curve.y.push_back(flux_law(t, q(0), q(1), q(2)));
-      }
-      p.series.push_back(curve);
+      p.series.push_back(flux_fit_curve(q, tmax, st.color));
       const auto& s = f->second.sigma;
       p.notes.push_back(b + " fit: q̃₀ = " + format_plus_minus(q(0), s(0)) + ", A = " +
                         format_plus_minus(q(1), s(1)) + ", θc = " + format_plus_minus(q(2), s(2)));
