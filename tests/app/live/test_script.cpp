@@ -9,6 +9,20 @@
 
 using namespace saltation;
 
+namespace {
+
+// The message of the error that parsing `text` as the script l.txt throws ("no error": none).
+std::string parse_error(const std::string& text) {
+  try {
+    parse_script(text, "l.txt");
+  } catch (const std::runtime_error& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
+}  // namespace
+
 TEST(Script, CommandsCommentsAndArguments) {
   const auto c = parse_script(
       "# a lesson\n\nset wind.shields 0.05  # gentle\r\ncaption  The wind rises  \nrun 0.5\n"
@@ -26,36 +40,20 @@ TEST(Script, CommandsCommentsAndArguments) {
 }
 
 TEST(Script, ErrorsNameTheSourceTheLineAndWhatIsAllowed) {
-  auto error = [](const std::string& text) {
-    try {
-      parse_script(text, "l.txt");
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_EQ(error("run 1\nfly\n").rfind("l.txt:2: unknown command 'fly'", 0), 0u);
-  EXPECT_NE(error("set render.color_by red\n").find("expected speed, vx, vy or height"),
+  EXPECT_EQ(parse_error("run 1\nfly\n").rfind("l.txt:2: unknown command 'fly'", 0), 0u);
+  EXPECT_NE(parse_error("set render.color_by red\n").find("expected speed, vx, vy or height"),
             std::string::npos);
-  EXPECT_NE(error("set render.overlays wind,rain\n").find("unknown overlay 'rain'"),
+  EXPECT_NE(parse_error("set render.overlays wind,rain\n").find("unknown overlay 'rain'"),
             std::string::npos);
-  EXPECT_NE(error("run nan\n").find("l.txt:1: run takes"), std::string::npos);
-  EXPECT_NE(error("perturb 1.5\n").find("optional probability in [0, 1]"), std::string::npos);
+  EXPECT_NE(parse_error("run nan\n").find("l.txt:1: run takes"), std::string::npos);
+  EXPECT_NE(parse_error("perturb 1.5\n").find("optional probability in [0, 1]"), std::string::npos);
 }
 
 // A lesson's Shields number keeps to the scene's bound (it ran into a numerical failure).
 TEST(Script, AShieldsNumberPastTheScenesBoundIsRefused) {
-  auto error = [](const std::string& text) {
-    try {
-      parse_script(text, "l.txt");
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_EQ(error("set wind.shields 1e308\n"),
+  EXPECT_EQ(parse_error("set wind.shields 1e308\n"),
             "l.txt:1: wind.shields: expected a number from 0 to 10 (got '1e308')");
-  EXPECT_EQ(error("set wind.shields 10\n"), "no error");
+  EXPECT_EQ(parse_error("set wind.shields 10\n"), "no error");
 }
 
 TEST(Script, NumbersAndSwitches) {
