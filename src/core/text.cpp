@@ -1,10 +1,18 @@
 #include "core/text.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
 namespace saltation {
+
+std::string shortest(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
 
 std::string format(const char* pattern, double v) {
   char s[128];

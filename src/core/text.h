@@ -1,5 +1,6 @@
-// Small text helpers shared by every layer: one number through a printf pattern, the minus sign
-// of a printed label, a value with its uncertainty, and a list joined with a separator.
+// Small text helpers shared by every layer: a number as its shortest exact text or through a
+// printf pattern, the minus sign of a printed label, a value with its uncertainty, and a list
+// joined with a separator.
 #pragma once
 
 #include <string>
@@ -7,6 +8,9 @@
 
 namespace saltation {
 
+/// The shortest text that reads back as the same double (std::to_chars; "nan" for every NaN):
+/// numbers in files read back by a program (results.csv, plan values, folder names).
+std::string shortest(double v);
 /// One number through a printf pattern: format("%.3g", 0.01234) is "0.0123".
 std::string format(const char* pattern, double v);
 /// The text with a leading '-' as the typographic minus sign (U+2212), as in print: for labels

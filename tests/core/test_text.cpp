@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "core/text.h"
 
@@ -27,4 +28,12 @@ TEST(Text, AValueWithItsUncertaintyToTwoSignificantDigits) {
   EXPECT_EQ(format_plus_minus(1234.5, 56), "1234 ± 56");  // round half to even in printf
   EXPECT_EQ(format_plus_minus(0.5, 0), "0.5");            // no uncertainty: the value alone
   EXPECT_EQ(format_plus_minus(0.5, std::nan("")), "0.5");
+}
+
+TEST(Text, TheShortestTextReadsBackAsTheSameDouble) {
+  EXPECT_EQ(shortest(0.0075), "0.0075");
+  EXPECT_EQ(shortest(2.0), "2");
+  EXPECT_EQ(std::stod(shortest(0.1 + 0.2)), 0.1 + 0.2);  // 0.30000000000000004
+  EXPECT_EQ(shortest(std::nan("")), "nan");
+  EXPECT_EQ(shortest(-std::nan("")), "nan");  // to_chars would say "-nan"
 }

@@ -151,7 +151,7 @@ nlohmann::json value_json(const FitResult& f, Eigen::Index k) {
 // Parameter k of a fit and its uncertainty as two CSV cells (empty when there is no fit).
 std::string value_cells(const FitResult& f, Eigen::Index k) {
   if (f.p.size() <= k) return ",";
-  return format_double(f.p(k)) + "," + format_double(f.sigma.size() > k ? f.sigma(k) : kNaN);
+  return shortest(f.p(k)) + "," + shortest(f.sigma.size() > k ? f.sigma(k) : kNaN);
 }
 
 double chi2_per_dof(const FitResult& f) {
@@ -365,17 +365,14 @@ void write_compare_csv(const fs::path& path, const std::vector<Folder>& folders,
       for (const Versus& x : vs)
         if (x.theta == c.theta) v = x;
       csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << branch << ','
-          << format_double(c.theta) << ',' << c.runs << ',' << c.sustained << ','
-          << format_double(c.q_mean) << ',' << format_double(c.q_err) << ','
-          << format_double(v.ratio) << ',' << format_double(v.difference) << ','
-          << format_double(v.error) << ',' << format_double(v.sigmas) << ','
-          << format_double(f.width) << ',' << format_double(c.live.mean) << ','
-          << format_double(c.live.error) << ',' << c.live.runs << ','
-          << format_double(c.live.seconds) << ',' << format_double(c.live.airborne) << ','
-          << c.lifetimes.runs << ',' << c.lifetimes.deaths << ','
-          << format_double(c.lifetimes.exposure) << ',' << format_double(c.lifetimes.tau) << ','
-          << format_double(c.lifetimes.tau_lo) << ',' << format_double(c.lifetimes.tau_hi) << ','
-          << format_double(c.lifetimes.km_median) << '\n';
+          << shortest(c.theta) << ',' << c.runs << ',' << c.sustained << ',' << shortest(c.q_mean)
+          << ',' << shortest(c.q_err) << ',' << shortest(v.ratio) << ',' << shortest(v.difference)
+          << ',' << shortest(v.error) << ',' << shortest(v.sigmas) << ',' << shortest(f.width)
+          << ',' << shortest(c.live.mean) << ',' << shortest(c.live.error) << ',' << c.live.runs
+          << ',' << shortest(c.live.seconds) << ',' << shortest(c.live.airborne) << ','
+          << c.lifetimes.runs << ',' << c.lifetimes.deaths << ',' << shortest(c.lifetimes.exposure)
+          << ',' << shortest(c.lifetimes.tau) << ',' << shortest(c.lifetimes.tau_lo) << ','
+          << shortest(c.lifetimes.tau_hi) << ',' << shortest(c.lifetimes.km_median) << '\n';
     }
   }
 }
@@ -392,14 +389,13 @@ void write_compare_fits_csv(const fs::path& path, const std::vector<Folder>& fol
     csv << csv_cell(f.label) << ',' << csv_cell(f.dir) << ',' << branch << ',' << f.runs << ','
         << f.points << ',' << (f.fit.ok ? "true" : "false") << ',' << value_cells(f.fit, 2) << ','
         << value_cells(f.fit, 0) << ',' << value_cells(f.fit, 1) << ','
-        << format_double(chi2_per_dof(f.fit)) << ',' << (f.fit.p.size() > 0 ? f.fit.dof : 0) << ','
-        << format_double(f.thr.highest_stopped) << ',' << format_double(f.thr.lowest_sustained)
-        << ',' << format_double(f.sigmas) << ',' << csv_cell(f.verdict) << ','
-        << csv_cell(f.fit.message) << ',' << format_double(f.thr.lowest_all_sustained) << ','
-        << format_double(f.onset_q) << ',' << format_double(f.onset_q_err) << ','
-        << format_double(f.thr.highest_all_stopped) << ','
-        << format_double(f.jump.ok ? f.jump.lo.p(0) : kNaN) << ','
-        << format_double(f.jump.ok ? f.jump.lo.sigma(0) : kNaN) << ','
+        << shortest(chi2_per_dof(f.fit)) << ',' << (f.fit.p.size() > 0 ? f.fit.dof : 0) << ','
+        << shortest(f.thr.highest_stopped) << ',' << shortest(f.thr.lowest_sustained) << ','
+        << shortest(f.sigmas) << ',' << csv_cell(f.verdict) << ',' << csv_cell(f.fit.message) << ','
+        << shortest(f.thr.lowest_all_sustained) << ',' << shortest(f.onset_q) << ','
+        << shortest(f.onset_q_err) << ',' << shortest(f.thr.highest_all_stopped) << ','
+        << shortest(f.jump.ok ? f.jump.lo.p(0) : kNaN) << ','
+        << shortest(f.jump.ok ? f.jump.lo.sigma(0) : kNaN) << ','
         << csv_cell(jump_at_onset_verdict(f.jump)) << '\n';
 }
 

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "app/sweep/figure_common.h"
+#include "core/text.h"
 
 namespace fs = std::filesystem;
 
@@ -92,8 +93,8 @@ void make_fig2(const std::string& dir, const std::vector<ResultRow>& rows,
     }
     const char letter = static_cast<char>('a' + k++);
     for (std::size_t i = 0; i < t.size(); ++i)
-      csv << letter << ',' << r->branch << ',' << format_double(r->theta) << ',' << r->seed << ','
-          << format_double(t[i]) << ',' << format_double(q[i]) << '\n';
+      csv << letter << ',' << r->branch << ',' << shortest(r->theta) << ',' << r->seed << ','
+          << shortest(t[i]) << ',' << shortest(q[i]) << '\n';
     Panel p;
     char title[256];
     // A scene's own perturbation events (fig2a.toml's at 9, 10, 11 s) run in any branch.

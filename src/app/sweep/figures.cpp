@@ -48,10 +48,9 @@ struct FitRecord {
     }
     for (std::size_t k = 0; k < f.names.size(); ++k) {
       const auto i = static_cast<Eigen::Index>(k);
-      csv << fig << ',' << b << ',' << f.names[k] << ',' << format_double(f.p(i)) << ','
-          << format_double(f.sigma.size() > 0 ? f.sigma(i) : kNaN) << ',' << format_double(f.chi2)
-          << ',' << f.dof << ',' << points << ',' << (f.ok ? "true" : "false") << ',' << f.message
-          << '\n';
+      csv << fig << ',' << b << ',' << f.names[k] << ',' << shortest(f.p(i)) << ','
+          << shortest(f.sigma.size() > 0 ? f.sigma(i) : kNaN) << ',' << shortest(f.chi2) << ','
+          << f.dof << ',' << points << ',' << (f.ok ? "true" : "false") << ',' << f.message << '\n';
     }
   }
 
@@ -61,14 +60,12 @@ struct FitRecord {
       csv << "fig3c_lifetimes," << b << ",,,,,," << f.thetas << ",false," << f.message << '\n';
       return;
     }
-    csv << "fig3c_lifetimes," << b << ",t0," << format_double(f.t0) << ",,,," << f.thetas
+    csv << "fig3c_lifetimes," << b << ",t0," << shortest(f.t0) << ",,,," << f.thetas << ",true,\n";
+    csv << "fig3c_lifetimes," << b << ",theta_c," << shortest(f.theta_c) << ",95% ["
+        << shortest(f.theta_c_lo) << " " << shortest(f.theta_c_hi) << "],,," << f.thetas
         << ",true,\n";
-    csv << "fig3c_lifetimes," << b << ",theta_c," << format_double(f.theta_c) << ",95% ["
-        << format_double(f.theta_c_lo) << " " << format_double(f.theta_c_hi) << "],,," << f.thetas
-        << ",true,\n";
-    csv << "fig3c_lifetimes," << b << ",p," << format_double(f.p) << ",95% ["
-        << format_double(f.p_lo) << " " << format_double(f.p_hi) << "],,," << f.thetas
-        << ",true,\n";
+    csv << "fig3c_lifetimes," << b << ",p," << shortest(f.p) << ",95% [" << shortest(f.p_lo) << " "
+        << shortest(f.p_hi) << "],,," << f.thetas << ",true,\n";
   }
 
  private:
@@ -137,10 +134,10 @@ void write_fig3_csv(const fs::path& path, const std::vector<Cell>& cells) {
   csv << "branch,theta,runs,sustained,settled,failed,q_tilde_mean,q_tilde_error,settling_runs,"
          "settling_time_mean,settling_time_error,settling_complete\n";
   for (const Cell& c : cells)
-    csv << c.branch << ',' << format_double(c.theta) << ',' << c.runs << ',' << c.sustained << ','
-        << c.settled << ',' << c.failed << ',' << format_double(c.q_mean) << ','
-        << format_double(c.q_err) << ',' << c.ts_runs << ',' << format_double(c.ts_mean) << ','
-        << format_double(c.ts_err) << ',' << (c.ts_complete() ? "true" : "false") << '\n';
+    csv << c.branch << ',' << shortest(c.theta) << ',' << c.runs << ',' << c.sustained << ','
+        << c.settled << ',' << c.failed << ',' << shortest(c.q_mean) << ',' << shortest(c.q_err)
+        << ',' << c.ts_runs << ',' << shortest(c.ts_mean) << ',' << shortest(c.ts_err) << ','
+        << (c.ts_complete() ? "true" : "false") << '\n';
 }
 
 bool settles_for_good(const std::string& b) {

@@ -10,6 +10,7 @@
 #include "app/sweep/run_folder.h"
 #include "core/atomic_file.h"
 #include "core/output.h"
+#include "core/text.h"
 
 namespace fs = std::filesystem;
 
@@ -122,13 +123,12 @@ std::vector<ResultRow> merge_runs(const std::vector<std::string>& dirs, const st
           const auto it = rows.find(key);
           if (it != rows.end()) {
             ++duplicates;
-            if (format_double(it->second.q_tilde) != format_double(r.q_tilde))
+            if (shortest(it->second.q_tilde) != shortest(r.q_tilde))
               std::fprintf(stderr,
                            "saltation merge: %s and %s are the same run with different q~ (%s, "
                            "%s); keeping the first\n",
                            it->second.run.c_str(), r.run.c_str(),
-                           format_double(it->second.q_tilde).c_str(),
-                           format_double(r.q_tilde).c_str());
+                           shortest(it->second.q_tilde).c_str(), shortest(r.q_tilde).c_str());
             continue;
           }
           rows.emplace(key, std::move(r));

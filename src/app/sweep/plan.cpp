@@ -12,16 +12,11 @@
 
 #include "app/sweep/run_list.h"
 #include "core/scene.h"
+#include "core/text.h"
 
 namespace fs = std::filesystem;
 
 namespace saltation::sweep {
-
-std::string shortest(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
 
 namespace {
 

@@ -15,10 +15,6 @@ namespace saltation::sweep {
 inline const std::vector<std::string> kBranches = {"trigger", "perturbation", "lift", "down",
                                                    "restart"};
 
-/// The shortest text that reads back as the same number (plan values in overrides, folder names
-/// and messages).
-std::string shortest(double v);
-
 /// A bad plan file: names the file, line and key (exit status 2).
 struct PlanError : InputError {
   using InputError::InputError;

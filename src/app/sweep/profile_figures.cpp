@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "app/plot/plot.h"
+#include "core/text.h"
 
 namespace fs = std::filesystem;
 
@@ -421,14 +422,14 @@ void make_profile_figures(const std::string& dir, const std::vector<ResultRow>& 
         static_cast<int>(std::count_if(focus.pairs.begin(), focus.pairs.end(),
                                        [](const FocusPair& p) { return std::isfinite(p.height); }));
     if (focus.ok) {
-      fcsv << "fig5," << branch << ",focus_height_m," << format_double(focus.height) << ','
-           << format_double(focus.error) << ",,," << points << ",true,\n";
+      fcsv << "fig5," << branch << ",focus_height_m," << shortest(focus.height) << ','
+           << shortest(focus.error) << ",,," << points << ",true,\n";
       if (in_d)
-        fcsv << "fig5," << branch << ",focus_height_D," << format_double(focus.height / d) << ','
-             << format_double(focus.error / d) << ",,," << points << ",true,\n";
+        fcsv << "fig5," << branch << ",focus_height_D," << shortest(focus.height / d) << ','
+             << shortest(focus.error / d) << ",,," << points << ",true,\n";
       for (const FocusPair& p : focus.pairs)
-        fcsv << "fig5," << branch << ",crossing_height_m(theta=" << format_double(p.theta_a) << ";"
-             << format_double(p.theta_b) << ")," << format_double(p.height) << ",,,,1,"
+        fcsv << "fig5," << branch << ",crossing_height_m(theta=" << shortest(p.theta_a) << ";"
+             << shortest(p.theta_b) << ")," << shortest(p.height) << ",,,,1,"
              << (std::isfinite(p.height) ? "true," : "false,no crossing above 1 D") << '\n';
     } else {
       fcsv << "fig5," << branch << ",focus_height_m,,,,," << points << ",false,"
@@ -462,11 +463,11 @@ void make_profile_figures(const std::string& dir, const std::vector<ResultRow>& 
       else
         e["local_maximum"] = nullptr;
       list.push_back(e);
-      fcsv << "fig4," << branch << ",momentum_peak_height_m(theta=" << format_double(t.theta)
-           << ")," << format_double(y) << ",,,," << t.runs << ','
+      fcsv << "fig4," << branch << ",momentum_peak_height_m(theta=" << shortest(t.theta) << "),"
+           << shortest(y) << ",,,," << t.runs << ','
            << (std::isfinite(y) ? "true," : "false,no profile") << '\n';
-      fcsv << "fig4," << branch << ",momentum_local_max_height_m(theta=" << format_double(t.theta)
-           << ")," << format_double(raised.height) << ",,,," << t.runs << ','
+      fcsv << "fig4," << branch << ",momentum_local_max_height_m(theta=" << shortest(t.theta)
+           << ")," << shortest(raised.height) << ",,,," << t.runs << ','
            << (std::isfinite(raised.height) ? "true," : "false,none above 1 D beyond noise")
            << '\n';
     }
@@ -494,11 +495,11 @@ void make_profile_figures(const std::string& dir, const std::vector<ResultRow>& 
       const ThetaProfile& t = set.thetas[i];
       for (std::size_t k = 0; k < set.height.size(); ++k) {
         if (t.n[k] == 0) continue;
-        csv << branch << ',' << format_double(t.theta) << ',' << t.runs << ','
-            << (is_shown(i) ? "true" : "false") << ',' << format_double(set.height[k]) << ','
-            << format_double(over_d(set.height[k])) << ',' << t.n[k] << ','
-            << format_double(t.mean_mom[k]) << ',' << format_double(t.err_mom[k]) << ','
-            << format_double(t.mean_conc[k]) << ',' << format_double(t.err_conc[k]) << '\n';
+        csv << branch << ',' << shortest(t.theta) << ',' << t.runs << ','
+            << (is_shown(i) ? "true" : "false") << ',' << shortest(set.height[k]) << ','
+            << shortest(over_d(set.height[k])) << ',' << t.n[k] << ',' << shortest(t.mean_mom[k])
+            << ',' << shortest(t.err_mom[k]) << ',' << shortest(t.mean_conc[k]) << ','
+            << shortest(t.err_conc[k]) << '\n';
       }
     }
   }
@@ -509,11 +510,11 @@ void make_profile_figures(const std::string& dir, const std::vector<ResultRow>& 
       const ThetaProfile& t = set.thetas[i];
       for (std::size_t k = 0; k < set.height.size(); ++k) {
         if (t.n[k] == 0) continue;
-        csv << branch << ',' << format_double(t.theta) << ',' << t.runs << ','
-            << (is_shown(i) ? "true" : "false") << ',' << format_double(set.height[k]) << ','
-            << format_double(over_d(set.height[k])) << ',' << t.n[k] << ','
-            << format_double(t.mean_u[k]) << ',' << format_double(t.err_u[k]) << ','
-            << format_double(t.mean_u_log[k]) << ',' << format_double(t.err_u_log[k]) << '\n';
+        csv << branch << ',' << shortest(t.theta) << ',' << t.runs << ','
+            << (is_shown(i) ? "true" : "false") << ',' << shortest(set.height[k]) << ','
+            << shortest(over_d(set.height[k])) << ',' << t.n[k] << ',' << shortest(t.mean_u[k])
+            << ',' << shortest(t.err_u[k]) << ',' << shortest(t.mean_u_log[k]) << ','
+            << shortest(t.err_u_log[k]) << '\n';
       }
     }
   }

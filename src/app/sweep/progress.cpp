@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "app/sweep/run_folder.h"
+#include "core/text.h"
 
 namespace saltation::sweep {
 

@@ -8,16 +8,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/text.h"
+
 namespace fs = std::filesystem;
 
 namespace saltation::sweep {
-
-std::string format_double(double v) {
-  if (std::isnan(v)) return "nan";
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
 
 const std::string& results_header() {
   static const std::string kHeader =
@@ -37,19 +32,18 @@ void write_results(const std::string& path, const std::vector<ResultRow>& rows) 
     if (!out) throw std::runtime_error("cannot write " + tmp);
     out << results_header() << '\n';
     for (const ResultRow& r : rows) {
-      out << r.branch << ',' << format_double(r.theta) << ',' << r.seed << ',' << r.status << ','
-          << (r.sustained ? "true" : "false") << ',' << format_double(r.flowing_fraction) << ','
-          << format_double(r.q_tilde) << ',' << format_double(r.error) << ','
-          << format_double(r.window_start) << ',' << format_double(r.window_end) << ','
-          << (r.settled ? "true" : "false") << ',' << format_double(r.settling_time) << ','
-          << format_double(r.t_target) << ',' << format_double(r.q_tilde_at_target) << ','
-          << r.airborne_at_target << ',' << format_double(r.t_end) << ',' << r.steps << ','
-          << format_double(r.wall_seconds) << ',' << format_double(r.particle_steps_per_second)
-          << ',' << r.n_grains << ',' << format_double(r.width) << ',' << r.perturbations << ','
-          << r.run << ',' << format_double(r.lifetime) << ','
-          << (r.lifetime_censored ? "true" : "false") << ',' << format_double(r.live_q_tilde) << ','
-          << format_double(r.live_error) << ',' << format_double(r.live_seconds) << ','
-          << format_double(r.airborne_mean) << ',' << r.commit << ',' << r.build_type << '\n';
+      out << r.branch << ',' << shortest(r.theta) << ',' << r.seed << ',' << r.status << ','
+          << (r.sustained ? "true" : "false") << ',' << shortest(r.flowing_fraction) << ','
+          << shortest(r.q_tilde) << ',' << shortest(r.error) << ',' << shortest(r.window_start)
+          << ',' << shortest(r.window_end) << ',' << (r.settled ? "true" : "false") << ','
+          << shortest(r.settling_time) << ',' << shortest(r.t_target) << ','
+          << shortest(r.q_tilde_at_target) << ',' << r.airborne_at_target << ','
+          << shortest(r.t_end) << ',' << r.steps << ',' << shortest(r.wall_seconds) << ','
+          << shortest(r.particle_steps_per_second) << ',' << r.n_grains << ',' << shortest(r.width)
+          << ',' << r.perturbations << ',' << r.run << ',' << shortest(r.lifetime) << ','
+          << (r.lifetime_censored ? "true" : "false") << ',' << shortest(r.live_q_tilde) << ','
+          << shortest(r.live_error) << ',' << shortest(r.live_seconds) << ','
+          << shortest(r.airborne_mean) << ',' << r.commit << ',' << r.build_type << '\n';
     }
     if (!out) throw std::runtime_error("cannot write " + tmp);
   }

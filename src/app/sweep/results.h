@@ -53,8 +53,6 @@ void write_results(const std::string& path, const std::vector<ResultRow>& rows);
 /// Reads results.csv; throws std::runtime_error naming the file and line.
 std::vector<ResultRow> read_results(const std::string& path);
 
-/// Shortest text that reads back as the same double ("nan" for NaN).
-std::string format_double(double v);
 /// The cells of one CSV line (a trailing comma ends with an empty cell).
 std::vector<std::string> split_csv_line(const std::string& line);
 

@@ -4,6 +4,8 @@
 #include <charconv>
 #include <system_error>
 
+#include "core/text.h"
+
 namespace saltation::sweep {
 
 std::string theta_folder(double theta) {

@@ -20,6 +20,7 @@
 #include "app/plot/plot.h"
 #include "app/sweep/compare.h"
 #include "app/sweep/figures.h"
+#include "core/text.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::flux_law;
@@ -91,8 +92,7 @@ fs::path make_sweep(const std::string& name, double q0, const nlohmann::json& pa
       r.q_tilde = r.sustained ? flux_law(t, q0, a, tc) + gauss(rng) : 0.0;
       r.error = r.sustained ? noise : 0.0;
       r.settling_time = r.settled ? 1.5 : saltation::sweep::kNaN;
-      r.run = "runs/trigger/theta_" + saltation::sweep::format_double(t) + "/seed_" +
-              std::to_string(seed);
+      r.run = "runs/trigger/theta_" + saltation::shortest(t) + "/seed_" + std::to_string(seed);
       fs::create_directories(dir / r.run);
       nlohmann::json p = params;
       p["theta"] = t;
@@ -471,8 +471,7 @@ fs::path make_lifetime_sweep(const std::string& name, double width, double q0, d
         r.live_seconds = 19.5;
         r.airborne_mean = r.q_tilde / (2e-4 * 250 / width);
       }
-      r.run =
-          "runs/down/theta_" + saltation::sweep::format_double(t) + "/seed_" + std::to_string(seed);
+      r.run = "runs/down/theta_" + saltation::shortest(t) + "/seed_" + std::to_string(seed);
       rows.push_back(r);
     }
   }

@@ -64,8 +64,6 @@ TEST(Results, ARowReadsBackAsWritten) {
 TEST(Results, ALineEndingInACommaHasAnEmptyLastCell) {
   EXPECT_EQ(split_csv_line("a,,b"), (std::vector<std::string>{"a", "", "b"}));
   EXPECT_EQ(split_csv_line("a,b,"), (std::vector<std::string>{"a", "b", ""}));
-  EXPECT_EQ(format_double(std::nan("")), "nan");
-  EXPECT_EQ(format_double(0.0075), "0.0075");
 }
 
 TEST(Results, ABadCellIsNamedByFileLineAndColumn) {

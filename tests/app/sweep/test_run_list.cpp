@@ -41,7 +41,6 @@ TEST(RunList, ShardsAreIOfNWithNothingElse) {
 TEST(RunList, FoldersNameThetaByItsShortestText) {
   EXPECT_EQ(theta_folder(0.05), "theta_0.05");
   EXPECT_EQ(theta_folder(0.1 + 0.2), "theta_0.30000000000000004");
-  EXPECT_EQ(shortest(2.0), "2");
 }
 
 TEST(RunList, RunsGoByBranchThenThetaThenSeed) {
