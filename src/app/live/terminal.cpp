@@ -163,6 +163,30 @@ void RawMode::restore() {
 
 // ---- Keys ----------------------------------------------------------------------------------
 
+namespace {
+
+// The cursor keys' final byte, the same after CSI (ESC [) and SS3 (ESC O).
+std::optional<Key> cursor_key(char final_byte) {
+  switch (final_byte) {
+    case 'A':
+      return Key{KeyCode::kUp, 0};
+    case 'B':
+      return Key{KeyCode::kDown, 0};
+    case 'C':
+      return Key{KeyCode::kRight, 0};
+    case 'D':
+      return Key{KeyCode::kLeft, 0};
+    case 'H':
+      return Key{KeyCode::kHome, 0};
+    case 'F':
+      return Key{KeyCode::kEnd, 0};
+    default:
+      return std::nullopt;
+  }
+}
+
+}  // namespace
+
 void KeyDecoder::feed(const char* data, std::size_t n) {
   buffer_.append(data, n);
   idle_ = false;
@@ -197,28 +221,14 @@ std::optional<Key> KeyDecoder::next() {
         const std::string params = buffer_.substr(2, i - 2);
         buffer_.erase(0, i + 1);
         const int first = std::atoi(params.c_str());
-        switch (final_byte) {
-          case 'A':
-            return Key{KeyCode::kUp, 0};
-          case 'B':
-            return Key{KeyCode::kDown, 0};
-          case 'C':
-            return Key{KeyCode::kRight, 0};
-          case 'D':
-            return Key{KeyCode::kLeft, 0};
-          case 'H':
-            return Key{KeyCode::kHome, 0};
-          case 'F':
-            return Key{KeyCode::kEnd, 0};
-          case '~':
-            if (first == 5) return Key{KeyCode::kPageUp, 0};
-            if (first == 6) return Key{KeyCode::kPageDown, 0};
-            if (first == 1 || first == 7) return Key{KeyCode::kHome, 0};
-            if (first == 4 || first == 8) return Key{KeyCode::kEnd, 0};
-            continue;
-          default:
-            continue;  // focus, mouse, F-keys...: not ours
+        if (const std::optional<Key> key = cursor_key(final_byte)) return key;
+        if (final_byte == '~') {
+          if (first == 5) return Key{KeyCode::kPageUp, 0};
+          if (first == 6) return Key{KeyCode::kPageDown, 0};
+          if (first == 1 || first == 7) return Key{KeyCode::kHome, 0};
+          if (first == 4 || first == 8) return Key{KeyCode::kEnd, 0};
         }
+        continue;  // focus, mouse, F-keys...: not ours
       }
       if (kind == 'O') {
         if (buffer_.size() < 3) {
@@ -228,22 +238,8 @@ std::optional<Key> KeyDecoder::next() {
         }
         const char final_byte = buffer_[2];
         buffer_.erase(0, 3);
-        switch (final_byte) {
-          case 'A':
-            return Key{KeyCode::kUp, 0};
-          case 'B':
-            return Key{KeyCode::kDown, 0};
-          case 'C':
-            return Key{KeyCode::kRight, 0};
-          case 'D':
-            return Key{KeyCode::kLeft, 0};
-          case 'H':
-            return Key{KeyCode::kHome, 0};
-          case 'F':
-            return Key{KeyCode::kEnd, 0};
-          default:
-            continue;
-        }
+        if (const std::optional<Key> key = cursor_key(final_byte)) return key;
+        continue;
       }
       // ESC and another key (Alt+key): the Esc key, then that key.
       buffer_.erase(0, 1);

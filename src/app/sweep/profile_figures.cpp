@@ -487,37 +487,30 @@ void make_profile_figures(const std::string& dir, const std::vector<ResultRow>& 
   auto is_shown = [&](std::size_t i) {
     return std::find(shown.begin(), shown.end(), i) != shown.end();
   };
-  {
-    std::ofstream csv(out / "fig4.csv");
-    csv << "branch,theta,runs,shown,height_m,height_D,n,momentum_transfer_mean,"
-           "momentum_transfer_error,concentration_mean,concentration_error\n";
+  // One row per θ and height with data: two profiles, each as mean and error.
+  using Profile = std::vector<double> ThetaProfile::*;
+  auto write = [&](const char* name, const char* columns, Profile mean_a, Profile err_a,
+                   Profile mean_b, Profile err_b) {
+    std::ofstream csv(out / name);
+    csv << "branch,theta,runs,shown,height_m,height_D,n," << columns << '\n';
     for (std::size_t i = 0; i < set.thetas.size(); ++i) {
       const ThetaProfile& t = set.thetas[i];
       for (std::size_t k = 0; k < set.height.size(); ++k) {
         if (t.n[k] == 0) continue;
         csv << branch << ',' << shortest(t.theta) << ',' << t.runs << ','
             << (is_shown(i) ? "true" : "false") << ',' << shortest(set.height[k]) << ','
-            << shortest(over_d(set.height[k])) << ',' << t.n[k] << ',' << shortest(t.mean_mom[k])
-            << ',' << shortest(t.err_mom[k]) << ',' << shortest(t.mean_conc[k]) << ','
-            << shortest(t.err_conc[k]) << '\n';
+            << shortest(over_d(set.height[k])) << ',' << t.n[k] << ',' << shortest((t.*mean_a)[k])
+            << ',' << shortest((t.*err_a)[k]) << ',' << shortest((t.*mean_b)[k]) << ','
+            << shortest((t.*err_b)[k]) << '\n';
       }
     }
-  }
-  {
-    std::ofstream csv(out / "fig5.csv");
-    csv << "branch,theta,runs,shown,height_m,height_D,n,u_mean,u_error,u_log_mean,u_log_error\n";
-    for (std::size_t i = 0; i < set.thetas.size(); ++i) {
-      const ThetaProfile& t = set.thetas[i];
-      for (std::size_t k = 0; k < set.height.size(); ++k) {
-        if (t.n[k] == 0) continue;
-        csv << branch << ',' << shortest(t.theta) << ',' << t.runs << ','
-            << (is_shown(i) ? "true" : "false") << ',' << shortest(set.height[k]) << ','
-            << shortest(over_d(set.height[k])) << ',' << t.n[k] << ',' << shortest(t.mean_u[k])
-            << ',' << shortest(t.err_u[k]) << ',' << shortest(t.mean_u_log[k]) << ','
-            << shortest(t.err_u_log[k]) << '\n';
-      }
-    }
-  }
+  };
+  write("fig4.csv",
+        "momentum_transfer_mean,momentum_transfer_error,concentration_mean,concentration_error",
+        &ThetaProfile::mean_mom, &ThetaProfile::err_mom, &ThetaProfile::mean_conc,
+        &ThetaProfile::err_conc);
+  write("fig5.csv", "u_mean,u_error,u_log_mean,u_log_error", &ThetaProfile::mean_u,
+        &ThetaProfile::err_u, &ThetaProfile::mean_u_log, &ThetaProfile::err_u_log);
 
   const std::string height_label = "height above the bed y − h₀ (" + unit + ")";
   auto theta_label = [&](const ThetaProfile& t) {
