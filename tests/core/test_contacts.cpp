@@ -45,6 +45,7 @@
 #include "core/neighbors.h"
 #include "core/scene.h"
 #include "core/world.h"
+#include "undamped_gas.h"
 
 namespace saltation {
 namespace {
@@ -438,26 +439,13 @@ TEST(Contact, NormalDampingLeavesTheRelativeTangentialMotionUntouched) {
 // [0.25, 0.75] m/s in random directions, 1e5 steps (thousands of collisions), energy checked at
 // every step. Returns the worst relative deviation and the one at the end.
 std::pair<double, double> gas_energy_error(double dt_fraction) {
-  const Scene scene =
-      parse_scene("[run]\ngravity = 0\ndt_fraction = " + std::to_string(dt_fraction) +
-                      "\n[domain]\nwidth = 40\nheight = 40\n"
-                      "[grains]\ncount = 0\nd_sigma = 0\nfloor = \"flat\"\n[trigger]\ncount = 0\n"
-                      "[contact]\nrestitution = 1\nwall_restitution = 1\n",
-                  "gas.toml");
+  const Scene scene = testing::undamped_gas_scene(
+      "gravity = 0\ndt_fraction = " + std::to_string(dt_fraction) + "\n");
   const Model model = resolve_model(scene);
   EXPECT_EQ(model.grain.gamma, 0.0);
   EXPECT_EQ(model.bottom.gamma, 0.0);
   EXPECT_EQ(model.top.gamma, 0.0);
-  Grains grains;
-  std::mt19937_64 rng(2011);
-  std::uniform_real_distribution<double> angle(0, 2 * M_PI), speed(0.25, 0.75);
-  for (int i = 0; i < 10; ++i) {
-    for (int j = 0; j < 10; ++j) {
-      const double a = angle(rng), s = speed(rng);
-      grains.add((4 * i + 2) * kD, (4 * j + 2) * kD, s * std::cos(a), s * std::sin(a), kD,
-                 model.rho_s, false);
-    }
-  }
+  Grains grains = testing::undamped_gas(model, 10, 10, 4, 4, 0.25, 0.75);
   World w(model, std::move(grains));
   auto energy = [&] {
     return w.kinetic_energy() + contact_energy(model, w.neighbors(), w.grains());

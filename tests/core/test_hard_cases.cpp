@@ -33,6 +33,7 @@
 #include "core/run.h"
 #include "core/scene.h"
 #include "core/world.h"
+#include "undamped_gas.h"
 
 namespace saltation {
 namespace {
@@ -776,24 +777,11 @@ TEST(HardCase, LongUndampedRunUnderGravityKeepsItsEnergy) {
   // 40 equal grains bouncing elastically (e = 1 between grains and at both walls) under gravity
   // in a 40 x 40 D box for 1e6 steps at the default dt = t_c/20: total energy (kinetic +
   // potential + contact) may random-walk by the per-impact error, not grow.
-  const Scene scene = parse_scene(
-      "[run]\ngravity = 9.81\n[domain]\nwidth = 40\nheight = 40\n"
-      "[grains]\ncount = 0\nd_sigma = 0\nfloor = \"flat\"\n[trigger]\ncount = 0\n"
-      "[contact]\nrestitution = 1\nwall_restitution = 1\n",
-      "undamped.toml");
+  const Scene scene = testing::undamped_gas_scene("gravity = 9.81\n");
   const Model model = resolve_model(scene);
   ASSERT_EQ(model.grain.gamma, 0.0);
   ASSERT_EQ(model.bottom.gamma, 0.0);
-  Grains grains;
-  std::mt19937_64 rng(2011);
-  std::uniform_real_distribution<double> angle(0, 2 * M_PI), speed(0.2, 0.6);
-  for (int i = 0; i < 8; ++i) {
-    for (int j = 0; j < 5; ++j) {
-      const double a = angle(rng), s = speed(rng);
-      grains.add((5 * i + 2.5) * kD, (6 * j + 3) * kD, s * std::cos(a), s * std::sin(a), kD,
-                 model.rho_s, false);
-    }
-  }
+  Grains grains = testing::undamped_gas(model, 8, 5, 5, 6, 0.2, 0.6);
   World w(model, std::move(grains));
   auto energy = [&] {
     double e = w.kinetic_energy() + contact_energy(model, w.neighbors(), w.grains());
