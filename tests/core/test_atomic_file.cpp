@@ -11,26 +11,14 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "scratch.h"
 
 using namespace saltation;
 namespace fs = std::filesystem;
+using saltation::testing::fresh_dir;
+using saltation::testing::read_text;
 
 namespace {
-
-fs::path fresh_dir(const std::string& name) {
-  fs::path p =
-      fs::temp_directory_path() / ("saltation-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// Files in the folder, the temporaries included.
 int files_in(const fs::path& dir) {

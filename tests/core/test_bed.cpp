@@ -13,28 +13,17 @@
 #include "core/bed.h"
 #include "core/neighbors.h"
 #include "core/run.h"
+#include "scratch.h"
 
 using namespace saltation;
 namespace fs = std::filesystem;
+using saltation::testing::fresh_dir;
+using saltation::testing::read_text;
 
 namespace {
 
 Scene small(const std::vector<std::string>& sets = {}) {
   return load_scene(std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/test_small_bed.toml", sets);
-}
-
-fs::path fresh_dir(const std::string& name) {
-  fs::path p =
-      fs::temp_directory_path() / ("saltation-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace

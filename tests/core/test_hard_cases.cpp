@@ -33,12 +33,15 @@
 #include "core/run.h"
 #include "core/scene.h"
 #include "core/world.h"
+#include "scratch.h"
 #include "undamped_gas.h"
 
 namespace saltation {
 namespace {
 
 namespace fs = std::filesystem;
+using saltation::testing::fresh_dir;
+using saltation::testing::read_text;
 
 constexpr double kD = 200e-6;  // m, the default grains.d_mean
 const std::string kScenes = std::string(SALTATION_SOURCE_DIR) + "/assets/scenes";
@@ -135,14 +138,6 @@ void expect_sound(const World& w, const Course& c, double v_bound) {
 // The log wind at the top wall (m/s): more than any grain can get from the wind.
 double u_top(const Model& m) {
   return m.u_star / m.kappa * std::log1p(m.height / m.y0);
-}
-
-fs::path fresh_dir(const std::string& name) {
-  fs::path p =
-      fs::temp_directory_path() / ("saltation-hard-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
 }
 
 // A whole run (bed, triggers, recorder, checks at every output time) into a temporary folder.

@@ -11,22 +11,17 @@
 #include <thread>
 
 #include "core/run.h"
+#include "scratch.h"
 
 using namespace saltation;
 namespace fs = std::filesystem;
+using saltation::testing::fresh_dir;
+using saltation::testing::read_text;
 
 namespace {
 
 std::string scene_path(const std::string& name) {
   return std::string(SALTATION_SOURCE_DIR) + "/assets/scenes/" + name;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  fs::path p =
-      fs::temp_directory_path() / ("saltation-run-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
 }
 
 std::string bed_cache() {
@@ -37,13 +32,6 @@ nlohmann::json run_scene(const std::string& scene, const std::vector<std::string
                          const fs::path& out) {
   saltation::Run run(load_scene(scene_path(scene), sets), RunOptions{bed_cache()});
   return run.execute(out.string());
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // Mean q~ over [t0, t1) of a run's time series, with a block-averaged standard error.
@@ -127,8 +115,8 @@ TEST(WholeRun, SameSeedGivesBitIdenticalOutputsAndAnotherSeedOthers) {
   other.push_back("run.seed=8");
   run_scene("test_small_bed.toml", other, c);
   for (const char* f : {"timeseries.csv", "profiles.csv", "grains.csv"}) {
-    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
-    EXPECT_NE(slurp(a / f), slurp(c / f)) << f;
+    EXPECT_EQ(read_text(a / f), read_text(b / f)) << f;
+    EXPECT_NE(read_text(a / f), read_text(c / f)) << f;
   }
   for (const auto& p : {a, b, c}) fs::remove_all(p);
 }
@@ -142,8 +130,8 @@ TEST(WholeRun, ExposureOffIsBitIdenticalToTheKeyAbsentAndOnIsReported) {
   const nlohmann::json b = run_scene("test_small_bed.toml", {"wind.exposure=false"}, off);
   const nlohmann::json c = run_scene("test_small_bed.toml", {"wind.exposure=true"}, on);
   for (const char* f : {"timeseries.csv", "profiles.csv"}) {
-    EXPECT_EQ(slurp(absent / f), slurp(off / f)) << f;
-    EXPECT_NE(slurp(absent / f), slurp(on / f)) << f;
+    EXPECT_EQ(read_text(absent / f), read_text(off / f)) << f;
+    EXPECT_NE(read_text(absent / f), read_text(on / f)) << f;
   }
   EXPECT_EQ(a["effects"], b["effects"]);
   const auto has = [](const nlohmann::json& effects, const std::string& name) {
