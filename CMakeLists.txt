@@ -59,6 +59,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Beast, for `saltation serve` (header-only)
 
 add_subdirectory(src)
 

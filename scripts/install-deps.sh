@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages saltation needs to build, test and render (only what is missing).
 # python3-ase: the export test reads the extended XYZ file back with ASE; clang-format:
-# scripts/check-format.sh.
+# scripts/check-format.sh; libboost1.74-dev: Boost.Beast, the HTTP and WebSocket server of
+# `saltation serve` (header-only); chromium: the browser tests of its page (headless, through the
+# DevTools protocol).
 set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config libeigen3-dev libpng-dev zlib1g-dev libosmesa6-dev libgtest-dev
           libbenchmark-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfreetype-dev
-          fonts-dejavu-core ffmpeg tmux python3-ase clang-format)
+          fonts-dejavu-core ffmpeg tmux python3-ase clang-format libboost1.74-dev
+          chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -34,6 +34,24 @@ if(TARGET saltation_render)
   target_compile_definitions(saltation_app PUBLIC SALTATION_HAVE_RENDER=1)
 endif()
 saltation_warnings(saltation_app)
+# `saltation serve`: Boost.Beast (header-only; Boost.System is header-only in 1.74) for HTTP and
+# WebSocket, and its page compiled in by the renderer's embed script, so the binary serves it
+# with no file and no network at run time.
+target_link_libraries(saltation_app PUBLIC Boost::headers)
+set(SERVE_PAGE_FILES ${PROJECT_SOURCE_DIR}/assets/serve/index.html
+                     ${PROJECT_SOURCE_DIR}/assets/serve/app.js
+                     ${PROJECT_SOURCE_DIR}/assets/serve/style.css)
+set(SERVE_PAGE_HEADER ${SALTATION_GENERATED}/serve/embedded_page.h)
+list(JOIN SERVE_PAGE_FILES "|" serve_page_list)
+add_custom_command(
+  OUTPUT ${SERVE_PAGE_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${SERVE_PAGE_HEADER} -DFILES=${serve_page_list}
+          -DNAMESPACE=saltation::serve::page -P ${CMAKE_CURRENT_SOURCE_DIR}/render/embed.cmake
+  DEPENDS ${SERVE_PAGE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/render/embed.cmake
+  COMMENT "Embedding the page of saltation serve"
+  VERBATIM)
+target_sources(saltation_app PRIVATE ${SERVE_PAGE_HEADER})
+target_include_directories(saltation_app PRIVATE ${SALTATION_GENERATED})
 
 add_executable(saltation app/cli/main.cpp)
 target_link_libraries(saltation PRIVATE saltation_app)

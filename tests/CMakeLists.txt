@@ -36,7 +36,7 @@ if(APP_TESTS)
                              SALTATION_EXE="$<TARGET_FILE:saltation>")
   add_dependencies(saltation_app_tests saltation)
   saltation_discover(saltation_app_tests app. cli
-                     "Lifetime.*:Survival.*:PoolLive.*:LifetimeLaw.*:OnsetEstimator.*:Fit.*:TrajectoryFile.*:Script.*:Results.*:WorkPool.*")
+                     "Lifetime.*:Survival.*:PoolLive.*:LifetimeLaw.*:OnsetEstimator.*:Fit.*:TrajectoryFile.*:Script.*:Results.*:WorkPool.*:Control.*:ServerToken.*")
 endif()
 
 file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)

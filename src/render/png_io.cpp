@@ -541,6 +541,19 @@ bool write_chunk(std::FILE* file, const char* type, const std::uint8_t* data, st
          (empty || std::fwrite(data, 1, size, file) == size) && std::fwrite(crc, 1, 4, file) == 4;
 }
 
+/// One PNG chunk, as write_chunk writes it, appended to `out`.
+void append_chunk(std::string& out, const char* type, const std::uint8_t* data, std::size_t size) {
+  std::uint8_t length[4], crc[4];
+  store_be32(length, static_cast<std::uint32_t>(size));
+  uLong sum = crc32(0, reinterpret_cast<const Bytef*>(type), 4);
+  if (size > 0) sum = crc32_z(sum, data, size);
+  store_be32(crc, static_cast<std::uint32_t>(sum));
+  out.append(reinterpret_cast<const char*>(length), 4);
+  out.append(type, 4);
+  if (size > 0) out.append(reinterpret_cast<const char*>(data), size);
+  out.append(reinterpret_cast<const char*>(crc), 4);
+}
+
 /// The PNG file: signature, header, the zlib stream in IDAT chunks (one but for huge images:
 /// chunks are at most 2^31 - 1 bytes) and the end.
 bool write_file(std::FILE* file, const Frame& frame, const std::uint8_t* zlib, std::size_t size) {
@@ -630,6 +643,32 @@ void write_png(const std::string& path, const std::uint8_t* rgba, int width, int
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("write_png: ") + e.what());
   }
+}
+
+std::string encode_png(const std::uint8_t* rgba, int width, int height) {
+  if (width <= 0 || height <= 0) throw std::runtime_error("encode_png: empty image");
+  const Frame frame(rgba, width, height);
+  std::unique_ptr<std::uint8_t[]> zlib;
+  try {
+    zlib = std::make_unique_for_overwrite<std::uint8_t[]>(zlib_size_bound(frame));
+  } catch (const std::bad_alloc&) {
+    throw std::runtime_error("encode_png: out of memory");
+  }
+  const std::size_t size = deflate_rows(frame, zlib.get());
+  constexpr std::size_t kMaxChunk = 0x7fffffff;
+  constexpr std::uint8_t kSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
+  std::uint8_t header[13] = {};
+  store_be32(header, static_cast<std::uint32_t>(frame.width));
+  store_be32(header + 4, static_cast<std::uint32_t>(frame.height));
+  header[8] = 8, header[9] = 2;  // as write_file
+  std::string out;
+  out.reserve(size + 64);
+  out.append(reinterpret_cast<const char*>(kSignature), 8);
+  append_chunk(out, "IHDR", header, 13);
+  for (std::size_t from = 0; from < size; from += kMaxChunk)
+    append_chunk(out, "IDAT", zlib.get() + from, std::min(kMaxChunk, size - from));
+  append_chunk(out, "IEND", nullptr, 0);
+  return out;
 }
 
 Image read_png(const std::string& path) {

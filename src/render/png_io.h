@@ -18,6 +18,9 @@ inline void write_png(const std::string& path, const std::vector<std::uint8_t>& 
   write_png(path, rgba.data(), width, height);
 }
 
+/// The bytes write_png would write, in memory (frames sent over the network).
+std::string encode_png(const std::uint8_t* rgba, int width, int height);
+
 struct Image {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgba;  // top row first; alpha 255 where the file has none

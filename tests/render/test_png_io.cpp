@@ -182,6 +182,21 @@ TEST(Png, RoundTripKeepsEveryRgbValue) {
   EXPECT_EQ(image.rgba, rgba);
 }
 
+// The frames `serve` sends are encoded in memory: the same bytes as the file.
+TEST(Png, EncodedInMemoryIsTheFileByteForByte) {
+  testing::ScratchDir dir("png_memory");
+  constexpr int kWidth = 53, kHeight = 17;
+  std::vector<std::uint8_t> rgba(kWidth * kHeight * 4);
+  for (std::size_t i = 0; i < rgba.size(); ++i)
+    rgba[i] = static_cast<std::uint8_t>(i % 4 == 3 ? 255 : (i / 40) % 7 * 30);
+  const std::string path = (dir.path() / "file.png").string();
+  write_png(path, rgba, kWidth, kHeight);
+  std::ifstream in(path, std::ios::binary);
+  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(encode_png(rgba.data(), kWidth, kHeight), file);
+  EXPECT_THROW(encode_png(rgba.data(), 0, kHeight), std::runtime_error);
+}
+
 // A flat frame is runs alone: a row is its filter byte and 23 runs of at most 86 pixels
 // (deflate's 258 bytes), each a few bits in a block's code of a handful of symbols, the one from
 // the row above 11 bits more for its distance: under 16 bytes a row, and under zlib level 1.

@@ -13,6 +13,7 @@
 #include "app/live/terminal.h"
 #include "app/replay/replay.h"
 #include "app/replay/trajectory.h"
+#include "app/serve/serve.h"
 #include "app/study/study.h"
 #include "app/sweep/compare.h"
 #include "app/sweep/sweep.h"
@@ -321,6 +322,7 @@ int main(int argc, char** argv) {
   const saltation::sweep::CompareCommand compare_command(app);
   const LiveCommand live_command = add_live_command(app);
   const ReplayCommands replay_commands = add_replay_commands(app);  // render, export
+  const ServeCommand serve_command = add_serve_command(app);
 
   refuse_empty_paths(app);
   refuse_options_as_values(app);
@@ -332,6 +334,7 @@ int main(int argc, char** argv) {
   }
   if (run->parsed()) return run_command(ra);
   if (live_command.parsed()) return live_command.run();
+  if (serve_command.parsed()) return serve_command.run();
   if (replay_commands.parsed()) return replay_commands.run();
   if (const int status = sweep_commands.execute(); status >= 0) return status;
   if (const int status = compare_command.execute(); status >= 0) return status;

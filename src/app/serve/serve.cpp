@@ -1,0 +1,451 @@
+// `saltation serve` (serve.h): the options, the session, the server and the loop between them.
+#include "app/serve/serve.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "app/live/interpreter.h"
+#include "app/live/session.h"
+#include "app/live/terminal.h"
+#include "app/serve/control.h"
+#include "app/serve/server.h"
+#include "core/bed.h"
+#include "core/errors.h"
+#include "core/scene.h"
+#include "core/text.h"
+#include "core/wind.h"
+#include "core/world.h"
+#include "serve/embedded_page.h"
+#ifdef SALTATION_HAVE_RENDER
+#include "render/png_io.h"
+#endif
+
+namespace saltation {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+using live::Clock;
+using live::EndReason;
+using live::Session;
+
+struct ServeArgs {
+  std::string scene;
+  std::vector<std::string> sets;
+  std::string out;
+  std::string bind = "127.0.0.1";
+  int port = 8080;
+  bool allow_watchers = false;
+  std::string size = "1280x384";
+  double fps = 25;  // frames per wall second to the page
+  std::string bed_cache = default_bed_cache();
+  bool no_bed_cache = false;
+  bool quiet = false;
+};
+
+/// The page, as compiled in: the only files the server serves.
+std::map<std::string, serve::StaticFile> page_files() {
+  return {{"index.html", {"text/html; charset=utf-8", serve::page::index_html}},
+          {"app.js", {"text/javascript; charset=utf-8", serve::page::app_js}},
+          {"style.css", {"text/css; charset=utf-8", serve::page::style_css}}};
+}
+
+/// "20× slower than real time", from simulated seconds per wall second.
+std::string speed_words(double rate) {
+  if (rate <= 0) return "starting";
+  if (std::abs(rate - 1) < 0.05) return "about real time";
+  const double f = rate < 1 ? 1 / rate : rate;
+  const std::string n = f >= 10 ? format("%.0f", f) : format("%.1f", f);
+  return n + "\u00d7 " + (rate < 1 ? "slower" : "faster") + " than real time";
+}
+
+class ServeLoop {
+ public:
+  ServeLoop(Session& s, serve::Server& server, double fps) : s_(s), server_(server), fps_(fps) {}
+
+  /// Runs until a signal.
+  EndReason run() {
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / fps_));
+    auto next = Clock::now();
+    rate_mark_ = {Clock::now(), s_.now()};
+    for (;;) {
+      if (const int sig = term::pending_signal()) return live::end_by_signal(sig);
+      for (const serve::Incoming& in : server_.take()) apply(in);
+      next += period;
+      const auto now = Clock::now();
+      if (next < now) next = now;  // behind: no catching up
+      if (!paused_) {
+        double target = std::numeric_limits<double>::infinity();
+        if (speed_ > 0) {
+          target =
+              anchor_.second + speed_ * std::chrono::duration<double>(now - anchor_.first).count();
+          // Too far behind the asked speed (the machine cannot): no sprint to catch up later.
+          if (target - s_.now() > speed_ * 0.5) anchor_ = {now, s_.now()}, target = s_.now();
+        }
+        s_.advance(target, next);
+      }
+      idle_until(next);
+      update_rate();
+      const bool changed = s_.now() != drawn_t_ || view_changed_;
+      if (changed && server_.viewers() > 0 && !server_.frame_in_flight()) {
+        send_frame();
+      } else {
+        server_.publish_status(status().dump());
+      }
+    }
+  }
+
+ private:
+  void idle_until(Clock::time_point until) {
+    // Paused, or ahead of the asked speed: wait for the next frame or a control.
+    while (Clock::now() < until && !term::pending_signal()) {
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
+      if (left <= 0) break;
+      server_.wait(static_cast<int>(std::min<long long>(left, 50)));
+      auto in = server_.take();
+      if (in.empty()) continue;
+      for (const serve::Incoming& i : in) apply(i);
+      break;
+    }
+  }
+
+  void send_frame() {
+#ifdef SALTATION_HAVE_RENDER
+    const Snapshot snap = s_.snapshot();
+    std::vector<std::uint8_t> rgba = s_.draw_full(snap);
+    const int w = s_.view().width, h = s_.view().height;
+    drawn_t_ = s_.now();
+    view_changed_ = false;
+    ++frame_;
+    server_.publish_frame(
+        [rgba = std::move(rgba), w, h] { return render::encode_png(rgba.data(), w, h); },
+        status().dump());
+#endif
+  }
+
+  void set_paused(bool on) {
+    if (on == paused_) return;
+    paused_ = on;
+    s_.log(paused_ ? "pause" : "resume");
+    s_.message(paused_ ? "paused (step: one frame interval)" : "running");
+    rate_mark_ = anchor_ = {Clock::now(), s_.now()};
+  }
+
+  double aspect() const {
+    return s_.view().width > 0 ? double(s_.view().height) / s_.view().width : 0.3;
+  }
+
+  void apply(const serve::Incoming& in) {
+    std::string error;
+    const std::optional<serve::Control> c = serve::parse_control(in.text, error);
+    if (!c) {
+      server_.reply(in.viewer, json{{"error", error}}.dump());
+      return;
+    }
+    const std::string& cmd = c->cmd;
+    json answer = {{"ok", cmd}};
+    try {
+      const Effects& e = s_.effects();
+      if (cmd == "pause") {
+        set_paused(c->on.value_or(!paused_));
+      } else if (cmd == "resume") {
+        set_paused(false);
+      } else if (cmd == "step") {
+        if (!paused_) {
+          set_paused(true);
+        } else {
+          s_.advance(s_.now() + s_.frame_dt());
+          s_.log("step one frame");
+          s_.message("one frame: t = " + format("%.3f", s_.now()) + " s");
+        }
+      } else if (cmd == "speed") {
+        speed_ = c->value;
+        anchor_ = {Clock::now(), s_.now()};
+        s_.log("speed " + (speed_ > 0 ? format("%.3g", speed_) : std::string("max")));
+        s_.message(speed_ > 0 ? "speed: " + speed_words(speed_) + " at most"
+                              : "speed: as fast as the machine goes");
+      } else if (cmd == "lift") {
+        if (!c->on || *c->on != (e.lift > 0)) s_.toggle_lift();
+      } else if (cmd == "perturbation") {
+        if (!c->on || *c->on != (e.perturbation.probability > 0)) s_.toggle_perturbation();
+      } else if (cmd == "feedback" && !c->line) {
+        s_.toggle_feedback();
+      } else if (cmd == "color_lock") {
+        if (!c->on || *c->on != s_.color_locked()) s_.toggle_color_lock();
+      } else if (cmd == "zoom") {
+        s_.zoom(c->value, aspect());
+      } else if (cmd == "view_reset") {
+        s_.reset_view();
+      } else if (cmd == "pan") {
+        s_.pan(c->value, c->value2, aspect());
+      } else if (cmd == "snapshot") {
+        answer["snapshot"] = s_.write_snapshot("");
+      } else if (c->line && c->line->name == "print") {
+        answer["print"] = s_.print_line();
+      } else if (c->line) {
+        live::execute(s_, *c->line);
+      }
+    } catch (const std::exception& ex) {
+      answer = {{"error", std::string(cmd) + ": " + ex.what()}};
+    }
+    answer["message"] = s_.current_message();
+    view_changed_ = true;
+    server_.reply(in.viewer, answer.dump());
+  }
+
+  void update_rate() {
+    const auto now = Clock::now();
+    const double wall = std::chrono::duration<double>(now - rate_mark_.first).count();
+    if (paused_) return;
+    if (wall >= 1.0 || (rate_ < 0 && wall > 0.25)) {
+      rate_ = (s_.now() - rate_mark_.second) / wall;
+      rate_mark_ = {now, s_.now()};
+      const auto steps = static_cast<double>(s_.world().steps());
+      steps_per_s_ = (steps - steps_mark_) / wall;
+      steps_mark_ = steps;
+    }
+  }
+
+  json status() const {
+    const World& w = s_.world();
+    const Effects& e = s_.effects();
+    json profile = json::array();
+    if (const WindProfile* wind = w.wind()) {
+      // Heights above h0 spaced evenly in log z, from 0.05 D to the top of the domain.
+      const double d = s_.model().d_mean, h0 = wind->h0();
+      const double lo = 0.05 * d, hi = std::max(s_.model().height - h0, 2 * lo);
+      constexpr int kPoints = 40;
+      for (int i = 0; i < kPoints; ++i) {
+        const double z = lo * std::pow(hi / lo, double(i) / (kPoints - 1));
+        profile.push_back({z / d, wind->u(h0 + z), wind->u_log(h0 + z)});
+      }
+    }
+    std::string words = paused_ ? "paused at t = " + format("%.3f", s_.now()) + " s"
+                                : speed_words(rate_ < 0 ? 0 : rate_);
+    if (!paused_ && speed_ > 0) words += " (speed limit " + format("%.3g", speed_) + ")";
+    return {{"frame", frame_},
+            {"t", s_.now()},
+            {"steps", w.steps()},
+            {"steps_per_s", steps_per_s_},
+            {"theta", w.theta()},
+            {"u_star", w.u_star()},
+            {"q", s_.q_tilde()},
+            {"airborne", w.airborne()},
+            {"paused", paused_},
+            {"speed", speed_},
+            {"rate", rate_},
+            {"status", words},
+            {"effects",
+             {{"lift", e.lift > 0},
+              {"c_l", e.lift},
+              {"feedback", e.feedback},
+              {"perturbation", e.perturbation.probability > 0},
+              {"text", s_.effects_text()}}},
+            {"color_by", s_.view().color_by},
+            {"overlays", s_.view().overlays},
+            {"color_locked", s_.color_locked()},
+            {"zoomed", s_.view().view_width > 0},
+            {"recording", s_.recording()},
+            {"recording_number", s_.recording_number()},
+            {"frames_recorded", s_.frames_recorded()},
+            {"message", s_.current_message()},
+            {"caption", s_.caption()},
+            {"viewers", server_.viewers()},
+            {"width", s_.view().width},
+            {"height", s_.view().height},
+            {"profile", profile}};
+  }
+
+  Session& s_;
+  serve::Server& server_;
+  double fps_;
+  bool paused_ = false, view_changed_ = true;
+  double speed_ = 0;  // simulated seconds per wall second; 0 = as fast as it goes
+  long frame_ = 0;
+  double drawn_t_ = -1;
+  std::pair<Clock::time_point, double> rate_mark_, anchor_;
+  double rate_ = -1, steps_per_s_ = 0, steps_mark_ = 0;
+};
+
+int serve_command(const ServeArgs& a) {
+#ifndef SALTATION_HAVE_RENDER
+  std::fprintf(stderr, "saltation serve: built without the renderer: no frames to serve\n");
+  return kExitFailure;
+#endif
+  std::vector<std::string> sets = a.sets;
+  const auto x = a.size.find('x');
+  int width = 0, height = 0;
+  if (x == std::string::npos || std::sscanf(a.size.c_str(), "%dx%d", &width, &height) != 2 ||
+      width < 16 || height < 16 || width > 4096 || height > 4096) {
+    std::fprintf(stderr,
+                 "saltation serve: --size: expected WIDTHxHEIGHT in pixels from 16 to 4096, e.g. "
+                 "1280x384 (got %s)\n",
+                 a.size.c_str());
+    return kExitBadInput;
+  }
+  // The frames are the scene's [render] settings at the page's size (what `run` would draw).
+  sets.insert(sets.begin(),
+              {"render.width=" + std::to_string(width), "render.height=" + std::to_string(height)});
+  Scene scene;
+  try {
+    scene = load_scene(a.scene, sets);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "saltation: %s\n", e.what());
+    return kExitBadInput;
+  }
+  const fs::path out = a.out.empty() ? fs::path("out") / (scene.name + "-serve") : fs::path(a.out);
+  std::unique_ptr<Session> session;
+  std::unique_ptr<serve::Server> server;
+  serve::ServerOptions options;
+  try {
+    options.bind = a.bind;
+    options.port = static_cast<unsigned short>(a.port);
+    options.allow_watchers = a.allow_watchers;
+    options.token = serve::random_token();
+    // The address first: a port in use is said before the bed is settled.
+    server = std::make_unique<serve::Server>(options, page_files(), [](std::string_view text) {
+      std::string error;
+      return serve::parse_control(text, error) ? std::string() : error;
+    });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation serve: %s\n", e.what());
+    return kExitBadInput;
+  }
+  try {
+    if (!a.quiet)
+      std::fprintf(stderr, "saltation serve: preparing %s (bed of %d grains)\n", scene.name.c_str(),
+                   scene.grains.count);
+    session = std::make_unique<Session>(scene, a.no_bed_cache ? "" : a.bed_cache, out);
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) {
+      std::fprintf(stderr, "saltation serve: cannot create output folder %s: %s\n", out.c_str(),
+                   ec.message().c_str());
+      return kExitBadInput;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation serve: %s\n", e.what());
+    return exit_status(e);
+  }
+  for (const auto& w : session->warnings())
+    std::fprintf(stderr, "saltation: warning: %s\n", w.c_str());
+  const bool any = a.bind == "0.0.0.0" || a.bind == "::";
+  const std::string host =
+      any ? "127.0.0.1" : (a.bind.find(':') != std::string::npos ? "[" + a.bind + "]" : a.bind);
+  const std::string url = "http://" + host + ":" + std::to_string(server->port()) + "/";
+  std::printf("%s?token=%s\n", url.c_str(), options.token.c_str());
+  std::fflush(stdout);
+  if (!a.quiet) {
+    std::fprintf(stderr,
+                 "saltation serve: open the URL above in a browser (the token in it gives "
+                 "control)%s; Ctrl-C ends the session and writes the outputs to %s/\n",
+                 a.allow_watchers ? (", " + url + " alone watches").c_str() : "", out.c_str());
+    if (any)
+      std::fprintf(stderr,
+                   "saltation serve: listening on every address (--bind %s): other machines use "
+                   "this one's address\n",
+                   a.bind.c_str());
+  }
+  term::install_signal_handlers();
+  EndReason reason = EndReason::kSignal;
+  std::string detail;
+  try {
+    ServeLoop loop(*session, *server, a.fps);
+    reason = loop.run();
+  } catch (const NumericalError& e) {
+    reason = EndReason::kNumerical;
+    detail = e.what();
+  } catch (const std::exception& e) {
+    reason = EndReason::kError;
+    detail = e.what();
+  }
+  server.reset();  // no viewer waits on a session that is writing its outputs
+  try {
+    session->write_outputs(reason, detail, "serve");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "saltation serve: cannot write the outputs: %s\n", e.what());
+    return kExitFailure;
+  }
+  if (!a.quiet)
+    for (const std::string& report : session->recording_reports())
+      std::fprintf(stderr, "saltation serve: %s\n", report.c_str());
+  switch (reason) {
+    case EndReason::kNumerical:
+      std::fprintf(stderr,
+                   "saltation serve: %s\nsaltation serve: outputs up to the failure are in %s/\n",
+                   detail.c_str(), out.c_str());
+      return kExitNumerical;
+    case EndReason::kError:
+      std::fprintf(stderr, "saltation serve: %s\nsaltation serve: outputs so far are in %s/\n",
+                   detail.c_str(), out.c_str());
+      return kExitFailure;
+    default:
+      std::fprintf(stderr, "saltation serve: ended by %s at t = %.3f s; outputs in %s/\n",
+                   term::signal_name(term::pending_signal()).c_str(), session->now(), out.c_str());
+      return 128 + term::pending_signal();
+  }
+}
+
+}  // namespace
+
+// ---- Registration --------------------------------------------------------------------------
+
+struct ServeCommand::State {
+  ServeArgs args;
+  CLI::App* app = nullptr;
+};
+
+bool ServeCommand::parsed() const {
+  return state && state->app->parsed();
+}
+
+int ServeCommand::run() const {
+  return serve_command(state->args);
+}
+
+ServeCommand add_serve_command(CLI::App& app) {
+  ServeCommand c;
+  c.state = std::make_shared<ServeCommand::State>();
+  ServeArgs& a = c.state->args;
+  CLI::App* serve = app.add_subcommand(
+      "serve",
+      "Live session in a web page (a classroom projector): prints a URL to open; the page shows "
+      "the frames, has the controls and plots the flux live");
+  serve->add_option("scene", a.scene, "Scene file (TOML), e.g. assets/scenes/onset.toml")
+      ->required();
+  serve->add_option("--set", a.sets,
+                    "Override a scene key, e.g. --set wind.shields=0.05 (repeatable)");
+  serve->add_option("--out", a.out, "Output folder (default: out/<scene name>-serve/)");
+  serve->add_option("--port", a.port, "TCP port (default 8080; 0 picks a free one)")
+      ->check(CLI::Range(0, 65535));
+  serve->add_option("--bind", a.bind,
+                    "Address to listen on (default 127.0.0.1, this machine only; 0.0.0.0 lets "
+                    "other machines in)");
+  serve->add_flag("--allow-watchers", a.allow_watchers,
+                  "Let pages without the token watch (controls still need it)");
+  serve->add_option("--size", a.size, "Frame size WIDTHxHEIGHT in pixels (default 1280x384)");
+  serve->add_option("--fps", a.fps, "Frames per wall second to the page (default 25)")
+      ->check(CLI::Range(1.0, 60.0));
+  serve->add_option("--bed-cache", a.bed_cache, "Folder of settled beds to reuse");
+  serve->add_flag("--no-bed-cache", a.no_bed_cache, "Settle the bed anew and keep no copy");
+  serve->add_flag("-q,--quiet", a.quiet, "Print only the URL and errors");
+  c.state->app = serve;
+  return c;
+}
+
+}  // namespace saltation
