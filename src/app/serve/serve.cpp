@@ -3,16 +3,21 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "app/live/interpreter.h"
@@ -29,6 +34,7 @@
 #include "serve/embedded_page.h"
 #ifdef SALTATION_HAVE_RENDER
 #include "render/png_io.h"
+#include "render/renderer.h"
 #endif
 
 namespace saltation {
@@ -72,6 +78,75 @@ std::string speed_words(double rate) {
   return n + "\u00d7 " + (rate < 1 ? "slower" : "faster") + " than real time";
 }
 
+#ifdef SALTATION_HAVE_RENDER
+/// Draws and encodes the page's frames on a thread of its own, with a renderer of its own (a GL
+/// context is per thread), so the simulation's thread only takes the snapshot (a copy of the
+/// grains). One frame at a time: the loop hands over the next only when this one is out.
+class FrameWorker {
+ public:
+  struct Job {
+    Snapshot snapshot;  // with the caption
+    RenderSection view;
+    bool color_locked = true;
+    std::string status;
+  };
+
+  explicit FrameWorker(serve::Server& server) : server_(server), thread_([this] { loop(); }) {}
+  ~FrameWorker() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  FrameWorker(const FrameWorker&) = delete;
+  FrameWorker& operator=(const FrameWorker&) = delete;
+
+  bool busy() const { return busy_.load() || server_.frame_in_flight(); }
+  void submit(Job job) {
+    {
+      std::lock_guard lock(mutex_);
+      job_ = std::move(job);
+      busy_ = true;
+    }
+    wake_.notify_one();
+  }
+
+ private:
+  void loop() {
+    live::RendererSlot renderer;  // made on this thread, at the first frame
+    for (;;) {
+      Job job;
+      {
+        std::unique_lock lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || job_.has_value(); });
+        if (stop_) return;
+        job = std::move(*job_);
+        job_.reset();
+      }
+      try {
+        renderer.lock_color_range(job.color_locked);
+        const std::vector<std::uint8_t>& rgba = renderer.get(job.view).draw(job.snapshot);
+        std::string png = render::encode_png(rgba.data(), job.view.width, job.view.height);
+        server_.publish_frame([png = std::move(png)] { return png; }, std::move(job.status));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "saltation serve: frame not drawn: %s\n", e.what());
+      }
+      busy_ = false;
+    }
+  }
+
+  serve::Server& server_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::optional<Job> job_;
+  bool stop_ = false;
+  std::atomic<bool> busy_{false};
+  std::thread thread_;  // last: started when the rest is ready
+};
+#endif
+
 class ServeLoop {
  public:
   ServeLoop(Session& s, serve::Server& server, double fps) : s_(s), server_(server), fps_(fps) {}
@@ -101,7 +176,7 @@ class ServeLoop {
       idle_until(next);
       update_rate();
       const bool changed = s_.now() != drawn_t_ || view_changed_;
-      if (changed && server_.viewers() > 0 && !server_.frame_in_flight()) {
+      if (changed && server_.viewers() > 0 && !frame_busy()) {
         send_frame();
       } else {
         server_.publish_status(status().dump());
@@ -110,6 +185,14 @@ class ServeLoop {
   }
 
  private:
+  bool frame_busy() const {
+#ifdef SALTATION_HAVE_RENDER
+    return frames_.busy();
+#else
+    return true;
+#endif
+  }
+
   void idle_until(Clock::time_point until) {
     // Paused, or ahead of the asked speed: wait for the next frame or a control.
     while (Clock::now() < until && !term::pending_signal()) {
@@ -126,15 +209,13 @@ class ServeLoop {
 
   void send_frame() {
 #ifdef SALTATION_HAVE_RENDER
-    const Snapshot snap = s_.snapshot();
-    std::vector<std::uint8_t> rgba = s_.draw_full(snap);
-    const int w = s_.view().width, h = s_.view().height;
+    FrameWorker::Job job{s_.snapshot(), s_.view(), s_.color_locked(), ""};
+    job.snapshot.caption = s_.caption();
     drawn_t_ = s_.now();
     view_changed_ = false;
     ++frame_;
-    server_.publish_frame(
-        [rgba = std::move(rgba), w, h] { return render::encode_png(rgba.data(), w, h); },
-        status().dump());
+    job.status = status().dump();
+    frames_.submit(std::move(job));
 #endif
   }
 
@@ -274,6 +355,9 @@ class ServeLoop {
   Session& s_;
   serve::Server& server_;
   double fps_;
+#ifdef SALTATION_HAVE_RENDER
+  FrameWorker frames_{server_};
+#endif
   bool paused_ = false, view_changed_ = true;
   double speed_ = 0;  // simulated seconds per wall second; 0 = as fast as it goes
   long frame_ = 0;

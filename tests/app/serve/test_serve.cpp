@@ -183,7 +183,7 @@ TEST(Serve, BadControlsAreAnsweredWhileAnotherViewerKeepsReceivingFrames) {
   EXPECT_GT(other->frames_seen(), before);
   EXPECT_FALSE(other->closed());
   // An oversized message closes its sender (1009), nobody else.
-  ASSERT_TRUE(bad->send(std::string(100000, 'x')));
+  bad->send(std::string(100000, 'x'));  // the server may close before all of it is written
   EXPECT_FALSE(bad->read_json([](const json&) { return false; }, 5));
   EXPECT_TRUE(bad->closed());
   EXPECT_TRUE(other->read_json([](const json& j) { return is_status(j); }));
