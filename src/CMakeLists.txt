@@ -50,7 +50,20 @@ add_custom_command(
   DEPENDS ${SERVE_PAGE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/render/embed.cmake
   COMMENT "Embedding the page of saltation serve"
   VERBATIM)
-target_sources(saltation_app PRIVATE ${SERVE_PAGE_HEADER})
+# The lessons the page can play (assets/lessons/), compiled in too.
+set(SERVE_LESSON_FILES ${PROJECT_SOURCE_DIR}/assets/lessons/onset.txt
+                       ${PROJECT_SOURCE_DIR}/assets/lessons/hysteresis.txt
+                       ${PROJECT_SOURCE_DIR}/assets/lessons/effects.txt)
+set(SERVE_LESSON_HEADER ${SALTATION_GENERATED}/serve/embedded_lessons.h)
+list(JOIN SERVE_LESSON_FILES "|" serve_lesson_list)
+add_custom_command(
+  OUTPUT ${SERVE_LESSON_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${SERVE_LESSON_HEADER} -DFILES=${serve_lesson_list}
+          -DNAMESPACE=saltation::serve::lessons -P ${CMAKE_CURRENT_SOURCE_DIR}/render/embed.cmake
+  DEPENDS ${SERVE_LESSON_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/render/embed.cmake
+  COMMENT "Embedding the lessons of saltation serve"
+  VERBATIM)
+target_sources(saltation_app PRIVATE ${SERVE_PAGE_HEADER} ${SERVE_LESSON_HEADER})
 target_include_directories(saltation_app PRIVATE ${SALTATION_GENERATED})
 
 add_executable(saltation app/cli/main.cpp)

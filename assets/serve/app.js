@@ -120,6 +120,10 @@
     $("pause").classList.toggle("on", s.paused);
     $("record").textContent = s.recording ? "Stop recording" : "Record";
     $("record").classList.toggle("on", s.recording);
+    $("lesson-status").textContent = s.lesson
+      ? "playing " + s.lesson.name + ", line " + s.lesson.line + " (" + s.lesson.next + " of " +
+        s.lesson.commands + " commands)"
+      : "";
     const h = state.history;
     if (h.length && s.t < h[h.length - 1][0]) h.length = 0;
     if (!h.length || s.t > h[h.length - 1][0]) h.push([s.t, s.q, s.airborne]);
@@ -141,6 +145,7 @@
     g.textAlign = "center";
     g.fillText(xlabel, L + (W - L - R) / 2, H - 4);
     g.fillText(fmt(x0, x1 - x0 < 1 ? 2 : 1), L, H - B + 14);
+    g.textAlign = "right";
     g.fillText(fmt(x1, x1 - x0 < 1 ? 2 : 1), W - R, H - B + 14);
     g.textAlign = "right";
     const yl = (v) => (logy ? v.toPrecision(2) : (Math.abs(y1 - y0) < 1 ? fmt(v, 3) : fmt(v, 0)));
@@ -232,6 +237,8 @@
   $("pan-left").addEventListener("click", () => send({ cmd: "pan", dx: -1 }));
   $("pan-right").addEventListener("click", () => send({ cmd: "pan", dx: 1 }));
   $("record").addEventListener("click", () => send({ cmd: "record", on: !(state.status && state.status.recording) }));
+  $("lesson-play").addEventListener("click", () => send({ cmd: "lesson", name: $("lesson").value }));
+  $("lesson-stop").addEventListener("click", () => send({ cmd: "lesson_stop" }));
   $("caption").addEventListener("change", (e) => send({ cmd: "caption", text: e.target.value }));
   $("snapshot").addEventListener("click", () => {
     send({ cmd: "snapshot" });  // the session's copy, in its output folder

@@ -124,6 +124,14 @@ Control parse(const json& j) {
     if (name == "run" || name == "quit" || name == "snapshot")
       throw std::runtime_error("line: '" + name +
                                "' is not a control (set, perturb, record, caption, print)");
+  } else if (cmd == "lesson") {
+    // One of the lessons compiled in (the session says which exist).
+    c.name = text(j, "name", cmd);
+    if (c.name.empty() || c.name.size() > 40 ||
+        c.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+      throw std::runtime_error("lesson: \"name\" is a lesson's name, e.g. onset");
+  } else if (cmd == "lesson_stop") {
+    // no arguments
   } else {
     throw std::runtime_error("unknown control '" + cmd + "' (" + kControlNames + ")");
   }

@@ -17,7 +17,8 @@ namespace saltation::serve {
 /// The commands, as the page and the README list them.
 inline constexpr const char* kControlNames =
     "theta, perturb, lift, feedback, perturbation, pause, resume, step, speed, color_by, "
-    "overlays, color_lock, zoom, view_reset, pan, record, snapshot, caption, line";
+    "overlays, color_lock, zoom, view_reset, pan, record, snapshot, caption, line, lesson, "
+    "lesson_stop";
 
 /// The largest simulation speed a control may ask (simulated seconds per wall second).
 constexpr double kMaxSpeed = 1000;
@@ -28,6 +29,7 @@ struct Control {
   double value = 0;                   // speed, zoom factor; pan dx
   double value2 = 0;                  // pan dy
   std::optional<bool> on;             // toggles: absent = flip
+  std::string name;                   // lesson
 };
 
 /// Parses and checks one control message; nullopt and `error` set when it is not one (malformed

@@ -31,6 +31,7 @@
 #include "core/text.h"
 #include "core/wind.h"
 #include "core/world.h"
+#include "serve/embedded_lessons.h"
 #include "serve/embedded_page.h"
 #ifdef SALTATION_HAVE_RENDER
 #include "render/png_io.h"
@@ -67,6 +68,15 @@ std::map<std::string, serve::StaticFile> page_files() {
   return {{"index.html", {"text/html; charset=utf-8", serve::page::index_html}},
           {"app.js", {"text/javascript; charset=utf-8", serve::page::app_js}},
           {"style.css", {"text/css; charset=utf-8", serve::page::style_css}}};
+}
+
+/// The lessons the page can play: assets/lessons/, compiled in.
+const std::map<std::string, std::string_view>& lesson_texts() {
+  static const std::map<std::string, std::string_view> lessons = {
+      {"onset", serve::lessons::onset_txt},
+      {"hysteresis", serve::lessons::hysteresis_txt},
+      {"effects", serve::lessons::effects_txt}};
+  return lessons;
 }
 
 /// "20× slower than real time", from simulated seconds per wall second.
@@ -149,7 +159,8 @@ class FrameWorker {
 
 class ServeLoop {
  public:
-  ServeLoop(Session& s, serve::Server& server, double fps) : s_(s), server_(server), fps_(fps) {}
+  ServeLoop(Session& s, const Scene& scene, serve::Server& server, double fps)
+      : s_(s), scene_(scene), server_(server), fps_(fps) {}
 
   /// Runs until a signal.
   EndReason run() {
@@ -164,6 +175,7 @@ class ServeLoop {
       const auto now = Clock::now();
       if (next < now) next = now;  // behind: no catching up
       if (!paused_) {
+        step_lesson();
         double target = std::numeric_limits<double>::infinity();
         if (speed_ > 0) {
           target =
@@ -171,7 +183,8 @@ class ServeLoop {
           // Too far behind the asked speed (the machine cannot): no sprint to catch up later.
           if (target - s_.now() > speed_ * 0.5) anchor_ = {now, s_.now()}, target = s_.now();
         }
-        s_.advance(target, next);
+        if (run_until_ && *run_until_ < target) target = *run_until_;
+        if (s_.advance(target, next) && run_until_ && target == *run_until_) run_until_.reset();
       }
       idle_until(next);
       update_rate();
@@ -185,6 +198,46 @@ class ServeLoop {
   }
 
  private:
+  /// Carries out the lesson's commands up to its next `run` (whose end the loop advances to).
+  void step_lesson() {
+    while (!run_until_ && next_command_ < lesson_.size()) {
+      const ScriptCommand& c = lesson_[next_command_++];
+      lesson_line_ = c.line;
+      if (c.name == "run") {
+        run_until_ = s_.now() + live::run_seconds(c);
+      } else if (c.name == "print") {
+        s_.message(s_.print_line());
+      } else if (!live::execute(s_, c)) {
+        next_command_ = lesson_.size();  // quit: the lesson ends, the session carries on
+      }
+    }
+    if (!lesson_.empty() && !run_until_ && next_command_ >= lesson_.size()) {
+      s_.log("lesson " + lesson_name_ + " ended");
+      s_.message("lesson " + lesson_name_ + " ended: the controls are yours");
+      lesson_.clear();
+      lesson_name_.clear();
+    }
+  }
+
+  void start_lesson(const std::string& name) {
+    const auto it = lesson_texts().find(name);
+    if (it == lesson_texts().end()) {
+      std::string names;
+      for (const auto& [n, text] : lesson_texts()) names += (names.empty() ? "" : ", ") + n;
+      throw std::runtime_error("no lesson '" + name + "' (" + names + ")");
+    }
+    const std::string source = "assets/lessons/" + name + ".txt";
+    std::vector<ScriptCommand> commands = parse_script(std::string(it->second), source);
+    check_script(commands, scene_, source, true);
+    lesson_ = std::move(commands);
+    lesson_name_ = name;
+    next_command_ = 0;
+    run_until_.reset();
+    s_.log("lesson " + name);
+    s_.message("lesson " + name + " started");
+    set_paused(false);
+  }
+
   bool frame_busy() const {
 #ifdef SALTATION_HAVE_RENDER
     return frames_.busy();
@@ -274,6 +327,16 @@ class ServeLoop {
         s_.reset_view();
       } else if (cmd == "pan") {
         s_.pan(c->value, c->value2, aspect());
+      } else if (cmd == "lesson") {
+        start_lesson(c->name);
+      } else if (cmd == "lesson_stop") {
+        if (!lesson_.empty()) {
+          s_.log("lesson " + lesson_name_ + " stopped");
+          s_.message("lesson " + lesson_name_ + " stopped");
+        }
+        lesson_.clear();
+        lesson_name_.clear();
+        run_until_.reset();
       } else if (cmd == "snapshot") {
         answer["snapshot"] = s_.write_snapshot("");
       } else if (c->line && c->line->name == "print") {
@@ -300,6 +363,12 @@ class ServeLoop {
       steps_per_s_ = (steps - steps_mark_) / wall;
       steps_mark_ = steps;
     }
+  }
+
+  static json lesson_names() {
+    json names = json::array();
+    for (const auto& [n, text] : lesson_texts()) names.push_back(n);
+    return names;
   }
 
   json status() const {
@@ -347,12 +416,19 @@ class ServeLoop {
             {"message", s_.current_message()},
             {"caption", s_.caption()},
             {"viewers", server_.viewers()},
+            {"lesson", lesson_.empty() ? json(nullptr)
+                                       : json{{"name", lesson_name_},
+                                              {"line", lesson_line_},
+                                              {"commands", lesson_.size()},
+                                              {"next", next_command_}}},
+            {"lessons", lesson_names()},
             {"width", s_.view().width},
             {"height", s_.view().height},
             {"profile", profile}};
   }
 
   Session& s_;
+  const Scene& scene_;
   serve::Server& server_;
   double fps_;
 #ifdef SALTATION_HAVE_RENDER
@@ -364,6 +440,11 @@ class ServeLoop {
   double drawn_t_ = -1;
   std::pair<Clock::time_point, double> rate_mark_, anchor_;
   double rate_ = -1, steps_per_s_ = 0, steps_mark_ = 0;
+  std::vector<ScriptCommand> lesson_;  // the lesson playing (empty: none)
+  std::string lesson_name_;
+  std::size_t next_command_ = 0;
+  int lesson_line_ = 0;
+  std::optional<double> run_until_;  // the end of the lesson's `run` under way
 };
 
 int serve_command(const ServeArgs& a) {
@@ -449,7 +530,7 @@ int serve_command(const ServeArgs& a) {
   EndReason reason = EndReason::kSignal;
   std::string detail;
   try {
-    ServeLoop loop(*session, *server, a.fps);
+    ServeLoop loop(*session, scene, *server, a.fps);
     reason = loop.run();
   } catch (const NumericalError& e) {
     reason = EndReason::kNumerical;

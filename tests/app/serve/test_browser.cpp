@@ -144,6 +144,25 @@ TEST(Browser, TwoPagesSeeTheSameSession) {
   EXPECT_EQ(projector.eval("saltation.status.viewers"), 2);
 }
 
+TEST(Browser, TheLessonButtonPlaysALessonWithItsCaptions) {
+  ServeProcess p("browser-lesson");
+  ASSERT_TRUE(p.started()) << p.log();
+  cdp::Chromium browser("lesson");
+  NEED_CHROMIUM(browser);
+  cdp::Page page;
+  open_page(page, browser, p);
+  ASSERT_EQ(page.eval("document.getElementById('lesson').value = 'hysteresis', true"), true);
+  click(page, "lesson-play");
+  EXPECT_TRUE(
+      page.wait_for("saltation.status.lesson && saltation.status.lesson.name == "
+                    "'hysteresis' && saltation.status.caption.includes('0.05')",
+                    20));
+  EXPECT_TRUE(page.wait_for(
+      "document.getElementById('lesson-status').textContent.includes('playing hysteresis')"));
+  click(page, "lesson-stop");
+  EXPECT_TRUE(page.wait_for("saltation.status.lesson === null", 20));
+}
+
 TEST(Browser, TheCanvasShowsTheRenderersFrame) {
   ServeProcess p("browser-pixels", {}, "480x144");
   ASSERT_TRUE(p.started()) << p.log();

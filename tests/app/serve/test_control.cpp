@@ -83,5 +83,12 @@ TEST(Control, ALineIsOneLessonCommandButNotRunOrQuit) {
             std::string::npos);
 }
 
+TEST(Control, ALessonIsNamedPlainly) {
+  EXPECT_EQ(parsed(R"({"cmd":"lesson","name":"onset"})").name, "onset");
+  EXPECT_FALSE(error_of(R"({"cmd":"lesson","name":"../../etc/passwd"})").empty());
+  EXPECT_FALSE(error_of(R"({"cmd":"lesson"})").empty());
+  EXPECT_EQ(parsed(R"({"cmd":"lesson_stop"})").cmd, "lesson_stop");
+}
+
 }  // namespace
 }  // namespace saltation::serve

@@ -247,6 +247,46 @@ TEST(Serve, SigtermWritesTheOutputsAsLiveDoes) {
   EXPECT_TRUE(perturbed);
 }
 
+TEST(Serve, ALessonPlaysWithItsCaptionsAndCanBeStopped) {
+  ServeProcess p("lesson");
+  ASSERT_TRUE(p.started()) << p.log();
+  auto c = viewer(p);
+  ASSERT_TRUE(c->send(R"({"cmd":"lesson","name":"nonesuch"})"));
+  const auto e = c->read_json([](const json& j) { return j.contains("error"); });
+  ASSERT_TRUE(e);
+  EXPECT_NE(
+      (*e)["error"].get<std::string>().find("no lesson 'nonesuch' (effects, hysteresis, onset)"),
+      std::string::npos)
+      << e->dump();
+  ASSERT_TRUE(c->send(R"({"cmd":"lesson","name":"onset"})"));
+  const auto s = c->read_json([](const json& j) {
+    return is_status(j) && !j["lesson"].is_null() &&
+           j["caption"].get<std::string>().find("theta = 0.003") != std::string::npos;
+  });
+  ASSERT_TRUE(s);
+  EXPECT_EQ((*s)["lesson"]["name"], "onset");
+  EXPECT_DOUBLE_EQ((*s)["theta"].get<double>(), 0.003);
+  EXPECT_EQ((*s)["lessons"], json::array({"effects", "hysteresis", "onset"}));
+  ASSERT_TRUE(c->send(R"({"cmd":"lesson_stop"})"));
+  EXPECT_TRUE(c->read_json([](const json& j) { return is_status(j) && j["lesson"].is_null(); }));
+}
+
+TEST(Serve, RecordAndSnapshotWriteIntoTheOutputFolder) {
+  ServeProcess p("record");
+  ASSERT_TRUE(p.started()) << p.log();
+  auto c = viewer(p);
+  ASSERT_TRUE(c->send(R"({"cmd":"snapshot"})"));
+  const auto snap = c->read_json([](const json& j) { return j.contains("snapshot"); });
+  ASSERT_TRUE(snap);
+  EXPECT_TRUE(fs::exists((*snap)["snapshot"].get<std::string>()));
+  ASSERT_TRUE(c->send(R"({"cmd":"record","on":true})"));
+  ASSERT_TRUE(c->read_json([](const json& j) { return is_status(j) && j["frames_recorded"] > 3; }));
+  ASSERT_TRUE(c->send(R"({"cmd":"record","on":false})"));
+  ASSERT_TRUE(c->read_json([](const json& j) { return is_status(j) && j["recording"] == false; }));
+  EXPECT_TRUE(fs::exists(p.out() / "recording_1" / "frames" / "manifest.json"));
+  EXPECT_TRUE(fs::exists(p.out() / "recording_1" / "frames" / "frame_000000.png"));
+}
+
 TEST(Serve, APortInUseOrABadSizeIsBadInput) {
   ServeProcess p("port");
   ASSERT_TRUE(p.started()) << p.log();
