@@ -34,7 +34,10 @@
   }
   state.send = send;
 
+  let errorUntil = 0;  // an error stays on the message line for 5 s, over the session's messages
   function say(text, error) {
+    if (!error && performance.now() < errorUntil) return;
+    if (error) errorUntil = performance.now() + 5000;
     const m = $("message");
     m.textContent = text || "";
     m.style.color = error ? "#b00020" : "";
