@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <regex>
 #include <string>
@@ -15,6 +16,7 @@
 #include "app/cli_harness.h"
 #include "app/serve/net_client.h"
 #include "app/serve/serve_process.h"
+#include "render/png_io.h"
 
 namespace {
 
@@ -285,6 +287,42 @@ TEST(Serve, RecordAndSnapshotWriteIntoTheOutputFolder) {
   ASSERT_TRUE(c->read_json([](const json& j) { return is_status(j) && j["recording"] == false; }));
   EXPECT_TRUE(fs::exists(p.out() / "recording_1" / "frames" / "manifest.json"));
   EXPECT_TRUE(fs::exists(p.out() / "recording_1" / "frames" / "frame_000000.png"));
+}
+
+TEST(Serve, TheFrameSentIsTheRenderersFrameOfThatState) {
+  // Paused, the page's last frame and a snapshot of the session (drawn by the session's own
+  // renderer, as `run` would draw it) are the same pixels. Browser.TheCanvasShowsTheRenderersFrame
+  // checks that the page's canvas holds exactly the frame sent.
+  ServeProcess p("pixels", {}, "480x144");
+  ASSERT_TRUE(p.started()) << p.log();
+  auto c = viewer(p);
+  ASSERT_TRUE(c->read_json([](const json& j) { return is_status(j) && j["frame"] > 3; }));
+  ASSERT_TRUE(c->send(R"({"cmd":"pause","on":true})"));
+  ASSERT_TRUE(c->read_json([](const json& j) { return is_status(j) && j["paused"] == true; }));
+  std::string last;
+  // The newest frame: until none has come for a second (statuses still come, paused).
+  auto since = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - since < std::chrono::seconds(1)) {
+    auto m = c->read(1);
+    if (!m) break;
+    if (m->binary) {
+      last = m->data;
+      since = std::chrono::steady_clock::now();
+    }
+  }
+  ASSERT_FALSE(last.empty());
+  ASSERT_TRUE(c->send(R"({"cmd":"snapshot"})"));
+  const auto snap = c->read_json([](const json& j) { return j.contains("snapshot"); });
+  ASSERT_TRUE(snap);
+  const fs::path sent = p.out() / "sent.png";
+  std::ofstream(sent, std::ios::binary) << last;
+  const auto a = saltation::render::read_png(sent.string());
+  const auto b = saltation::render::read_png((*snap)["snapshot"].get<std::string>());
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) differ += a.rgba[i] != b.rgba[i];
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST(Serve, APortInUseOrABadSizeIsBadInput) {
