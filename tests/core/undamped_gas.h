@@ -15,11 +15,12 @@ namespace saltation::testing {
 
 /// The scene: its [run] table is `run_keys` (e.g. "gravity = 0\n").
 inline Scene undamped_gas_scene(const std::string& run_keys) {
-  return parse_scene("[run]\n" + run_keys +
-                         "[domain]\nwidth = 40\nheight = 40\n"
-                         "[grains]\ncount = 0\nd_sigma = 0\nfloor = \"flat\"\n[trigger]\ncount = 0\n"
-                         "[contact]\nrestitution = 1\nwall_restitution = 1\n",
-                     "undamped_gas.toml");
+  return parse_scene(
+      "[run]\n" + run_keys +
+          "[domain]\nwidth = 40\nheight = 40\n"
+          "[grains]\ncount = 0\nd_sigma = 0\nfloor = \"flat\"\n[trigger]\ncount = 0\n"
+          "[contact]\nrestitution = 1\nwall_restitution = 1\n",
+      "undamped_gas.toml");
 }
 
 /// columns x rows grains at the centres of cells of pitch_x x pitch_y grain diameters, speeds
@@ -33,8 +34,8 @@ inline Grains undamped_gas(const Model& model, int columns, int rows, double pit
   for (int i = 0; i < columns; ++i) {
     for (int j = 0; j < rows; ++j) {
       const double a = angle(rng), s = speed(rng);
-      grains.add((i + 0.5) * pitch_x * d, (j + 0.5) * pitch_y * d, s * std::cos(a),
-                 s * std::sin(a), d, model.rho_s, false);
+      grains.add((i + 0.5) * pitch_x * d, (j + 0.5) * pitch_y * d, s * std::cos(a), s * std::sin(a),
+                 d, model.rho_s, false);
     }
   }
   return grains;
