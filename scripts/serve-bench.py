@@ -13,6 +13,7 @@ import base64
 import json
 import os
 import re
+import shutil
 import signal
 import socket
 import struct
@@ -128,6 +129,8 @@ def main():
     finally:
         p.send_signal(signal.SIGTERM)
         p.wait()
+        log.close()
+        shutil.rmtree(out, ignore_errors=True)
 
 
 if __name__ == "__main__":

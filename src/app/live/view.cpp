@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 
 #include "app/live/interpreter.h"
@@ -50,19 +49,12 @@ std::vector<std::uint8_t> downsample(const std::vector<std::uint8_t>& rgba, int 
 }
 
 std::vector<std::uint8_t> png_bytes(const std::vector<std::uint8_t>& rgba, int width, int height) {
-  char name[] = "/tmp/saltation-live-XXXXXX";
-  const int fd = ::mkstemp(name);
-  if (fd < 0) return {};
-  ::close(fd);
-  std::vector<std::uint8_t> bytes;
   try {
-    render::write_png(name, rgba, width, height);
-    std::ifstream in(name, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    const std::string png = render::encode_png(rgba.data(), width, height);
+    return {png.begin(), png.end()};
   } catch (const std::exception&) {
+    return {};  // no image this frame; the view goes on
   }
-  ::unlink(name);
-  return bytes;
 }
 #endif
 
