@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "app/live/interpreter.h"
+#include "app/live/rate_meter.h"
 #include "core/text.h"
 #include "core/world.h"
 #ifdef SALTATION_HAVE_RENDER
@@ -120,7 +121,7 @@ class LiveView {
     const auto period =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / redraw_));
     auto next_draw = Clock::now();
-    rate_mark_ = {Clock::now(), s_.now()};
+    rate_.restart(s_.now(), s_.world().steps());
     EndReason reason = EndReason::kQuit;
     for (;;) {
       if (const int sig = term::pending_signal()) {
@@ -227,7 +228,7 @@ class LiveView {
       paused_ = !paused_;
       s_.log(paused_ ? "pause" : "resume");
       s_.message(paused_ ? "paused (space resumes, n steps one frame)" : "running");
-      rate_mark_ = {Clock::now(), s_.now()};
+      rate_.restart(s_.now(), s_.world().steps());
     } else if (c == 'n') {
       if (!paused_) {
         paused_ = true;
@@ -284,13 +285,7 @@ class LiveView {
   }
 
   void update_rate() {
-    const auto now = Clock::now();
-    const double wall = std::chrono::duration<double>(now - rate_mark_.first).count();
-    if (paused_) return;
-    if (wall >= 1.0 || (rate_ < 0 && wall > 0.25)) {
-      rate_ = (s_.now() - rate_mark_.second) / wall;
-      rate_mark_ = {now, s_.now()};
-    }
+    if (!paused_) rate_.update(s_.now(), s_.world().steps());
   }
 
   std::string status_line() const {
@@ -301,7 +296,8 @@ class LiveView {
     if (paused_)
       line += "PAUSED";
     else
-      line += rate_ >= 0 ? format("%.3g", rate_) + " sim-s/s" : std::string("- sim-s/s");
+      line +=
+          rate_.rate() >= 0 ? format("%.3g", rate_.rate()) + " sim-s/s" : std::string("- sim-s/s");
     line += s_.color_locked() ? "  range locked" : "  range per frame";
     if (s_.recording())
       line += "  REC #" + std::to_string(s_.recording_number()) + " " +
@@ -393,8 +389,7 @@ class LiveView {
   term::KeyDecoder decoder_;
   Clock::time_point last_input_{};
   bool quit_ = false, paused_ = false, help_ = false, hangup_ = false;
-  std::pair<Clock::time_point, double> rate_mark_;
-  double rate_ = -1;
+  RateMeter rate_;
 };
 
 }  // namespace

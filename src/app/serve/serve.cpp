@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "app/live/interpreter.h"
+#include "app/live/rate_meter.h"
 #include "app/live/session.h"
 #include "app/live/terminal.h"
 #include "app/serve/control.h"
@@ -167,7 +168,7 @@ class ServeLoop {
     const auto period =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / fps_));
     auto next = Clock::now();
-    rate_mark_ = {Clock::now(), s_.now()};
+    rate_.restart(s_.now(), s_.world().steps());
     for (;;) {
       if (const int sig = term::pending_signal()) return live::end_by_signal(sig);
       for (const serve::Incoming& in : server_.take()) apply(in);
@@ -277,7 +278,8 @@ class ServeLoop {
     paused_ = on;
     s_.log(paused_ ? "pause" : "resume");
     s_.message(paused_ ? "paused (step: one frame interval)" : "running");
-    rate_mark_ = anchor_ = {Clock::now(), s_.now()};
+    anchor_ = {Clock::now(), s_.now()};
+    rate_.restart(s_.now(), s_.world().steps());
   }
 
   double aspect() const {
@@ -353,16 +355,7 @@ class ServeLoop {
   }
 
   void update_rate() {
-    const auto now = Clock::now();
-    const double wall = std::chrono::duration<double>(now - rate_mark_.first).count();
-    if (paused_) return;
-    if (wall >= 1.0 || (rate_ < 0 && wall > 0.25)) {
-      rate_ = (s_.now() - rate_mark_.second) / wall;
-      rate_mark_ = {now, s_.now()};
-      const auto steps = static_cast<double>(s_.world().steps());
-      steps_per_s_ = (steps - steps_mark_) / wall;
-      steps_mark_ = steps;
-    }
+    if (!paused_) rate_.update(s_.now(), s_.world().steps());
   }
 
   static json lesson_names() {
@@ -386,19 +379,19 @@ class ServeLoop {
       }
     }
     std::string words = paused_ ? "paused at t = " + format("%.3f", s_.now()) + " s"
-                                : speed_words(rate_ < 0 ? 0 : rate_);
+                                : speed_words(rate_.rate() < 0 ? 0 : rate_.rate());
     if (!paused_ && speed_ > 0) words += " (speed limit " + format("%.3g", speed_) + ")";
     return {{"frame", frame_},
             {"t", s_.now()},
             {"steps", w.steps()},
-            {"steps_per_s", steps_per_s_},
+            {"steps_per_s", rate_.steps_per_second()},
             {"theta", w.theta()},
             {"u_star", w.u_star()},
             {"q", s_.q_tilde()},
             {"airborne", w.airborne()},
             {"paused", paused_},
             {"speed", speed_},
-            {"rate", rate_},
+            {"rate", rate_.rate()},
             {"status", words},
             {"effects",
              {{"lift", e.lift > 0},
@@ -438,8 +431,8 @@ class ServeLoop {
   double speed_ = 0;  // simulated seconds per wall second; 0 = as fast as it goes
   long frame_ = 0;
   double drawn_t_ = -1;
-  std::pair<Clock::time_point, double> rate_mark_, anchor_;
-  double rate_ = -1, steps_per_s_ = 0, steps_mark_ = 0;
+  std::pair<Clock::time_point, double> anchor_;
+  live::RateMeter rate_;
   std::vector<ScriptCommand> lesson_;  // the lesson playing (empty: none)
   std::string lesson_name_;
   std::size_t next_command_ = 0;
