@@ -1,9 +1,9 @@
 // The live status line's speed: simulated seconds and steps per wall second over a window.
-#include "app/live/rate_meter.h"
-
 #include <gtest/gtest.h>
 
 #include <thread>
+
+#include "app/live/rate_meter.h"
 
 using saltation::live::RateMeter;
 
