@@ -9,6 +9,7 @@
 // clang-format off
 #include <boost/asio.hpp>
 // clang-format on
+#include <algorithm>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
@@ -154,7 +155,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void accept(http::request<http::string_body> request) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-    ws_.read_message_max(s_.options.max_message);
+    ws_.read_message_max(std::max(s_.options.max_read, s_.options.max_message));
     ws_.async_accept(request, beast::bind_front_handler(&WsSession::on_accept, shared_from_this()));
   }
 
@@ -200,7 +201,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
           [self = shared_from_this()](beast::error_code) {});
       return;
     }
-    if (!text) {
+    if (message.size() > s_.options.max_message) {
+      send_reply(error_json("the control is " + std::to_string(message.size()) +
+                            " bytes, more than " + std::to_string(s_.options.max_message)));
+    } else if (!text) {
       send_reply(error_json("controls are text messages (JSON)"));
     } else if (std::string error = s_.validate(message); !error.empty()) {
       send_reply(error_json(error));

@@ -35,6 +35,9 @@ struct ServerOptions {
   bool allow_watchers = false;
   std::size_t max_connections = 64;    // open HTTP and WebSocket connections together
   std::size_t max_message = 8 * 1024;  // bytes of a control (WebSocket message or HTTP body)
+  // A longer WebSocket message is read and answered with an error (a browser then hears why);
+  // past this one the reading stops and the socket closes (1009).
+  std::size_t max_read = 1024 * 1024;
 };
 
 /// A control from a token holder, checked by the validator; viewer 0 is an HTTP request.

@@ -1,8 +1,9 @@
 // The page of `saltation serve` in a real browser: Debian's headless Chromium, driven through its
 // DevTools protocol (cdp_client.h). The page loads from the binary and shows frames; its θ slider,
 // perturb and pause buttons act on the session; two pages see the same session; what the canvas
-// shows is the frame the renderer made. Skipped only when no Chromium is installed (CI installs
-// it: scripts/install-deps.sh).
+// shows is the frame the renderer made. The other controls: test_browser_controls.cpp; hostile
+// input while a page watches: test_browser_hostile.cpp. Skipped only when no Chromium is
+// installed (CI installs it: scripts/install-deps.sh).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -11,35 +12,14 @@
 #include <string>
 #include <thread>
 
-#include "app/serve/cdp_client.h"
-#include "app/serve/serve_process.h"
+#include "app/serve/browser_page.h"
 
 namespace {
 
 namespace cdp = saltation::testing::cdp;
 using saltation::testing::serve::ServeProcess;
 using json = nlohmann::json;
-
-#define NEED_CHROMIUM(browser)                                              \
-  if (!(browser).installed())                                               \
-    GTEST_SKIP() << "chromium is not installed (apt-get install chromium)"; \
-  ASSERT_TRUE((browser).running()) << (browser).log()
-
-/// A page of the browser showing the served page, frames arriving.
-void open_page(cdp::Page& page, const cdp::Chromium& browser, const ServeProcess& p) {
-  ASSERT_TRUE(page.open(browser)) << browser.log();
-  ASSERT_TRUE(page.call("Runtime.enable"));
-  ASSERT_TRUE(page.navigate(p.url()));
-  ASSERT_TRUE(page.wait_for("window.saltation && saltation.frames > 2", 60))
-      << page.last_error() << "\n"
-      << page.eval("document.body.innerText").dump();
-}
-
-/// Clicks a button of the page by its id.
-void click(cdp::Page& page, const std::string& id) {
-  ASSERT_EQ(page.eval("document.getElementById('" + id + "').click(), true"), true)
-      << page.last_error();
-}
+using namespace saltation::testing::browser;
 
 TEST(Browser, PageLoadsAndFramesArrive) {
   ServeProcess p("browser-load", {}, "640x192");

@@ -184,8 +184,13 @@ TEST(Serve, BadControlsAreAnsweredWhileAnotherViewerKeepsReceivingFrames) {
   ASSERT_TRUE(other->read_json([](const json&) { return false; }, 1.5) == std::nullopt);
   EXPECT_GT(other->frames_seen(), before);
   EXPECT_FALSE(other->closed());
-  // An oversized message closes its sender (1009), nobody else.
-  bad->send(std::string(100000, 'x'));  // the server may close before all of it is written
+  // An oversized message is answered; one past what the server reads closes its sender (1009),
+  // nobody else.
+  ASSERT_TRUE(bad->send(std::string(100000, 'x')));
+  const auto big = bad->read_json([](const json& j) { return j.contains("error"); });
+  ASSERT_TRUE(big);
+  EXPECT_EQ((*big)["error"], "the control is 100000 bytes, more than 8192");
+  bad->send(std::string(2 << 20, 'x'));  // the server may close before all of it is written
   EXPECT_FALSE(bad->read_json([](const json&) { return false; }, 5));
   EXPECT_TRUE(bad->closed());
   EXPECT_TRUE(other->read_json([](const json& j) { return is_status(j); }));

@@ -26,6 +26,7 @@ class ServerTest : public ::testing::Test {
     o.allow_watchers = watchers;
     o.max_connections = max_connections;
     o.max_message = 1024;
+    o.max_read = 4096;
     server = std::make_unique<Server>(
         o,
         std::map<std::string, StaticFile>{{"index.html", {"text/html", "<p>page</p>"}},
@@ -138,7 +139,12 @@ TEST_F(ServerTest, BadControlsAreAnsweredAndGoodOnesQueued) {
   ASSERT_EQ(in.size(), 1u);
   server->reply(in[0].viewer, "{\"ok\":\"step\"}");
   EXPECT_TRUE(c.read_json([](const auto& j) { return j.contains("ok"); }));
-  // Too big: closed (1009, message too big), the server carries on.
+  // Longer than a control: read, and answered with the sizes.
+  ASSERT_TRUE(c.send(std::string(2000, ' ')));
+  const auto long_one = c.read_json([](const auto& j) { return j.contains("error"); });
+  ASSERT_TRUE(long_one);
+  EXPECT_EQ((*long_one)["error"], "the control is 2000 bytes, more than 1024");
+  // Past what the server reads: closed (1009, message too big), the server carries on.
   c.send(std::string(5000, ' '));  // the server may close before all of it is written
   EXPECT_FALSE(c.read_json([](const auto&) { return false; }, 5));
   EXPECT_TRUE(c.closed());
