@@ -2,11 +2,15 @@
 """What a viewer of `saltation serve` costs: the simulation's steps per second with no viewer and
 with one that reads every frame, and the frames per second that viewer gets.
 
-  scripts/serve-bench.py BUILD/saltation [SCENE] [--size 1280x384] [--seconds 20] [--fps 25]
+  scripts/serve-bench.py BUILD/saltation [SCENE] [--size 1280x384] [--seconds 10] [--fps 25]
+                         [--cycles 3]
 
 The viewer is a minimal WebSocket client (standard library only) that reads and counts frames as
 fast as they come; a browser would also decode and draw them. Without a viewer the rate comes from
-two brief looks at the status (one status message each), `seconds` apart.
+two brief looks at the status (one status message each), `seconds` apart. The two alternate,
+`cycles` times (no viewer, viewer, no viewer, ...): the run's own rate drifts as its grains settle
+or take off, and each watched interval is compared with the unwatched ones on either side of it.
+The slowdown is given as the mean over the cycles with its standard error.
 """
 import argparse
 import base64
@@ -76,7 +80,8 @@ def main():
     ap.add_argument("binary")
     ap.add_argument("scene", nargs="?", default="assets/scenes/onset.toml")
     ap.add_argument("--size", default="1280x384")
-    ap.add_argument("--seconds", type=float, default=20)
+    ap.add_argument("--seconds", type=float, default=10)
+    ap.add_argument("--cycles", type=int, default=3)
     ap.add_argument("--fps", default="25", help="frames per wall second to the page (serve --fps)")
     a = ap.parse_args()
     out = tempfile.mkdtemp(prefix="saltation-serve-bench-")
@@ -103,29 +108,44 @@ def main():
             v.close()
             return time.monotonic(), s["steps"]
 
+        def unwatched():
+            w0, n0 = look()
+            time.sleep(a.seconds)
+            w1, n1 = look()
+            return (n1 - n0) / (w1 - w0)
+
+        def watched():
+            v = Viewer(port, target)
+            v.status()
+            frames, start = 0, time.monotonic()
+            s0 = None
+            while time.monotonic() - start < a.seconds:
+                op, payload = v.message()
+                if op == 2:
+                    frames += 1
+                elif op == 1 and s0 is None:
+                    s0 = (time.monotonic(), json.loads(payload)["steps"])
+            t1, n2 = time.monotonic(), v.status()["steps"]
+            v.close()
+            return (n2 - s0[1]) / (t1 - s0[0]), frames / (t1 - start)
+
         time.sleep(5)  # the bed settled or loaded, the run under way
-        w0, n0 = look()
-        time.sleep(a.seconds)
-        w1, n1 = look()
-        idle = (n1 - n0) / (w1 - w0)
-        v = Viewer(port, target)
-        v.status()
-        frames, start = 0, time.monotonic()
-        s0 = None
-        while time.monotonic() - start < a.seconds:
-            op, payload = v.message()
-            if op == 2:
-                frames += 1
-            elif op == 1 and s0 is None:
-                s0 = (time.monotonic(), json.loads(payload)["steps"])
-        t1, n2 = time.monotonic(), v.status()["steps"]
-        watched = (n2 - s0[1]) / (t1 - s0[0])
-        fps = frames / (t1 - start)
-        v.close()
-        print(f"scene {a.scene}, frames {a.size} at --fps {a.fps}, {a.seconds:g} s each")
-        print(f"no viewer:  {idle:8.0f} steps/s")
-        print(f"one viewer: {watched:8.0f} steps/s ({100 * (1 - watched / idle):+.1f} % slower), "
-              f"{fps:.1f} frames/s received")
+        idle = [unwatched()]
+        slow, fps = [], []
+        for _ in range(a.cycles):
+            rate, f = watched()
+            idle.append(unwatched())
+            slow.append(1 - rate / (0.5 * (idle[-2] + idle[-1])))
+            fps.append(f)
+        n = len(slow)
+        mean = sum(slow) / n
+        err = (sum((x - mean) ** 2 for x in slow) / (n - 1) / n) ** 0.5 if n > 1 else float("nan")
+        print(f"scene {a.scene}, frames {a.size} at --fps {a.fps}, {a.cycles} cycles of "
+              f"{a.seconds:g} s unwatched and {a.seconds:g} s watched")
+        print("no viewer:  " + " ".join(f"{r:.0f}" for r in idle) + " steps/s")
+        print("slower:     " + " ".join(f"{100 * x:+.1f}" for x in slow) + " %")
+        print(f"one viewer: {100 * mean:+.1f} ± {100 * err:.1f} % slower (mean ± standard error), "
+              f"{sum(fps) / n:.1f} frames/s received")
     finally:
         p.send_signal(signal.SIGTERM)
         p.wait()

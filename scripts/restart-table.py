@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""The metastable band's table in docs/reproduction.md, from a restart plan's results and the
+same box's lifetime plan (runs brought down from established saltation):
+
+  scripts/restart-table.py docs/reproduction/restart_w500 docs/reproduction/lifetime_w500
+
+Per θ: restarted for good (alive at the cap) out of the beds perturbed once, with its exact
+binomial (Clopper–Pearson) 95% interval; when the failed restarts died; the live flux of the
+restarted runs; the runs from established saltation alive at the cap; and Fisher's exact test,
+one-sided, of "established saltation lives more often than a perturbed bed restarts". Standard
+library only.
+"""
+import csv
+import math
+import sys
+from collections import defaultdict
+
+
+def binom_cdf(k, n, p):
+    return sum(math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(k + 1))
+
+
+def clopper_pearson(k, n, alpha=0.05):
+    """The exact two-sided interval of a binomial proportion k/n."""
+    return (0.0 if k == 0 else _lower(k, n, alpha)), (1.0 if k == n else _upper(k, n, alpha))
+
+
+def _lower(k, n, alpha):
+    # The p where P(X >= k | p) = alpha/2 (increasing in p).
+    lo, hi = 0.0, 1.0
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if 1 - binom_cdf(k - 1, n, mid) < alpha / 2:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _upper(k, n, alpha):
+    # The p where P(X <= k | p) = alpha/2 (decreasing in p).
+    lo, hi = 0.0, 1.0
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if binom_cdf(k, n, mid) > alpha / 2:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def share(x):
+    return f"{x:.2f}" if x == 0 or x >= 0.01 else f"{x:.3f}"
+
+
+def fisher_one_sided(a, n1, b, n2):
+    """P(the first group has >= a successes) under the hypergeometric law with the margins."""
+    k, n = a + b, n1 + n2
+    total = math.comb(n, k)
+    return sum(math.comb(n1, i) * math.comb(n2, k - i) for i in range(a, min(n1, k) + 1)) / total
+
+
+def runs(folder, branch):
+    by_theta = defaultdict(list)
+    with open(f"{folder}/results.csv") as f:
+        for r in csv.DictReader(f):
+            if r["branch"] == branch and r["status"] == "ok":
+                by_theta[float(r["theta"])].append(r)
+    return by_theta
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    restart, lifetime = runs(sys.argv[1], "restart"), runs(sys.argv[2], "down")
+    print("| θ | restarted by one perturbation (95%) | failed restarts died after | live q̃ of the "
+          "restarted | from established saltation, alive at the cap | Fisher p |")
+    print("|---|---|---|---|---|---|")
+    for theta in sorted(restart):
+        rs = restart[theta]
+        alive = [r for r in rs if r["lifetime_censored"] == "true"]
+        dead = sorted(float(r["lifetime"]) for r in rs if r["lifetime_censored"] != "true")
+        lo, hi = clopper_pearson(len(alive), len(rs))
+        # A failed restart dies within a second; a restart that lived for a while and then died
+        # is named on its own.
+        quick = [x for x in dead if x < 1]
+        died = f"{quick[0]:.2f}–{quick[-1]:.2f} s" if quick else ""
+        for x in dead[len(quick):]:
+            died += (", " if died else "") + f"one {x:.1f} s"
+        died = died or "—"
+        live = [float(r["live_q_tilde"]) for r in alive]
+        q = f"{min(live):.5f}–{max(live):.5f}" if live else "—"
+        ls = lifetime.get(theta)
+        if ls:
+            up = sum(1 for r in ls if r["lifetime_censored"] == "true")
+            est = f"{up}/{len(ls)}"
+            p = f"{fisher_one_sided(up, len(ls), len(alive), len(rs)):.3f}"
+        else:
+            est, p = "— (not sampled)", "—"
+        print(f"| {theta:g} | {len(alive)}/{len(rs)} ({share(lo)}–{share(hi)}) | {died} | {q} | {est} "
+              f"| {p} |")
+
+
+if __name__ == "__main__":
+    main()
