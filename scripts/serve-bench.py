@@ -3,7 +3,7 @@
 with one that reads every frame, and the frames per second that viewer gets.
 
   scripts/serve-bench.py BUILD/saltation [SCENE] [--size 1280x384] [--seconds 10] [--fps 25]
-                         [--cycles 3]
+                         [--cycles 3] [--warmup 5] [--set KEY=VALUE ...]
 
 The viewer is a minimal WebSocket client (standard library only) that reads and counts frames as
 fast as they come; a browser would also decode and draw them. Without a viewer the rate comes from
@@ -82,12 +82,15 @@ def main():
     ap.add_argument("--size", default="1280x384")
     ap.add_argument("--seconds", type=float, default=10)
     ap.add_argument("--cycles", type=int, default=3)
+    ap.add_argument("--warmup", type=float, default=5,
+                    help="wall seconds before the first interval (the bed loaded, the run under way)")
+    ap.add_argument("--set", action="append", default=[], help="a scene override, as for serve")
     ap.add_argument("--fps", default="25", help="frames per wall second to the page (serve --fps)")
     a = ap.parse_args()
     out = tempfile.mkdtemp(prefix="saltation-serve-bench-")
     log = open(os.path.join(out, "log"), "w+")
     p = subprocess.Popen([a.binary, "serve", a.scene, "--port", "0", "--size", a.size, "--fps", a.fps,
-                          "--out", out],
+                          "--out", out] + [x for kv in a.set for x in ("--set", kv)],
                          stdout=log, stderr=subprocess.STDOUT)
     try:
         url = None
@@ -129,7 +132,7 @@ def main():
             v.close()
             return (n2 - s0[1]) / (t1 - s0[0]), frames / (t1 - start)
 
-        time.sleep(5)  # the bed settled or loaded, the run under way
+        time.sleep(a.warmup)
         idle = [unwatched()]
         slow, fps = [], []
         for _ in range(a.cycles):
@@ -140,7 +143,7 @@ def main():
         n = len(slow)
         mean = sum(slow) / n
         err = (sum((x - mean) ** 2 for x in slow) / (n - 1) / n) ** 0.5 if n > 1 else float("nan")
-        print(f"scene {a.scene}, frames {a.size} at --fps {a.fps}, {a.cycles} cycles of "
+        print(f"scene {a.scene} {' '.join(a.set)}, frames {a.size} at --fps {a.fps}, {a.cycles} cycles of "
               f"{a.seconds:g} s unwatched and {a.seconds:g} s watched")
         print("no viewer:  " + " ".join(f"{r:.0f}" for r in idle) + " steps/s")
         print("slower:     " + " ".join(f"{100 * x:+.1f}" for x in slow) + " %")

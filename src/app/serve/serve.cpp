@@ -1,6 +1,8 @@
 // `saltation serve` (serve.h): the options, the session, the server and the loop between them.
 #include "app/serve/serve.h"
 
+#include <sched.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -102,7 +104,8 @@ class FrameWorker {
     std::string status;
   };
 
-  explicit FrameWorker(serve::Server& server) : server_(server), thread_([this] { loop(); }) {}
+  explicit FrameWorker(serve::Server& server)
+      : server_(server), cores_(split_cores()), thread_([this] { loop(); }) {}
   ~FrameWorker() {
     {
       std::lock_guard lock(mutex_);
@@ -126,6 +129,8 @@ class FrameWorker {
 
  private:
   void loop() {
+    if (cores_)
+      ::sched_setaffinity(0, sizeof(cpu_set_t), &*cores_);  // this thread's, and llvmpipe's
     live::RendererSlot renderer;  // made on this thread, at the first frame
     for (;;) {
       Job job;
@@ -148,7 +153,27 @@ class FrameWorker {
     }
   }
 
+  /// Keeps the simulation's thread (the caller) on the core it runs on and gives the frames the
+  /// others, so the two never share a core: woken on the simulation's core, the frame thread took
+  /// its time from the simulation whenever the other core was busy (a sweep there: 16% slower).
+  /// None (nothing pinned) with a single core.
+  static std::optional<cpu_set_t> split_cores() {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    const int here = ::sched_getcpu();
+    if (::sched_getaffinity(0, sizeof allowed, &allowed) != 0 || CPU_COUNT(&allowed) < 2 ||
+        here < 0 || !CPU_ISSET(here, &allowed))
+      return std::nullopt;
+    cpu_set_t mine;
+    CPU_ZERO(&mine);
+    CPU_SET(here, &mine);
+    if (::sched_setaffinity(0, sizeof mine, &mine) != 0) return std::nullopt;
+    CPU_CLR(here, &allowed);
+    return allowed;
+  }
+
   serve::Server& server_;
+  std::optional<cpu_set_t> cores_;  // the frame thread's
   std::mutex mutex_;
   std::condition_variable wake_;
   std::optional<Job> job_;
