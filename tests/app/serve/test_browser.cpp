@@ -34,6 +34,13 @@ TEST(Browser, PageLoadsAndFramesArrive) {
   ASSERT_TRUE(words.is_string());
   EXPECT_NE(words.get<std::string>().find("real time"), std::string::npos) << words;
   EXPECT_TRUE(page.wait_for("saltation.history.length > 5"));
+  // The live plots are drawn: q̃(t), airborne(t) and the wind profile beside the log law.
+  for (const char* plot : {"plot-q", "plot-air", "plot-wind"})
+    EXPECT_TRUE(page.wait_for(std::string("(() => { const c = document.getElementById('") + plot +
+                              "'); const a = c.getContext('2d').getImageData(0, 0, c.width, "
+                              "c.height).data; let n = 0; for (let i = 3; i < a.length; i += 4) "
+                              "n += a[i] > 0; return n > 500; })()"))
+        << plot;
   // The screenshot the README shows (SALTATION_SERVE_SCREENSHOT=FILE keeps it).
   const std::string png = page.screenshot();
   EXPECT_EQ(png.substr(0, 4), "\x89PNG");
