@@ -31,8 +31,7 @@ inline void open_url(cdp::Page& page, const cdp::Chromium& browser, const std::s
 }
 
 /// A page of the browser showing the served page (with the token), frames arriving.
-inline void open_page(cdp::Page& page, const cdp::Chromium& browser,
-                      const serve::ServeProcess& p) {
+inline void open_page(cdp::Page& page, const cdp::Chromium& browser, const serve::ServeProcess& p) {
   open_url(page, browser, p.url());
 }
 
@@ -44,10 +43,10 @@ inline void click(cdp::Page& page, const std::string& id) {
 
 /// Chooses `value` in a select or text field by its id, and fires its change event.
 inline void choose(cdp::Page& page, const std::string& id, const std::string& value) {
-  ASSERT_EQ(page.eval("(() => { const e = document.getElementById('" + id + "'); e.value = '" +
-                      value + "'; e.dispatchEvent(new Event('change')); return e.value == '" +
-                      value + "'; })()"),
-            true)
+  ASSERT_EQ(
+      page.eval("(() => { const e = document.getElementById('" + id + "'); e.value = '" + value +
+                "'; e.dispatchEvent(new Event('change')); return e.value == '" + value + "'; })()"),
+      true)
       << id << " = " << value << ": " << page.last_error();
 }
 

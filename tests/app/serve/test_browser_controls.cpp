@@ -68,12 +68,13 @@ TEST(BrowserControls, TheSpeedMenuHoldsTheRunToTheRateAsked) {
   // Simulated seconds per wall second, measured by the page over `seconds`.
   const auto rate = [&](double seconds) {
     return page
-        .eval("(async () => { const t0 = saltation.status.t, w0 = performance.now();"
-              "await new Promise(r => setTimeout(r, " +
-                  std::to_string(int(seconds * 1000)) +
-                  "));"
-                  "return (saltation.status.t - t0) / ((performance.now() - w0) / 1000); })()",
-              seconds + 10)
+        .eval(
+            "(async () => { const t0 = saltation.status.t, w0 = performance.now();"
+            "await new Promise(r => setTimeout(r, " +
+                std::to_string(int(seconds * 1000)) +
+                "));"
+                "return (saltation.status.t - t0) / ((performance.now() - w0) / 1000); })()",
+            seconds + 10)
         .get<double>();
   };
   choose(page, "speed", "0.01");  // 100× slow motion
@@ -103,9 +104,10 @@ TEST(BrowserControls, ColourByOverlaysAndTheColourLockRedrawThePausedFrame) {
   open_page(page, browser, p);
   pause(page);
   const json speed = canvas_sum(page);
-  const json vx = redrawn(page, "document.getElementById('color-by').value = 'vx',"
-                                "document.getElementById('color-by').dispatchEvent("
-                                "new Event('change'))");
+  const json vx = redrawn(page,
+                          "document.getElementById('color-by').value = 'vx',"
+                          "document.getElementById('color-by').dispatchEvent("
+                          "new Event('change'))");
   EXPECT_EQ(page.eval("saltation.status.color_by"), "vx");
   EXPECT_NE(vx, speed);
   const json wind = redrawn(page, "document.querySelector('input[value=wind]').click()");
@@ -176,8 +178,8 @@ TEST(BrowserControls, RecordWritesAMovieAndSnapshotDownloadsTheFrameShown) {
   open_page(page, browser, p);
   // Record: the button starts and stops a movie in the output folder.
   click(page, "record");
-  ASSERT_TRUE(page.wait_for("saltation.status.recording && saltation.status.frames_recorded > 3",
-                            30));
+  ASSERT_TRUE(
+      page.wait_for("saltation.status.recording && saltation.status.frames_recorded > 3", 30));
   EXPECT_EQ(page.eval("document.getElementById('record').textContent"), "Stop recording");
   click(page, "record");
   ASSERT_TRUE(page.wait_for("!saltation.status.recording", 20));

@@ -121,8 +121,7 @@ TEST(BrowserHostile, RawBadHttpDroppedConnectionsAndAStalledReaderLeaveThePageSe
   cdp::Page page;
   open_page(page, browser, p);
   EXPECT_EQ(net::http_status(net::http_raw(p.port(), "NONSENSE\r\n\r\n")), 400);
-  EXPECT_EQ(net::http_status(net::http_raw(p.port(), "GET / HTTP/1.1\r\nBad header\r\n\r\n")),
-            400);
+  EXPECT_EQ(net::http_status(net::http_raw(p.port(), "GET / HTTP/1.1\r\nBad header\r\n\r\n")), 400);
   const std::string passwd = net::http_get(p.port(), "/../../etc/passwd");
   EXPECT_EQ(net::http_status(passwd), 404);
   EXPECT_EQ(passwd.find("root:"), std::string::npos);
@@ -166,10 +165,10 @@ TEST(BrowserHostile, WithoutTheTokenAPageIsRefusedAndSaysWhy) {
     cdp::Page page;
     ASSERT_TRUE(page.open(browser)) << browser.log();
     ASSERT_TRUE(page.navigate(url));
-    EXPECT_TRUE(page.wait_for(
-        "window.saltation && document.getElementById('status').textContent.includes("
-        "'the URL lacks the token')",
-        30))
+    EXPECT_TRUE(
+        page.wait_for("window.saltation && document.getElementById('status').textContent.includes("
+                      "'the URL lacks the token')",
+                      30))
         << url << ": " << page.eval("document.body.innerText").dump();
     EXPECT_EQ(page.eval("saltation.frames"), 0) << url;
     EXPECT_EQ(page.eval("saltation.status"), nullptr) << url;
