@@ -7,8 +7,10 @@ same box's lifetime plan (runs brought down from established saltation):
 Per θ: restarted for good (alive at the cap) out of the beds perturbed once, with its exact
 binomial (Clopper–Pearson) 95% interval; when the failed restarts died; the live flux of the
 restarted runs; the runs from established saltation alive at the cap; and Fisher's exact test,
-one-sided, of "established saltation lives more often than a perturbed bed restarts". Standard
-library only.
+one-sided, of "established saltation lives more often than a perturbed bed restarts"; last, that
+test over every θ where both were sampled (exact and conditional on each θ's margins, the
+Mantel–Haenszel kind: the sum of established runs alive against its null law, the convolution of
+the θs' hypergeometric laws). Standard library only.
 """
 import csv
 import math
@@ -60,6 +62,27 @@ def fisher_one_sided(a, n1, b, n2):
     return sum(math.comb(n1, i) * math.comb(n2, k - i) for i in range(a, min(n1, k) + 1)) / total
 
 
+def hypergeometric(n1, n2, k):
+    """The law of the first group's successes, k successes among n1 + n2 drawn at random."""
+    total = math.comb(n1 + n2, k)
+    return {i: math.comb(n1, i) * math.comb(n2, k - i) / total
+            for i in range(max(0, k - n2), min(n1, k) + 1)}
+
+
+def stratified_one_sided(strata):
+    """P(sum of the first groups' successes >= observed) over independent strata (a, n1, b, n2)."""
+    law, observed = {0: 1.0}, 0
+    for a, n1, b, n2 in strata:
+        observed += a
+        step = hypergeometric(n1, n2, a + b)
+        new = {}
+        for x, px in law.items():
+            for y, py in step.items():
+                new[x + y] = new.get(x + y, 0.0) + px * py
+        law = new
+    return sum(p for x, p in law.items() if x >= observed)
+
+
 def runs(folder, branch):
     by_theta = defaultdict(list)
     with open(f"{folder}/results.csv") as f:
@@ -76,6 +99,7 @@ def main():
     print("| θ | restarted by one perturbation (95%) | failed restarts died after | live q̃ of the "
           "restarted | from established saltation, alive at the cap | Fisher p |")
     print("|---|---|---|---|---|---|")
+    strata = []
     for theta in sorted(restart):
         rs = restart[theta]
         alive = [r for r in rs if r["lifetime_censored"] == "true"]
@@ -95,10 +119,15 @@ def main():
             up = sum(1 for r in ls if r["lifetime_censored"] == "true")
             est = f"{up}/{len(ls)}"
             p = f"{fisher_one_sided(up, len(ls), len(alive), len(rs)):.3f}"
+            if 0 < up + len(alive) < len(ls) + len(rs):  # a θ where all or none live says nothing
+                strata.append((up, len(ls), len(alive), len(rs)))
         else:
             est, p = "— (not sampled)", "—"
         print(f"| {theta:g} | {len(alive)}/{len(rs)} ({share(lo)}–{share(hi)}) | {died} | {q} | {est} "
               f"| {p} |")
+    if strata:
+        print(f"\nover the {len(strata)} θs where both were sampled and some but not all lived: "
+              f"p = {stratified_one_sided(strata):.2g} (exact, stratified by θ, one-sided)")
 
 
 if __name__ == "__main__":
