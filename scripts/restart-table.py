@@ -3,6 +3,12 @@
 same box's lifetime plan (runs brought down from established saltation):
 
   scripts/restart-table.py docs/reproduction/restart_w500 docs/reproduction/lifetime_w500
+  scripts/restart-table.py RESTART LIFETIME --synthetic 2000
+
+With --synthetic N it checks the stratified test on N synthetic copies of the design (the same
+θs and run counts): with both branches drawn at each θ's pooled share (no history dependence) it
+must say p < 0.05 in at most 5% of them; with each branch at its own observed share, how often it
+does is its power at this size.
 
 Per θ: restarted for good (alive at the cap) out of the beds perturbed once, with its exact
 binomial (Clopper–Pearson) 95% interval; when the failed restarts died; the live flux of the
@@ -92,8 +98,28 @@ def runs(folder, branch):
     return by_theta
 
 
+def synthetic(strata, copies):
+    import random
+    rng = random.Random(1)
+    for name, share in (("no history dependence (pooled shares)",
+                         lambda a, n1, b, n2: ((a + b) / (n1 + n2),) * 2),
+                        ("the observed shares", lambda a, n1, b, n2: (a / n1, b / n2))):
+        hits = 0
+        for _ in range(copies):
+            fake = []
+            for a, n1, b, n2 in strata:
+                p1, p2 = share(a, n1, b, n2)
+                fake.append((sum(rng.random() < p1 for _ in range(n1)), n1,
+                             sum(rng.random() < p2 for _ in range(n2)), n2))
+            hits += stratified_one_sided(fake) < 0.05
+        print(f"synthetic, {name}: p < 0.05 in {hits} of {copies}")
+
+
 def main():
-    if len(sys.argv) != 3:
+    copies = 0
+    if len(sys.argv) == 5 and sys.argv[3] == "--synthetic":
+        copies = int(sys.argv[4])
+    elif len(sys.argv) != 3:
         sys.exit(__doc__)
     restart, lifetime = runs(sys.argv[1], "restart"), runs(sys.argv[2], "down")
     print("| θ | restarted by one perturbation (95%) | failed restarts died after | live q̃ of the "
@@ -128,6 +154,8 @@ def main():
     if strata:
         print(f"\nover the {len(strata)} θs where both were sampled and some but not all lived: "
               f"p = {stratified_one_sided(strata):.2g} (exact, stratified by θ, one-sided)")
+        if copies:
+            synthetic(strata, copies)
 
 
 if __name__ == "__main__":
