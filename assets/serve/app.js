@@ -82,6 +82,8 @@
   function onFrame(blob) {
     const s = pendingStatus;
     createImageBitmap(blob).then((bitmap) => {
+      // Decodes can finish out of order: never draw a frame older than the one shown.
+      if (s && s.frame < state.frameIndex) { bitmap.close(); return; }
       if (frame.width !== bitmap.width || frame.height !== bitmap.height) {
         frame.width = bitmap.width;
         frame.height = bitmap.height;
