@@ -41,12 +41,16 @@ inline void click(cdp::Page& page, const std::string& id) {
       << page.last_error();
 }
 
+/// The JavaScript that chooses `value` in a select or text field by its id and fires its change
+/// event; true when the field took the value.
+inline std::string choice(const std::string& id, const std::string& value) {
+  return "(() => { const e = document.getElementById('" + id + "'); e.value = '" + value +
+         "'; e.dispatchEvent(new Event('change')); return e.value == '" + value + "'; })()";
+}
+
 /// Chooses `value` in a select or text field by its id, and fires its change event.
 inline void choose(cdp::Page& page, const std::string& id, const std::string& value) {
-  ASSERT_EQ(
-      page.eval("(() => { const e = document.getElementById('" + id + "'); e.value = '" + value +
-                "'; e.dispatchEvent(new Event('change')); return e.value == '" + value + "'; })()"),
-      true)
+  ASSERT_EQ(page.eval(choice(id, value)), true)
       << id << " = " << value << ": " << page.last_error();
 }
 

@@ -104,10 +104,7 @@ TEST(BrowserControls, ColourByOverlaysAndTheColourLockRedrawThePausedFrame) {
   open_page(page, browser, p);
   pause(page);
   const json speed = canvas_sum(page);
-  const json vx = redrawn(page,
-                          "document.getElementById('color-by').value = 'vx',"
-                          "document.getElementById('color-by').dispatchEvent("
-                          "new Event('change'))");
+  const json vx = redrawn(page, choice("color-by", "vx"));
   EXPECT_EQ(page.eval("saltation.status.color_by"), "vx");
   EXPECT_NE(vx, speed);
   const json wind = redrawn(page, "document.querySelector('input[value=wind]').click()");
@@ -119,10 +116,7 @@ TEST(BrowserControls, ColourByOverlaysAndTheColourLockRedrawThePausedFrame) {
   // Back to speed without overlays: the first frame again, pixel for pixel.
   redrawn(page, "document.querySelector('input[value=wind]').click()");
   redrawn(page, "document.querySelector('input[value=h0]').click()");
-  const json again = redrawn(page,
-                             "document.getElementById('color-by').value = 'speed',"
-                             "document.getElementById('color-by').dispatchEvent("
-                             "new Event('change'))");
+  const json again = redrawn(page, choice("color-by", "speed"));
   EXPECT_EQ(page.eval("saltation.status.overlays"), json::array());
   EXPECT_EQ(again, speed);
   // The colour range set free: each frame takes its own.
@@ -161,10 +155,7 @@ TEST(BrowserControls, ACaptionTypedIsDrawnOnTheFrames) {
   open_page(page, browser, p);
   pause(page);
   const json plain = canvas_sum(page);
-  const json captioned = redrawn(page,
-                                 "document.getElementById('caption').value = 'the wind rises',"
-                                 "document.getElementById('caption').dispatchEvent("
-                                 "new Event('change'))");
+  const json captioned = redrawn(page, choice("caption", "the wind rises"));
   EXPECT_EQ(page.eval("saltation.status.caption"), "the wind rises");
   EXPECT_NE(captioned, plain);
 }
