@@ -40,6 +40,41 @@ double contact_restitution(const ContactLaw& law, double c) {
   return std::exp(-0.5 * c * law.gamma * contact_duration(law, c));
 }
 
+double discrete_restitution(const ContactLaw& law, double c, double dt) {
+  // The step of World::step() for the overlap alone, at kPhases contact starts spread evenly
+  // over a step: x += dt v + dt^2 a/2, the force at the predicted velocity v + dt a, then
+  // v += dt (a + a_new)/2. The force is not clipped; the contact ends when xi returns to 0.
+  constexpr int kPhases = 256;
+  const double ck = c * law.k, cg = c * law.gamma;
+  double sum = 0;
+  for (int p = 0; p < kPhases; ++p) {
+    double xi = -(p + 0.5) / kPhases * dt, v = 1.0, a = 0.0;  // unit approach speed
+    bool touched = false;
+    for (int n = 0; n < 1000000 && !(touched && xi <= 0); ++n) {
+      xi += dt * v + 0.5 * dt * dt * a;
+      const double a_new = xi > 0 ? -(ck * xi + cg * (v + dt * a)) : 0.0;
+      touched |= xi > 0;
+      v += 0.5 * dt * (a + a_new);
+      a = a_new;
+    }
+    sum += -v;
+  }
+  return sum / kPhases;
+}
+
+double calibrated_gamma(const ContactLaw& law, double c, double dt) {
+  const double target = contact_restitution(law, c);
+  if (!(law.gamma > 0)) return law.gamma;
+  // e falls as gamma grows: bracket the target, then bisect (60 halvings: to round-off).
+  double lo = 0, hi = law.gamma;
+  while (discrete_restitution({law.k, hi}, c, dt) > target && hi < 4 * law.gamma) hi *= 1.25;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (discrete_restitution({law.k, mid}, c, dt) > target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 double peak_overlap_per_speed(const ContactLaw& law, double c) {
   // xi(t) = (v/w) e^(-c gamma t/2) sin(w t) peaks where tan(w t) = 2w / (c gamma), and there
   // sin(w t) = w / sqrt(c k). At critical damping (w -> 0) the exponent tends to -1.
@@ -309,6 +344,18 @@ Model resolve_model(const Scene& sc) {
   m.dt_limit = limit.dt;
   m.dt = sc.run.dt > 0 ? sc.run.dt : sc.run.dt_fraction * m.t_contact;
   if (!(m.dt < m.dt_limit)) refuse_step(sc, m, limit);
+  if (sc.run.calibrate_damping) {
+    // The dashpots the step needs for the restitutions above (m.restitution and the rest keep
+    // the model's values: the calibration makes the integrated collisions reach them).
+    m.grain.gamma = calibrated_gamma(m.grain, 2.0, m.dt);
+    m.bottom.gamma = calibrated_gamma(m.bottom, 1.0, m.dt);
+    m.top.gamma = m.grain.gamma;
+    m.peak_per_speed_bottom = peak_overlap_per_speed(m.bottom, 1.0);
+    m.peak_per_speed_top = peak_overlap_per_speed(m.top, 1.0);
+    const StepLimit calibrated = step_limit(m.grain, m.bottom, m.damping);
+    m.dt_limit = calibrated.dt;
+    if (!(m.dt < m.dt_limit)) refuse_step(sc, m, calibrated);
+  }
   check_run_holds_a_step(sc, m);
   check_step_count(sc, m);
   // The periodic perturbation is due every interval: shorter than a step, World would apply

@@ -116,6 +116,13 @@ double gamma_for_restitution(double k, double e, double c);
 double contact_duration(const ContactLaw& law, double c);
 /// Normal restitution exp(-(c gamma / 2) t_c) for the same overlap equation.
 double contact_restitution(const ContactLaw& law, double c);
+/// The restitution velocity Verlet (World::step) gives the same contact at step dt, averaged over
+/// where within a step the contact starts (256 phases). Below the model's by O((gamma dt)^2):
+/// -1.6% at dt = t_c/20 and -6.6% at t_c/10 between grains at the paper's dashpot.
+double discrete_restitution(const ContactLaw& law, double c, double dt);
+/// The dashpot whose discrete_restitution at step dt is the model's contact_restitution(law, c)
+/// (run.calibrate_damping). Slightly weaker than law.gamma.
+double calibrated_gamma(const ContactLaw& law, double c, double dt);
 /// Peak overlap per unit impact speed (s) for the same overlap equation, entered at xi = 0:
 /// xi_max / v = exp(-(c gamma / (2 w)) atan2(2 w, c gamma)) / sqrt(c k), w = sqrt(c k - (c
 /// gamma/2)^2).

@@ -327,6 +327,7 @@ std::vector<Field> make_fields() {
       real(KEY(run, settle_window), Limits("s").gt(0)),
       real(KEY(run, skin), Limits("D_mean").gt(0).le(5)),
       integer(KEY(run, dilute_steps), Limits().ge(0).le(1000000)),
+      boolean(KEY(run, calibrate_damping)),
       word(KEY(run, preset), {"draft", "standard", "reference"}),
       real(KEY(domain, width), Limits("D_mean").ge(4)),
       real(KEY(domain, height), Limits("D_mean").ge(4)),
@@ -782,11 +783,12 @@ struct Preset {
   double dt_fraction;   // run.dt_fraction
   int update_interval;  // wind.update_interval
   double grid;          // wind.grid, D_mean
+  bool calibrate;       // run.calibrate_damping
 };
 constexpr Preset kPresets[] = {
-    {"draft", 1.0 / 10, 10, 0.25},
-    {"standard", 1.0 / 20, 10, 0.25},
-    {"reference", 1.0 / 50, 1, 0.125},
+    {"draft", 1.0 / 10, 10, 0.25, true},
+    {"standard", 1.0 / 20, 10, 0.25, false},
+    {"reference", 1.0 / 50, 1, 0.125, false},
 };
 
 void apply_preset(Scene& s) {
@@ -795,6 +797,7 @@ void apply_preset(Scene& s) {
     if (!given(s, "run.dt_fraction")) s.run.dt_fraction = p.dt_fraction;
     if (!given(s, "wind.update_interval")) s.wind.update_interval = p.update_interval;
     if (!given(s, "wind.grid")) s.wind.grid = p.grid;
+    if (!given(s, "run.calibrate_damping")) s.run.calibrate_damping = p.calibrate;
   }
 }
 

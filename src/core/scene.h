@@ -63,6 +63,9 @@ struct RunSection {
                           // steps leave the Verlet list (its dilute phase; a speed knob:
                           // changes only round-off); 0: a plain Verlet list (the default
                           // is chosen by instruction counts in saturated transport, README)
+  // Dashpots calibrated to the step, so that a collision's restitution averaged over where the
+  // contact starts within a step is the model's (velocity Verlet loses O((gamma dt)^2) of it).
+  bool calibrate_damping = false;
   // Numerical preset: "draft", "standard" or "reference" (docs/accuracy.md) sets dt_fraction,
   // wind.update_interval and wind.grid where the scene and --set do not; "" is standard.
   std::string preset;

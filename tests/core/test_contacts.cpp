@@ -171,13 +171,13 @@ struct ImpactSpread {
   int max_contacts = 0;
 };
 template <class MakeToml>
-ImpactSpread over_phases(Target target, MakeToml make_toml) {
+ImpactSpread over_phases(Target target, MakeToml make_toml, int phases = kPhases) {
   ImpactSpread s;
-  for (int k = 0; k < kPhases; ++k) {
-    const double steps = 3.0 + (k + 0.5) / kPhases;
+  for (int k = 0; k < phases; ++k) {
+    const double steps = 3.0 + (k + 0.5) / phases;
     auto w = world_of(make_toml(steps));
     const Impact im = follow_impact(*w, target);
-    s.mean_e += im.restitution / kPhases;
+    s.mean_e += im.restitution / phases;
     s.min_e = std::min(s.min_e, im.restitution);
     s.max_e = std::max(s.max_e, im.restitution);
     s.min_tc = std::min(s.min_tc, im.t_contact);
@@ -293,6 +293,52 @@ TEST(Contact, GivenRestitutionIsReproducedBetweenGrainsAndAtTheBottomWall) {
     });
     expect_matches(wall, e, m.t_contact_bottom, m.bottom.gamma * m.dt,
                    "bottom wall, e = " + num(e));
+  }
+}
+
+TEST(Contact, CalibratedDampingGivesTheModelRestitutionAtACoarseStep) {
+  // At dt = t_c/10 velocity Verlet over-damps: the phase-averaged e is 6.6% low between grains
+  // and 5.7% at the bottom wall (Model.DiscreteRestitutionConvergesAtSecondOrderInTheStep).
+  // run.calibrate_damping weakens the dashpots until the step's mean e is the model's; the
+  // world's collisions must then reach it. Over 64 phases the mean resolves e to a 64th of a
+  // single collision's spread (c gamma dt, 20-25% at this step) besides the 0.5% of the header.
+  // The contact duration moves with the weaker dashpot, towards the model's.
+  // A single collision's e still depends on its phase, over about c gamma dt (at this step 18% to
+  // 21%, more than the header's first order): the worst single collision is no worse than
+  // without the calibration (+20.5% against -22.9% between grains).
+  constexpr int kFine = 64;
+  std::string base = box_toml("", 0.1);
+  const Model m = model_of(base);
+  base.replace(base.find("[run]\n"), 6, "[run]\ncalibrate_damping = true\n");
+  const Model cal = model_of(base);
+  ASSERT_LT(cal.grain.gamma, m.grain.gamma);
+  ASSERT_EQ(cal.restitution, m.restitution);
+  for (double v : {0.1, 3.0}) {
+    SCOPED_TRACE("impact speed " + num(v) + " m/s");
+    auto pairs = [&](const std::string& toml) {
+      return over_phases(
+          Target::kPair,
+          [&](double steps) { return head_on_toml(toml, v, steps, m.dt, 0.5 * m.width); }, kFine);
+    };
+    auto walls = [&](const std::string& toml) {
+      return over_phases(
+          Target::kBottom,
+          [&](double steps) { return wall_toml(toml, Target::kBottom, v, steps, m.dt); }, kFine);
+    };
+    const ImpactSpread pair0 = pairs(box_toml("", 0.1)), wall0 = walls(box_toml("", 0.1));
+    const ImpactSpread pair = pairs(base), wall = walls(base);
+    EXPECT_LT(pair0.mean_e / m.restitution - 1.0, -0.05);
+    EXPECT_LT(wall0.mean_e / m.restitution_bottom - 1.0, -0.05);
+    EXPECT_NEAR(pair.mean_e / m.restitution, 1.0, 5e-3 + 2 * cal.grain.gamma * m.dt / kFine);
+    EXPECT_NEAR(wall.mean_e / m.restitution_bottom, 1.0, 5e-3 + cal.bottom.gamma * m.dt / kFine);
+    EXPECT_EQ(pair.max_contacts, 1);
+    auto worst = [](const ImpactSpread& s, double e) {
+      return std::max(std::abs(s.min_e / e - 1.0), std::abs(s.max_e / e - 1.0));
+    };
+    EXPECT_LT(worst(pair, m.restitution), worst(pair0, m.restitution));
+    EXPECT_LT(worst(wall, m.restitution_bottom), worst(wall0, m.restitution_bottom));
+    EXPECT_NEAR(pair.min_tc / m.t_contact, 1.0, 5e-3);
+    EXPECT_NEAR(pair.max_tc / m.t_contact, 1.0, 5e-3);
   }
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/model.h"
@@ -89,6 +90,58 @@ TEST(Model, GammaForRestitutionRoundTripsThroughContactRestitution) {
   const Model m = model_of("[contact]\nrestitution = 0.65\nwall_restitution = 0.5\n");
   EXPECT_NEAR(m.restitution, 0.65, 1e-12);
   EXPECT_NEAR(m.restitution_bottom, 0.5, 1e-12);
+}
+
+TEST(Model, DiscreteRestitutionConvergesAtSecondOrderInTheStep) {
+  // Velocity Verlet is second order: the phase-averaged restitution error falls as dt^2 (the
+  // linear parts of the two contact boundaries cancel over phases), and vanishes as dt -> 0.
+  const Model m = model_of("");
+  for (const auto& [law, c] : {std::pair{m.grain, 2.0}, std::pair{m.bottom, 1.0}}) {
+    const double e = contact_restitution(law, c);
+    auto error = [&](double fraction) {
+      return discrete_restitution(law, c, fraction * m.t_contact) / e - 1.0;
+    };
+    SCOPED_TRACE("c = " + std::to_string(c));
+    EXPECT_LT(error(1.0 / 10), -0.05);  // too much damping at coarse steps
+    EXPECT_NEAR(error(1.0 / 10) / error(1.0 / 20), 4.0, 0.8);
+    EXPECT_NEAR(error(1.0 / 20) / error(1.0 / 40), 4.0, 0.8);
+    EXPECT_LT(std::abs(error(1.0 / 500)), 2e-4);
+  }
+}
+
+TEST(Model, CalibratedDampingGivesTheModelsRestitutionAtTheStep) {
+  const Model m = model_of("");
+  for (const auto& [law, c] : {std::pair{m.grain, 2.0}, std::pair{m.bottom, 1.0}}) {
+    for (double fraction : {1.0 / 10, 1.0 / 20, 1.0 / 50}) {
+      const double dt = fraction * m.t_contact, e = contact_restitution(law, c);
+      const double gamma = calibrated_gamma(law, c, dt);
+      EXPECT_LT(gamma, law.gamma);  // the step over-damps: the calibrated dashpot is weaker
+      EXPECT_GT(gamma, 0.9 * law.gamma);
+      // The mean over 256 phases jumps where a phase's contact gains or loses a step (by at most
+      // that collision's spread c gamma dt over 256): the bisection ends at one of the jumps.
+      EXPECT_NEAR(discrete_restitution({law.k, gamma}, c, dt) / e, 1.0, 2 * c * gamma * dt / 256)
+          << "c " << c << " dt/t_c " << fraction;
+    }
+  }
+  EXPECT_EQ(calibrated_gamma({m.grain.k, 0.0}, 2.0, m.dt), 0.0);  // e = 1: nothing to calibrate
+}
+
+TEST(Model, RunCalibrateDampingReplacesTheDashpotsAndKeepsTheModelsRestitutions) {
+  const Model plain = model_of("[run]\ndt_fraction = 0.1\n");
+  const Model cal = model_of("[run]\ndt_fraction = 0.1\ncalibrate_damping = true\n");
+  EXPECT_DOUBLE_EQ(cal.grain.gamma, calibrated_gamma(plain.grain, 2.0, plain.dt));
+  EXPECT_DOUBLE_EQ(cal.bottom.gamma, calibrated_gamma(plain.bottom, 1.0, plain.dt));
+  EXPECT_DOUBLE_EQ(cal.top.gamma, cal.grain.gamma);
+  EXPECT_DOUBLE_EQ(cal.dt, plain.dt);  // dt_fraction is of the model's t_c
+  EXPECT_DOUBLE_EQ(cal.restitution, plain.restitution);
+  EXPECT_DOUBLE_EQ(cal.restitution_bottom, plain.restitution_bottom);
+  EXPECT_DOUBLE_EQ(cal.peak_per_speed_bottom, peak_overlap_per_speed(cal.bottom, 1.0));
+  // The draft preset calibrates; the scene's own value wins over the preset's.
+  EXPECT_DOUBLE_EQ(model_of("[run]\npreset = \"draft\"\n").grain.gamma, cal.grain.gamma);
+  EXPECT_DOUBLE_EQ(model_of("[run]\npreset = \"draft\"\ncalibrate_damping = false\n").grain.gamma,
+                   plain.grain.gamma);
+  EXPECT_DOUBLE_EQ(model_of("").grain.gamma,
+                   model_of("[run]\npreset = \"standard\"\n").grain.gamma);
 }
 
 TEST(Model, PeakOverlapPerImpactSpeedOfTheWallSpring) {

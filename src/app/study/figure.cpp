@@ -29,6 +29,7 @@ Style style_of(const std::string& knob) {
       {"skin", {{148, 103, 189}, plot::Marker::kHexagon}},
       {"grid", {{140, 86, 75}, plot::Marker::kDiamond}},
       {"dilute_steps", {{23, 190, 207}, plot::Marker::kCircle}},
+      {"calibrate_damping", {{188, 189, 34}, plot::Marker::kSquare}},
       {"preset", {{227, 119, 194}, plot::Marker::kStar}},
       {"default", {{20, 20, 20}, plot::Marker::kStar}},
       {"reference", {{20, 20, 20}, plot::Marker::kDiamond}},
@@ -162,7 +163,7 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
   fig.columns = 2;
   for (const std::string knob :
        {"dt_fraction", "stiffness", "update_interval", "relaxation", "skin", "grid", "dilute_steps",
-        "preset", "default", "reference"}) {
+        "calibrate_damping", "preset", "default", "reference"}) {
     plot::Series s = styled(knob, false);
     s.label = knob == "preset" ? "preset draft" : axis_title(knob);
     if (knob != "default" && knob != "reference" && knob != "preset") s.line_width = 1.5;
@@ -173,11 +174,11 @@ void write_figure(const fs::path& path, const std::vector<Result>& results, cons
   open.color = {90, 90, 90};
   open.marker = plot::Marker::kCircle;
   fig.legend.push_back(open);
-  const std::set<std::string> all = {"dt_fraction", "stiffness", "update_interval", "relaxation",
-                                     "skin",        "grid",      "dilute_steps",    "preset",
-                                     "default",     "reference"};
-  const std::set<std::string> contact = {"dt_fraction", "stiffness", "skin",
-                                         "preset",      "default",   "reference"};
+  const std::set<std::string> all = {
+      "dt_fraction",  "stiffness",         "update_interval", "relaxation", "skin",     "grid",
+      "dilute_steps", "calibrate_damping", "preset",          "default",    "reference"};
+  const std::set<std::string> contact = {
+      "dt_fraction", "stiffness", "skin", "calibrate_damping", "preset", "default", "reference"};
   const double floor_flux = 1e-4;
   const plot::Guide reference_cost{ref.cost, "cost of the reference"};
 

@@ -51,13 +51,19 @@ std::vector<Axis> axes() {
        "dilute phase (steps to half the skin; 0 = off)",
        {v("0"), v("10"), v("25"), v("50")},
        {v("0")}},
+      {"calibrate_damping",
+       "run.calibrate_damping",
+       "dashpots calibrated to the step",
+       {v("true")},
+       {v("true")}},
       {"preset", "run.preset", "presets", {v("draft")}, {v("draft")}},
   };
 }
 
 Knobs Knobs::of(const Scene& s) {
   return {s.run.dt_fraction, s.contact.stiffness,    s.wind.relaxation,  s.run.skin,
-          s.wind.grid,       s.wind.update_interval, s.run.dilute_steps, s.run.preset};
+          s.wind.grid,       s.wind.update_interval, s.run.dilute_steps, s.run.calibrate_damping,
+          s.run.preset};
 }
 
 Plan make_plan(bool reduced) {

@@ -122,6 +122,7 @@ std::string knob_text(const Knobs& k, const std::string& knob) {
   if (knob == "skin") return format("%g", k.skin);
   if (knob == "grid") return format("%g", k.grid);
   if (knob == "dilute_steps") return std::to_string(k.dilute_steps);
+  if (knob == "calibrate_damping") return k.calibrate_damping ? "true" : "false";
   return "";
 }
 
@@ -140,6 +141,7 @@ double knob_value(const Result& r, const std::string& knob) {
   if (knob == "skin") return k.skin;
   if (knob == "grid") return k.grid;
   if (knob == "dilute_steps") return k.dilute_steps;
+  if (knob == "calibrate_damping") return k.calibrate_damping ? 1 : 0;
   return 0;
 }
 

@@ -115,8 +115,9 @@ TEST_F(ReducedStudy, WritesARowPerKnobValueWithFiniteErrorsAndCosts) {
   std::map<std::string, int> per_knob;
   for (const Row& r : rows) ++per_knob[r.at("knob")];
   // The default and the reference, and at least one other value of every knob.
-  for (const char* knob : {"default", "reference", "dt_fraction", "stiffness", "update_interval",
-                           "relaxation", "skin", "grid", "dilute_steps", "preset"})
+  for (const char* knob :
+       {"default", "reference", "dt_fraction", "stiffness", "update_interval", "relaxation", "skin",
+        "grid", "dilute_steps", "calibrate_damping", "preset"})
     EXPECT_GE(per_knob[knob], 1) << knob;
   EXPECT_EQ(per_knob["default"], 1);
   EXPECT_EQ(per_knob["reference"], 1);
