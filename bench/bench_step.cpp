@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "core/contacts.h"
 #include "core/model.h"
 #include "core/run.h"
 #include "core/scene.h"
@@ -114,6 +115,15 @@ void BM_Step(benchmark::State& state) {
       mobile * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["airborne"] = world.airborne();
   state.counters["grains"] = mobile;
+  // The work of the pair passes: list pairs and touching contacts per mobile grain at the end.
+  const NeighborList& nl = world.neighbors();
+  state.counters["pairs_per_grain"] =
+      static_cast<double>(nl.mobile_pairs().size() + nl.fixed_pairs().size()) / mobile;
+  std::vector<std::uint8_t> touching;
+  count_contacts(model, nl, world.grains(), touching);
+  double contacts = 0;
+  for (std::size_t i = world.grains().n_fixed; i < touching.size(); ++i) contacts += touching[i];
+  state.counters["contacts_per_grain"] = contacts / mobile;
   state.counters["steps_per_rebuild"] =
       static_cast<double>(state.iterations()) /
       static_cast<double>(std::max(1L, world.neighbors().builds() - builds));
