@@ -183,11 +183,8 @@ void FluidForces::pass(FluidForces& self, Grains& g, WindProfile& wind) {
   }
   double* __restrict rx = self.rx_.data();
   double* __restrict dudy = self.dudy_.data();
-  // Sweep 1, scalar: the wind at each grain (a log only above the bed).
-  for (std::size_t i = n0; i < n; ++i) {
-    rx[i] = g.vx[i] - wind.u(g.y[i]);
-    if constexpr (kLift) dudy[i] = wind.dudy(g.y[i]);
-  }
+  // Sweep 1: the wind at each grain (a log only above the bed).
+  wind.sample(g.y.data(), g.vx.data(), n0, n, rx, kLift ? dudy : nullptr);
   // Sweep 1b, scalar (exposure): the cut grains' inputs become their caps'.
   if constexpr (kExposure) self.expose<kLift>(g, wind, rx, dudy);
   // Sweep 2, vectorizable: drag and lift (exponential: and the velocity update, in three parts).
@@ -282,7 +279,7 @@ void FluidForces::pass(FluidForces& self, Grains& g, WindProfile& wind) {
       });
     }
   }
-  // Sweep 3, scalar: the grain-stress tally. An exposed cap's drag is tallied at the cap's
+  // Sweep 3: the grain-stress tally. An exposed cap's drag is tallied at the cap's
   // centroid instead of the centre (for a grain wholly in the flow the centre is that centroid):
   // it is momentum taken from the wind above h0.
   if constexpr (kFeedback) {
@@ -292,7 +289,7 @@ void FluidForces::pass(FluidForces& self, Grains& g, WindProfile& wind) {
         rx[e.i] = 0.0;
       }
     }
-    for (std::size_t i = n0; i < n; ++i) wind.add_stress(g.y[i], g.m[i] * rx[i]);
+    wind.add_stresses(g.y.data(), g.m.data(), rx, n0, n);
     if constexpr (kExposure) {
       for (const Exposed& e : self.exposed_) wind.add_stress(e.tally_y, g.m[e.i] * e.drag);
     }

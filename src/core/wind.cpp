@@ -28,6 +28,46 @@ void WindProfile::set_feedback(bool on) {
   steps_ = 0;
 }
 
+void WindProfile::sample(const double* y, const double* vx, std::size_t n0, std::size_t n,
+                         double* rx, double* dudy) {
+  const double h0 = h0_;
+  // Branch-free: in grain order the bed and the air alternate at random, and a branch per grain
+  // would be mispredicted for every airborne one.
+  above_.resize(n);
+  std::size_t m = 0;
+  for (std::size_t i = n0; i < n; ++i) {
+    rx[i] = vx[i];
+    above_[m] = static_cast<std::uint32_t>(i);
+    m += y[i] > h0;
+  }
+  if (dudy)
+    for (std::size_t i = n0; i < n; ++i) dudy[i] = 0.0;
+  for (std::size_t q = 0; q < m; ++q) {
+    const std::size_t i = above_[q];
+    const int k = std::max(cell_of(y[i]), k_h0_);
+    const double z = y[i] - h0 + y0_;
+    rx[i] = vx[i] - (base_u_[k] + slope_[k] * std::log(z * inv_base_[k]));
+    if (dudy) dudy[i] = slope_[k] / z;
+  }
+}
+
+void WindProfile::add_stresses(const double* y, const double* m, const double* a, std::size_t n0,
+                               std::size_t n) {
+  tally_cell_.resize(n);
+  tally_force_.resize(n);
+  int* __restrict cell = tally_cell_.data();
+  double* __restrict f = tally_force_.data();
+  const double inv_grid = inv_grid_;
+  const int last = cells_ - 1;
+#pragma omp simd
+  for (std::size_t i = n0; i < n; ++i) {
+    const int k = static_cast<int>(y[i] * inv_grid);
+    cell[i] = k < 0 ? 0 : k > last ? last : k;
+    f[i] = m[i] * a[i];
+  }
+  for (std::size_t i = n0; i < n; ++i) force_[cell[i]] += f[i];
+}
+
 void WindProfile::rebuild(double elapsed) {
   std::vector<double> u_tau(cells_, u_star_);
   h0_ = h0_bed_;

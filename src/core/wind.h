@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "core/model.h"
@@ -31,6 +33,10 @@ class WindProfile {
   void set_bed(double h0) { h0_bed_ = h0; }
   /// Adds a grain's drag force along x (N) at height y to this step's grain-stress tally.
   void add_stress(double y, double fx) { force_[cell_of(y)] += fx; }
+  /// The same for grains [n0, n): force m[i] a[i] at height y[i]. The cells and forces in one
+  /// sweep that vectorizes, then the sums.
+  void add_stresses(const double* y, const double* m, const double* a, std::size_t n0,
+                    std::size_t n);
   /// Marks the end of a step's tally (the tally is averaged over the steps since the last rebuild).
   void end_step() { ++steps_; }
   /// Rebuilds h0 and the profile; `elapsed` is the simulated time since the last rebuild (s).
@@ -42,6 +48,11 @@ class WindProfile {
     const int k = std::max(cell_of(y), k_h0_);
     return base_u_[k] + slope_[k] * std::log((y - h0_ + y0_) * inv_base_[k]);
   }
+  /// For grains [n0, n) at heights y moving at vx: rx[i] = vx[i] - u(y[i]) and, when dudy is not
+  /// null, dudy[i] = du/dy there. Grains at or below h0 (most of them) see no wind and are done
+  /// in a sweep that vectorizes; only those above take a logarithm.
+  void sample(const double* y, const double* vx, std::size_t n0, std::size_t n, double* rx,
+              double* dudy);
   /// du/dy (1/s) at height y.
   double dudy(double y) const {
     if (y <= h0_) return 0.0;
@@ -79,6 +90,9 @@ class WindProfile {
   std::vector<double> force_;                      // N, drag tally per cell (summed over steps)
   std::vector<double> tau_;                        // Pa, relaxed grain stress at nodes 0..cells
   std::vector<double> base_u_, slope_, inv_base_;  // per cell: u at its base, u_tau/kappa, 1/z_base
+  std::vector<int> tally_cell_;                    // scratch of add_stresses
+  std::vector<std::uint32_t> above_;               // scratch of sample: the grains above h0
+  std::vector<double> tally_force_;
 };
 
 }  // namespace saltation

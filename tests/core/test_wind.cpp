@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "core/model.h"
 #include "core/scene.h"
@@ -134,4 +136,50 @@ TEST(WindProfile, NewShearVelocityScalesTheProfile) {
   w.set_shear(2 * m.u_star);
   w.rebuild(1e-5);
   EXPECT_NEAR(w.u(y), 2 * u1, 1e-12 * u1);
+}
+
+// The fluid pass's sweeps: sample() and add_stresses() give exactly what u(), dudy() and
+// add_stress() give grain by grain (the same arithmetic, in sweeps that vectorize).
+TEST(WindProfile, SweepsOverGrainsEqualTheGrainByGrainLookupsExactly) {
+  const Model m = wind_model();
+  const double grid = 0.25 * m.d_mean, h0 = 3.3 * m.d_mean;
+  WindProfile one = profile(m, grid, true, 1e-3), sweep = profile(m, grid, true, 1e-3);
+  one.set_bed(h0);
+  sweep.set_bed(h0);
+  // Heights below, at and above h0, and outside the domain (clamped to the end cells); grains
+  // [0, 3) are outside the range swept.
+  std::vector<double> y, vx, mass, accel;
+  for (int i = 0; i < 200; ++i) {
+    y.push_back((i % 7 == 0 ? h0 : (i * 0.37 - 2.0) * m.d_mean) + (i == 199 ? m.height : 0.0));
+    vx.push_back(0.01 * (i % 13) - 0.05);
+    mass.push_back(1e-8 * (1 + i % 5));
+    accel.push_back(0.3 * (i % 11) - 1.0);
+  }
+  for (int step = 0; step < 30; ++step) {
+    for (std::size_t i = 3; i < y.size(); ++i) one.add_stress(y[i], mass[i] * accel[i]);
+    sweep.add_stresses(y.data(), mass.data(), accel.data(), 3, y.size());
+    one.end_step();
+    sweep.end_step();
+    if (step % 10 == 9) {
+      one.rebuild(1e-4);
+      sweep.rebuild(1e-4);
+    }
+  }
+  for (int k = 0; k <= one.cells(); ++k)
+    EXPECT_EQ(one.stress_at_node(k), sweep.stress_at_node(k)) << "node " << k;
+  EXPECT_GT(one.stress_at_node(one.cells() / 4), 0.0);  // the tally did reach the profile
+  std::vector<double> rx(y.size(), -7.0), dudy(y.size(), -7.0), rx_only(y.size(), -7.0);
+  sweep.sample(y.data(), vx.data(), 3, y.size(), rx.data(), dudy.data());
+  sweep.sample(y.data(), vx.data(), 3, y.size(), rx_only.data(), nullptr);
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    SCOPED_TRACE("grain " + std::to_string(i));
+    if (i < 3) {
+      EXPECT_EQ(rx[i], -7.0);  // outside [n0, n): untouched
+      EXPECT_EQ(dudy[i], -7.0);
+      continue;
+    }
+    EXPECT_EQ(rx[i], vx[i] - one.u(y[i]));
+    EXPECT_EQ(dudy[i], one.dudy(y[i]));
+    EXPECT_EQ(rx_only[i], rx[i]);
+  }
 }
