@@ -53,7 +53,7 @@ int run_accuracy_study(const StudyOptions& o) {
   fs::create_directories(tmp);
 
   // Collision and gas checks with the scene's grains and contact law, one per distinct
-  // (dt_fraction, stiffness, skin).
+  // (dt_fraction, stiffness, skin, calibrate_damping).
   const SceneContacts scene_contacts = SceneContacts::of(load_scene(o.scene, plan.common));
   std::map<std::string, ContactCheck> checks;
   for (const Point& p : points) {
@@ -62,8 +62,10 @@ int run_accuracy_study(const StudyOptions& o) {
     ContactCheck& c = checks[key];
     c.key = key;
     c.scene = scene_contacts;
-    c.sets = {"run.dt_fraction=" + num(p.knobs.dt_fraction),
-              "contact.stiffness=" + num(p.knobs.stiffness), "run.skin=" + num(p.knobs.skin)};
+    c.sets = {
+        "run.dt_fraction=" + num(p.knobs.dt_fraction),
+        "contact.stiffness=" + num(p.knobs.stiffness), "run.skin=" + num(p.knobs.skin),
+        std::string("run.calibrate_damping=") + (p.knobs.calibrate_damping ? "true" : "false")};
   }
 
   // Tasks, the longest first.

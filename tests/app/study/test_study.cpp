@@ -205,6 +205,24 @@ TEST_F(ReducedStudy, SkinChangesOnlyTheRoundOff) {
   EXPECT_GE(skins, 1);
 }
 
+TEST_F(ReducedStudy, CalibratedDampingPointChecksCollisionsWithItsDashpots) {
+  // The calibrated point's collisions are stepped with the calibrated dashpots: their mean
+  // restitution error, -1.6% to -1.9% at the default t_c/20, is gone (to the 16 phases'
+  // resolution: a 16th of a single collision's 10% spread).
+  ASSERT_EQ(result_->status, 0) << result_->output;
+  const std::vector<Row> rows = read_csv(*out_ / "accuracy.csv");
+  const Row *def = nullptr, *cal = nullptr;
+  for (const Row& r : rows) {
+    if (r.at("knob") == "default") def = &r;
+    if (r.at("knob") == "calibrate_damping" && r.at("value") == "true") cal = &r;
+  }
+  ASSERT_NE(def, nullptr);
+  ASSERT_NE(cal, nullptr);
+  EXPECT_LT(std::stod(def->at("restitution_err")), -0.01);
+  EXPECT_LT(std::abs(std::stod(cal->at("restitution_err"))), 0.007);
+  EXPECT_LT(std::abs(std::stod(cal->at("wall_restitution_err"))), 0.007);
+}
+
 TEST(StudyCli, BadArgumentsAreRefused) {
   EXPECT_EQ(run("study").status, 2);
   EXPECT_EQ(run("study nosuchstudy").status, 2);
