@@ -564,6 +564,12 @@ TEST(ScenePreset, ReferenceAndDraftSetTheNumericalKnobs) {
   const Scene none = parse_scene("", "x.toml");
   EXPECT_GT(draft.run.dt_fraction, none.run.dt_fraction);  // cheaper: a longer step
   EXPECT_DOUBLE_EQ(draft.contact.stiffness, none.contact.stiffness);
+  // The draft's coarse step keeps the model's mean restitution; the others need no calibration.
+  EXPECT_TRUE(draft.run.calibrate_damping);
+  EXPECT_FALSE(ref.run.calibrate_damping);
+  EXPECT_FALSE(none.run.calibrate_damping);
+  EXPECT_FALSE(parse_scene("", "x.toml", {"run.preset=draft", "run.calibrate_damping=false"})
+                   .run.calibrate_damping);
 }
 
 TEST(ScenePreset, ExplicitKeysInTheFileOrSetWinOverThePreset) {
