@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/provenance.h"
 #include "core/text.h"
 
 namespace saltation::study {
@@ -20,7 +21,8 @@ void write_csv(const fs::path& path, const std::vector<Result>& results) {
          "q_tilde,q_tilde_err,flux_rel_diff,flux_rel_diff_err,wind_rms,restitution_err,"
          "restitution_single_max_err,wall_restitution_err,wall_restitution_single_max_err,"
          "energy_drift,s_per_sim_s,particle_steps_per_s,cpu_s_per_sim_s,wall_s_per_sim_s,"
-         "particle_steps_per_cpu_s,particle_steps_per_wall_s,identical_to_default,status\n";
+         "particle_steps_per_cpu_s,particle_steps_per_wall_s,identical_to_default,status,commit,"
+         "build_type\n";
   for (const Result& r : results) {
     const Knobs& k = r.point->knobs;
     const ContactCheck& c = *r.contact;
@@ -41,7 +43,7 @@ void write_csv(const fs::path& path, const std::vector<Result>& results) {
         << (r.identical < 0 ? ""
             : r.identical   ? "1"
                             : "0")
-        << "," << status << "\n";
+        << "," << status << "," << provenance().commit << "," << provenance().build_type << "\n";
   }
 }
 
@@ -93,7 +95,8 @@ void write_markdown(const fs::path& path, const std::vector<Result>& results, co
   md << "# Accuracy against cost\n\n"
      << "Made by `" << o.command << "` in " << format("%.1f", wall_minutes) << " min of wall time ("
      << jobs << " jobs on a " << std::thread::hardware_concurrency()
-     << "-core machine shared with other work; saltation " << SALTATION_VERSION << ", " << date
+     << "-core machine shared with other work; saltation " << SALTATION_VERSION << ", commit "
+     << provenance().commit << ", " << provenance().build_type << " build, " << date
      << ").\nFigure: [accuracy.png](accuracy.png); every number: [accuracy.csv](accuracy.csv).\n\n";
   md << "## What was run\n\n"
      << "- Flux and wind: `" << o.scene << "` (" << scene_description(plan, o.scene) << "), "

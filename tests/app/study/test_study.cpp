@@ -170,6 +170,15 @@ TEST_F(ReducedStudy, WritesTheFigureAndTheReportWithItsCommand) {
   EXPECT_NE(md.find("min of wall time"), std::string::npos);
   EXPECT_NE(md.find("| knob | value |"), std::string::npos);
   EXPECT_NE(md.find("## Presets"), std::string::npos);
+  // Where the numbers came from: the commit and build type, in the report and on every row.
+  const std::vector<Row> rows = read_csv(*out_ / "accuracy.csv");
+  ASSERT_FALSE(rows.empty());
+  const std::string commit = rows.front().at("commit"), build = rows.front().at("build_type");
+  EXPECT_FALSE(commit.empty());
+  EXPECT_FALSE(build.empty());
+  for (const Row& r : rows) EXPECT_EQ(r.at("commit") + r.at("build_type"), commit + build);
+  EXPECT_NE(md.find("commit " + commit + ", " + build + " build"), std::string::npos)
+      << md.substr(0, 400);
   // The report describes the scene it ran, read from the scene (not a fixed text).
   EXPECT_NE(md.find("(onset.toml, \u03b8 = 0.1, 500 grains + 10 triggers, feedback on)"),
             std::string::npos)
