@@ -334,8 +334,6 @@ Model resolve_model(const Scene& sc) {
   m.restitution_bottom = contact_restitution(m.bottom, 1.0);
   m.t_contact_top = contact_duration(m.top, 1.0);
   m.restitution_top = contact_restitution(m.top, 1.0);
-  m.peak_per_speed_bottom = peak_overlap_per_speed(m.bottom, 1.0);
-  m.peak_per_speed_top = peak_overlap_per_speed(m.top, 1.0);
 
   // Time step: the stability limit of the step on the stiffest, most damped contact (undamped,
   // 2/sqrt(2k) for grain pairs; the dashpots lower it, to 0.325 t_c at the bottom wall at the
@@ -350,12 +348,13 @@ Model resolve_model(const Scene& sc) {
     m.grain.gamma = calibrated_gamma(m.grain, 2.0, m.dt);
     m.bottom.gamma = calibrated_gamma(m.bottom, 1.0, m.dt);
     m.top.gamma = m.grain.gamma;
-    m.peak_per_speed_bottom = peak_overlap_per_speed(m.bottom, 1.0);
-    m.peak_per_speed_top = peak_overlap_per_speed(m.top, 1.0);
     const StepLimit calibrated = step_limit(m.grain, m.bottom, m.damping);
     m.dt_limit = calibrated.dt;
     if (!(m.dt < m.dt_limit)) refuse_step(sc, m, calibrated);
   }
+  // The walls' peak overlap per impact speed, with the dashpots the step uses.
+  m.peak_per_speed_bottom = peak_overlap_per_speed(m.bottom, 1.0);
+  m.peak_per_speed_top = peak_overlap_per_speed(m.top, 1.0);
   check_run_holds_a_step(sc, m);
   check_step_count(sc, m);
   // The periodic perturbation is due every interval: shorter than a step, World would apply

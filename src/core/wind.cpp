@@ -46,7 +46,7 @@ void WindProfile::sample(const double* y, const double* vx, std::size_t n0, std:
     const std::size_t i = above_[q];
     const int k = std::max(cell_of(y[i]), k_h0_);
     const double z = y[i] - h0 + y0_;
-    rx[i] = vx[i] - (base_u_[k] + slope_[k] * std::log(z * inv_base_[k]));
+    rx[i] = vx[i] - u_above(k, z);
     if (dudy) dudy[i] = slope_[k] / z;
   }
 }
@@ -57,12 +57,9 @@ void WindProfile::add_stresses(const double* y, const double* m, const double* a
   tally_force_.resize(n);
   int* __restrict cell = tally_cell_.data();
   double* __restrict f = tally_force_.data();
-  const double inv_grid = inv_grid_;
-  const int last = cells_ - 1;
 #pragma omp simd
   for (std::size_t i = n0; i < n; ++i) {
-    const int k = static_cast<int>(y[i] * inv_grid);
-    cell[i] = k < 0 ? 0 : k > last ? last : k;
+    cell[i] = cell_of(y[i]);
     f[i] = m[i] * a[i];
   }
   for (std::size_t i = n0; i < n; ++i) force_[cell[i]] += f[i];

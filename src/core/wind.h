@@ -45,12 +45,11 @@ class WindProfile {
   /// Wind speed (m/s) at height y.
   double u(double y) const {
     if (y <= h0_) return 0.0;
-    const int k = std::max(cell_of(y), k_h0_);
-    return base_u_[k] + slope_[k] * std::log((y - h0_ + y0_) * inv_base_[k]);
+    return u_above(std::max(cell_of(y), k_h0_), y - h0_ + y0_);
   }
   /// For grains [n0, n) at heights y moving at vx: rx[i] = vx[i] - u(y[i]) and, when dudy is not
-  /// null, dudy[i] = du/dy there. Grains at or below h0 (most of them) see no wind and are done
-  /// in a sweep that vectorizes; only those above take a logarithm.
+  /// null, dudy[i] = du/dy there. Grains at or below h0 (most of them) see no wind; a
+  /// branch-free sweep lists the others, and only those take a logarithm.
   void sample(const double* y, const double* vx, std::size_t n0, std::size_t n, double* rx,
               double* dudy);
   /// du/dy (1/s) at height y.
@@ -80,6 +79,10 @@ class WindProfile {
 
  private:
   int cell_of(double y) const { return std::clamp(static_cast<int>(y * inv_grid_), 0, cells_ - 1); }
+  // u in cell k >= k_h0_ at z = y - h0 + y0.
+  double u_above(int k, double z) const {
+    return base_u_[k] + slope_[k] * std::log(z * inv_base_[k]);
+  }
 
   double grid_, inv_grid_, kappa_, y0_, rho_a_, area_, relaxation_;
   bool feedback_;
