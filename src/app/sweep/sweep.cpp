@@ -30,25 +30,34 @@ namespace saltation::sweep {
 
 namespace {
 
-// `--list`: the shard's runs, which are finished, and the time still to run at `speed` wall
-// seconds per simulated second.
-int list_runs(const Survey& survey, int jobs_option, double speed) {
-  double total = 0;
+// What a run costs: its mobile grains (bed, explicit and trigger grains) times its steps. The cost
+// of a step grows about in proportion to the grains, so a 2000 D box costs 4x a 500 D one.
+double planned_particle_steps(const Plan& plan, const RunSpec& run) {
+  const Scene scene = scene_for(plan, run);
+  const double grains = static_cast<double>(scene.grains.count) +
+                        static_cast<double>(scene.grains.explicit_grains.size()) +
+                        static_cast<double>(scene.trigger.count);
+  return grains * run.duration / resolve_model(scene).dt;
+}
+
+// `--list`: the shard's runs, which are finished, and the time still to run at `rate`
+// particle-steps per second and job.
+int list_runs(const Plan& plan, const Survey& survey, int jobs_option, double rate) {
+  double total = 0, steps = 0;
   for (const RunSpec* r : survey.mine) {
     const bool done = std::find(survey.todo.begin(), survey.todo.end(), r) == survey.todo.end();
     std::printf("%4d  %-8s %s  %s s\n", r->index, done ? "finished" : "to run", r->rel.c_str(),
                 shortest(r->duration).c_str());
     total += r->duration;
+    if (!done) steps += planned_particle_steps(plan, *r);
   }
   const int jobs =
       jobs_option > 0 ? jobs_option : std::max(1u, std::thread::hardware_concurrency());
   std::printf(
-      "%zu runs (%d finished), %.6g simulated seconds (%.6g still to run); at %g wall s per "
-      "simulated s: "
-      "%s on one core, %s on %d\n",
-      survey.mine.size(), survey.skipped, total, survey.planned, speed,
-      duration_text(survey.planned * speed).c_str(),
-      duration_text(survey.planned * speed / jobs).c_str(), jobs);
+      "%zu runs (%d finished), %.6g simulated seconds (%.6g still to run, %.3g particle-steps); "
+      "at %.3g particle-steps/s: %s on one core, %s on %d\n",
+      survey.mine.size(), survey.skipped, total, survey.planned, steps, rate,
+      duration_text(steps / rate).c_str(), duration_text(steps / rate / jobs).c_str(), jobs);
   return 0;
 }
 
@@ -136,9 +145,12 @@ SweepCommands::SweepCommands(CLI::App& app) {
   sweep_->add_flag("--no-bed-cache", no_bed_cache_, "Settle every bed anew");
   sweep_->add_flag("--list", list_,
                    "List the runs (and which are finished) and the planned time; run nothing");
-  sweep_->add_option(
-      "--speed", speed_,
-      "For --list: wall seconds per simulated second of one run (default 8, the 500-grain scene)");
+  sweep_
+      ->add_option("--rate", rate_,
+                   "For --list: particle-steps per second of one job (default 3e7, a quiet "
+                   "core of the machine the README measures; runs that stop below the onset "
+                   "end sooner than planned)")
+      ->check(CLI::PositiveNumber);
   sweep_->add_flag("--no-merge", no_merge_,
                    "Do not merge and draw the figures when the whole plan is finished");
   sweep_->add_flag("-q,--quiet", quiet_, "Print only errors");
@@ -235,7 +247,7 @@ int SweepCommands::sweep() const {
   Survey survey;
   if (const int status = survey_runs(plan, runs, shard, dir, quiet_, survey); status != kExitOk)
     return status;
-  if (list_) return list_runs(survey, jobs_, speed_);
+  if (list_) return list_runs(plan, survey, jobs_, rate_);
 
   std::error_code ec;
   fs::create_directories(dir / "runs", ec);

@@ -64,7 +64,7 @@ class SweepCommands {
   std::vector<std::string> sets_;
   int jobs_ = 0;
   bool no_bed_cache_ = false, list_ = false, no_merge_ = false, quiet_ = false;
-  double speed_ = 8.0;
+  double rate_ = 3e7;  // --list: particle-steps per second of one job
   // merge / figures
   std::vector<std::string> dirs_;
   std::string merge_out_, figures_dir_, figures_out_;

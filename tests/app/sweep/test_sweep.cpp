@@ -22,6 +22,7 @@
 #include "app/cli_harness.h"
 #include "app/sweep/figures.h"
 #include "app/sweep/sweep.h"
+#include "core/model.h"
 
 namespace fs = std::filesystem;
 using saltation::sweep::fit_flux;
@@ -536,6 +537,42 @@ TEST(Sweep, EveryCommittedPlanLists) {
     fs::remove_all(out);
   }
   EXPECT_GE(plans, 10);
+}
+
+// --list plans time from particle-steps, the grains times the steps of each run still to run: a
+// box with twice the grains costs twice as much, and the figure is the scene's own dt and grains.
+TEST(Sweep, ListPlansTheTimeFromTheGrainsAndStepsOfEachRun) {
+  const fs::path plan = temp("list_cost_plan.toml"), out = temp("list_cost_out");
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.05, 0.1]\nseeds = [1]\nduration = 0.5\n"
+                         "branches = [\"trigger\"]\n";
+  // The particle-steps --list prints, at a rate of 1e6 per second.
+  const auto listed = [&](const std::string& sets) {
+    const Result r =
+        run_saltation("sweep " + plan.string() + " --list --rate 1e6 --out " + out.string() + sets);
+    EXPECT_EQ(r.status, 0) << r.output;
+    const std::string key = "still to run, ";
+    const std::size_t at = r.output.find(key);
+    EXPECT_NE(at, std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("at 1e+06 particle-steps/s"), std::string::npos) << r.output;
+    return at == std::string::npos ? 0.0 : std::stod(r.output.substr(at + key.size()));
+  };
+  const saltation::sweep::Plan p = saltation::sweep::load_plan(plan.string());
+  const auto runs = saltation::sweep::expand(p, {});
+  ASSERT_EQ(runs.size(), 2u);
+  const saltation::Scene scene = saltation::sweep::scene_for(p, runs[0]);
+  const double grains = scene.grains.count + static_cast<double>(scene.trigger.count) +
+                        static_cast<double>(scene.grains.explicit_grains.size());
+  const double dt = saltation::resolve_model(scene).dt;
+  const double one = listed("");
+  EXPECT_NEAR(one, 2 * grains * runs[0].duration / dt, 0.005 * one);  // printed to 3 digits
+  const double twice = listed(" --set grains.count=" + std::to_string(2 * scene.grains.count) +
+                              " --set trigger.count=" + std::to_string(2 * scene.trigger.count));
+  EXPECT_NEAR(twice / one, 2.0, 0.01);
+  const Result bad = run_saltation("sweep " + plan.string() + " --list --rate 0");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--rate"), std::string::npos) << bad.output;
+  fs::remove(plan);
 }
 
 // scripts/reproduce-quick.sh (the command behind docs/reproduction.md) is valid bash and runs
