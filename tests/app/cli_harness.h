@@ -62,14 +62,18 @@ inline int shell(const std::string& command) {
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 
-/// Runs the program with `args` (through the shell); `env` (e.g. "PATH=... ") goes in front.
-inline Result run(const std::string& args, const std::string& env = "") {
+/// Runs a shell command line: its exit status and what it wrote (standard output and error).
+inline Result run_command(const std::string& command) {
   const fs::path log = temp("cli", "log");
-  const int status =
-      shell(env + std::string(SALTATION_EXE) + " " + args + " > " + log.string() + " 2>&1");
+  const int status = shell(command + " > " + log.string() + " 2>&1");
   Result result{status, read_text(log)};
   fs::remove(log);
   return result;
+}
+
+/// Runs the program with `args` (through the shell); `env` (e.g. "PATH=... ") goes in front.
+inline Result run(const std::string& args, const std::string& env = "") {
+  return run_command(env + std::string(SALTATION_EXE) + " " + args);
 }
 
 /// What the program wrote, its standard output and its standard error apart.

@@ -802,6 +802,59 @@ TEST(Sweep, FiguresNeverOverwriteCommittedFilesUnlessAsked) {
   fs::remove_all(out);
 }
 
+// scripts/width-table.py (docs/reproduction.md's lifetime-against-width table): the exact
+// conditional test against a value derived by hand, and the stratified test's size on synthetic
+// copies of a design (with one lifetime for both boxes it may say p < 0.05 in at most ~5%).
+TEST(Sweep, WidthTableTestsDeathRatesExactlyAndHoldsItsSize) {
+  const fs::path narrow = temp("width-narrow"), wide = temp("width-wide");
+  const auto write = [](const fs::path& dir, const std::string& rows) {
+    fs::create_directories(dir);
+    std::ofstream(dir / "results.csv") << "branch,theta,status,width,lifetime,lifetime_censored\n"
+                                       << rows;
+  };
+  // theta 0.005: the narrow box's 4 runs die after 0.25 s each (4 deaths in 1 s), the wide box's
+  // 4 live to the cap of 0.75 s (none in 3 s). One rate: each of the 4 deaths falls in the narrow
+  // box with probability 1/4, all 4 with (1/4)^4 = 0.0039.
+  write(narrow,
+        "down,0.005,ok,250,0.25,false\ndown,0.005,ok,250,0.25,false\n"
+        "down,0.005,ok,250,0.25,false\ndown,0.005,ok,250,0.25,false\n");
+  write(wide,
+        "down,0.005,ok,500,0.75,true\ndown,0.005,ok,500,0.75,true\n"
+        "down,0.005,ok,500,0.75,true\ndown,0.005,ok,500,0.75,true\n");
+  const std::string script = source("scripts/width-table.py");
+  Result r = saltation::testing::cli::run_command("python3 " + script + " " + wide.string() + " " +
+                                                  narrow.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("| 0.005 | 4/4, 1.0, 0.25 | 0/4, 3.0, — | 0.0039 |"), std::string::npos)
+      << r.output;
+
+  // Three theta with lifetimes of both kinds, up to a cap of 20 s.
+  std::string n, w;
+  for (const char* theta : {"0.004", "0.0045", "0.005"}) {
+    for (const char* t : {"0.3", "0.5", "1.2", "2.0"})
+      n += std::string("down,") + theta + ",ok,250," + t + ",false\n";
+    for (const char* t : {"0.8,false", "3.0,false", "20,true", "5.0,false"})
+      w += std::string("down,") + theta + ",ok,500," + t + "\n";
+  }
+  write(narrow, n);
+  write(wide, w);
+  r = saltation::testing::cli::run_command("python3 " + script + " " + narrow.string() + " " +
+                                           wide.string() + " --synthetic 400");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto hits = [&](const std::string& name) {
+    const std::size_t at = r.output.find(name + ": p < 0.05 in ");
+    EXPECT_NE(at, std::string::npos) << r.output;
+    return at == std::string::npos ? -1 : std::stoi(r.output.substr(at + name.size() + 15));
+  };
+  const int size = hits("one lifetime for both boxes (the pooled τ)");
+  const int power = hits("each box at its own τ");
+  EXPECT_GE(size, 0);
+  EXPECT_LE(size, 24) << "6% of 400: the test says 'faster' too often when the rates are equal";
+  EXPECT_GT(power, 4 * size) << r.output;
+  fs::remove_all(narrow);
+  fs::remove_all(wide);
+}
+
 TEST(Sweep, RedrawScriptDrawsFromTheCommittedResultsAlone) {
   const fs::path out = temp("redraw-all");
   fs::remove_all(out);

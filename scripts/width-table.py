@@ -1,0 +1,158 @@
+#!/usr/bin/env python3
+"""The lifetime-against-width table in docs/reproduction.md, from lifetime plans of several box
+widths (runs brought down from established saltation, branch "down"):
+
+  scripts/width-table.py docs/reproduction/lifetime_w250 docs/reproduction/lifetime_w500 \\
+      docs/reproduction/lifetime_w1000
+  scripts/width-table.py FOLDER FOLDER [...] --synthetic 2000
+
+Per θ and box: deaths / runs and the exposure (seconds alive after the ramp, summed over the
+runs; a run alive at the cap counts its seconds and no death), and the exponential lifetime
+τ = exposure / deaths. Between each box and the next wider one, at each θ where both were
+sampled: the exact conditional test of "the narrower box dies faster". If both boxes have one
+death rate, each of the D deaths of the two falls in the narrower box with the probability of
+its share of the exposure, so its deaths are Binomial(D, E_narrow / (E_narrow + E_wide)); p is
+the chance of at least as many as seen. Last, the same test over every θ where both were sampled
+and some run died (exact, stratified by θ: the sum of the narrower box's deaths against the
+convolution of the θs' binomial laws).
+
+With --synthetic N it checks the stratified test on N synthetic copies of the design (the same
+θs, run counts and cap, exponential lifetimes censored at the cap): with one lifetime per θ for
+both boxes (the pooled τ) it must say p < 0.05 in at most 5% of them; with each box at its own
+τ, how often it does is its power at this size. Standard library only.
+"""
+import csv
+import math
+import random
+import sys
+from collections import defaultdict
+
+
+def binomial(n, p):
+    """The law of a Binomial(n, p) count, as a list of probabilities."""
+    return [math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(n + 1)]
+
+
+def stratified_one_sided(strata):
+    """P(the sum of the narrower boxes' deaths >= observed) over independent strata
+    (deaths_narrow, exposure_narrow, deaths_wide, exposure_wide), each conditional on its total."""
+    law, observed = [1.0], 0
+    for d1, e1, d2, e2 in strata:
+        observed += d1
+        step = binomial(d1 + d2, e1 / (e1 + e2))
+        new = [0.0] * (len(law) + len(step) - 1)
+        for x, px in enumerate(law):
+            for y, py in enumerate(step):
+                new[x + y] += px * py
+        law = new
+    return sum(law[observed:])
+
+
+def lifetimes(folder):
+    """Per θ: (width, [(lifetime, died)]) of the folder's down branch."""
+    by_theta, width = defaultdict(list), None
+    with open(f"{folder}/results.csv") as f:
+        for r in csv.DictReader(f):
+            if r["branch"] != "down" or r["status"] != "ok":
+                continue
+            width = float(r["width"])
+            by_theta[float(r["theta"])].append(
+                (float(r["lifetime"]), r["lifetime_censored"] != "true"))
+    if width is None:
+        sys.exit(f"width-table: {folder}/results.csv has no finished run of the down branch")
+    return width, by_theta
+
+
+def tally(runs):
+    return sum(died for _, died in runs), sum(t for t, _ in runs)
+
+
+def tau_text(deaths, exposure):
+    if deaths == 0:
+        return "—"
+    tau = exposure / deaths
+    return f"{tau:.2g}" if tau < 10 else f"{tau:.0f}"
+
+
+def draw(n, tau, cap, rng):
+    """n exponential lifetimes of mean tau censored at cap: (deaths, exposure)."""
+    deaths, exposure = 0, 0.0
+    for _ in range(n):
+        t = rng.expovariate(1 / tau) if math.isfinite(tau) else math.inf
+        deaths += t < cap
+        exposure += min(t, cap)
+    return deaths, exposure
+
+
+def synthetic(design, cap, copies):
+    """design: per stratum (n_narrow, tau_narrow, n_wide, tau_wide, tau_pooled)."""
+    rng = random.Random(1)
+    cases = (("one lifetime for both boxes (the pooled τ)", lambda s: (s[4], s[4])),
+             ("each box at its own τ", lambda s: (s[1], s[3])))
+    for name, taus in cases:
+        hits = 0
+        for _ in range(copies):
+            fake = []
+            for s in design:
+                t1, t2 = taus(s)
+                d1, e1 = draw(s[0], t1, cap, rng)
+                d2, e2 = draw(s[2], t2, cap, rng)
+                if d1 + d2 > 0 and e1 + e2 > 0:
+                    fake.append((d1, e1, d2, e2))
+            hits += bool(fake) and stratified_one_sided(fake) < 0.05
+        print(f"  synthetic, {name}: p < 0.05 in {hits} of {copies}")
+
+
+def main():
+    args, copies = sys.argv[1:], 0
+    if "--synthetic" in args:
+        at = args.index("--synthetic")
+        copies = int(args[at + 1])
+        del args[at:at + 2]
+    if len(args) < 2:
+        sys.exit(__doc__)
+    boxes = sorted(lifetimes(folder) for folder in args)
+    thetas = sorted({theta for _, by_theta in boxes for theta in by_theta})
+    cap = max(t for _, by_theta in boxes for runs in by_theta.values() for t, _ in runs)
+    head = " | ".join(f"{w:g} D: deaths / runs, exposure [s], τ [s]" for w, _ in boxes)
+    tests = " | ".join(f"p, {a:g} D faster than {b:g} D" for (a, _), (b, _) in zip(boxes, boxes[1:]))
+    print(f"| θ | {head} | {tests} |")
+    print("|---" * (2 * len(boxes)) + "|")
+    strata = defaultdict(list)  # per pair of boxes
+    design = defaultdict(list)
+    for theta in thetas:
+        cells = []
+        for _, by_theta in boxes:
+            runs = by_theta.get(theta)
+            if runs:
+                d, e = tally(runs)
+                cells.append(f"{d}/{len(runs)}, {e:.1f}, {tau_text(d, e)}")
+            else:
+                cells.append("—")
+        ps = []
+        for k, ((_, narrow), (_, wide)) in enumerate(zip(boxes, boxes[1:])):
+            if theta in narrow and theta in wide:
+                d1, e1 = tally(narrow[theta])
+                d2, e2 = tally(wide[theta])
+                if d1 + d2 > 0 and e1 + e2 > 0:
+                    ps.append(f"{stratified_one_sided([(d1, e1, d2, e2)]):.2g}")
+                    strata[k].append((d1, e1, d2, e2))
+                    pooled = (e1 + e2) / (d1 + d2)
+                    design[k].append((len(narrow[theta]), e1 / d1 if d1 else math.inf,
+                                      len(wide[theta]), e2 / d2 if d2 else math.inf, pooled))
+                    continue
+            ps.append("—")
+        print(f"| {theta:g} | {' | '.join(cells)} | {' | '.join(ps)} |")
+    print()
+    for k, ((a, _), (b, _)) in enumerate(zip(boxes, boxes[1:])):
+        if not strata[k]:
+            continue
+        print(f"{a:g} D against {b:g} D over the {len(strata[k])} θs where both were sampled and "
+              f"some run died: p = {stratified_one_sided(strata[k]):.2g} (exact, stratified by θ, "
+              f"one-sided)")
+        if copies:
+            synthetic(design[k], cap, copies)
+
+
+if __name__ == "__main__":
+    main()
