@@ -1,9 +1,10 @@
 // The jump estimators (app/analysis/onset_estimator.h) on synthetic sweeps with the real data's
 // grid (the lifetime plans' theta), seed count (4), cap (20 s) and noise (per-run live flux
 // scattered by 7% + 2e-5, as the 250-1000 D runs near the onset scatter; more for short lives), in
-// boxes of 250, 500 and 1000 D: they must tell a continuous onset from a jump, or say they cannot.
-// A continuous onset here dies out the way a small population does: its lifetime grows with the
-// number of grains airborne, and one grain's flux per width falls as 1 / width.
+// boxes of 250, 500 and 1000 D (and 2000 D on its plan's grid): they must tell a continuous onset
+// from a jump, or say they cannot. A continuous onset here dies out the way a small population
+// does, with the lifetimes measured: its lifetime grows with the number of grains airborne, and
+// one grain's flux per width falls as 1 / width.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,12 +23,18 @@ const std::vector<double> kGrid = {0.003, 0.0035, 0.004, 0.0045, 0.005, 0.0055,
 constexpr int kSeeds = 4;
 constexpr double kCap = 20;  // s at the target
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kOneGrain250 = 2e-4;  // q~ of one airborne grain in 250 D (q~ 0.0015: 7.5 grains)
+// q~ of one airborne grain in 250 D, as measured: q~ / grains above h0 is 3.7e-4 in 250 D (theta =
+// 0.008), 2.0e-4 in 500 D and 1.07e-4 in 1000 D (theta = 0.004-0.005), about 4e-4 x 250 D / width.
+constexpr double kOneGrain250 = 4e-4;
+// The lifetime of a small population, as measured: tau = exp(a + b n) with n grains airborne,
+// fitted (Poisson likelihood of deaths against exposure) to the 14 cells of lifetime_w250, _w500
+// and _w1000 with a live flux: a = -3.34, b = 1.1 (n = 4: 2.9 s; n = 6: 26 s).
+constexpr double kLifeA = -3.34, kLifeB = 1.1;
 
 // Either law: q = q0 + slope (theta - theta_c) from theta_c up. Continuous (q0 = 0): a
-// population of n = q / kOneGrain grains lives 0.5 s (e^(n/2) - 1) on average (exponentially
-// distributed) and a fraction of a grain hardly at all. Jump (q0 > 0): the living state never dies
-// above theta_c, below it established saltation dies within 0.3 s.
+// population of n = q / kOneGrain grains lives exp(kLifeA + kLifeB n) on average (exponentially
+// distributed). Jump (q0 > 0): the living state never dies above theta_c, below it established
+// saltation dies within 0.3 s.
 struct Law {
   double q0, slope, theta_c;
 };
@@ -37,7 +44,7 @@ std::vector<RunLifetime> runs_at(const Law& law, double theta, double width, std
   const double kOneGrain = kOneGrain250 * 250 / width;
   const double q = law.q0 + law.slope * (theta - law.theta_c);
   const bool exists = theta >= law.theta_c && q > 0;
-  const double tau = !exists ? 0.3 : law.q0 > 0 ? 1e9 : 0.5 * std::expm1(0.5 * q / kOneGrain);
+  const double tau = !exists ? 0.3 : law.q0 > 0 ? 1e9 : std::exp(kLifeA + kLifeB * q / kOneGrain);
   std::exponential_distribution<double> death(1 / tau);
   std::normal_distribution<double> unit;
   const LiveWindow w;
@@ -61,9 +68,10 @@ std::vector<RunLifetime> runs_at(const Law& law, double theta, double width, std
 }
 
 std::vector<LivePoint> sweep(const Law& law, double width, std::mt19937_64& rng,
-                             std::vector<Cell>* cells = nullptr) {
+                             std::vector<Cell>* cells = nullptr,
+                             const std::vector<double>& grid = kGrid) {
   std::vector<LivePoint> points;
-  for (double theta : kGrid) {
+  for (double theta : grid) {
     const std::vector<RunLifetime> runs = runs_at(law, theta, width, rng);
     const PooledFlux p = pool_live(runs);
     std::vector<Observation> life;
@@ -103,16 +111,27 @@ struct Tally {
   }
 };
 
-// The finite-size verdict over boxes of 250, 500 and 1000 D, n times.
-Tally run_many(const Law& law, int n, std::uint64_t seed) {
+// The boxes of the finite-size test: 250, 500 and 1000 D on the plans' grid, and the 2000 D box on
+// its own (lifetime_w2000: the five theta nearest the 1000 D box's stop).
+struct Box {
+  double width;
+  std::vector<double> grid;
+};
+const std::vector<Box> kThreeBoxes = {{250, kGrid}, {500, kGrid}, {1000, kGrid}};
+const std::vector<Box> kFourBoxes = {
+    {250, kGrid}, {500, kGrid}, {1000, kGrid}, {2000, {0.003, 0.0035, 0.004, 0.0045, 0.005}}};
+
+// The finite-size verdict over the boxes, n times.
+Tally run_many(const Law& law, int n, std::uint64_t seed,
+               const std::vector<Box>& design = kThreeBoxes) {
   std::mt19937_64 rng(seed);
   Tally t;
   for (int k = 0; k < n; ++k) {
     std::vector<BoxOnset> boxes;
-    for (double width : {250.0, 500.0, 1000.0}) {
-      const LiveOnset o = live_onset(sweep(law, width, rng));
+    for (const Box& b : design) {
+      const LiveOnset o = live_onset(sweep(law, b.width, rng, nullptr, b.grid));
       if (o.verdict == OnsetVerdict::kMeasured)
-        boxes.push_back({width, o.q_stop, o.q_stop_error, o.grid_spread});
+        boxes.push_back({b.width, o.q_stop, o.q_stop_error, o.grid_spread});
     }
     const FiniteSizeOnset f = finite_size_onset(boxes);
     ++t.n;
@@ -125,33 +144,44 @@ Tally run_many(const Law& law, int n, std::uint64_t seed) {
 }
 
 TEST(OnsetEstimator, AContinuousOnsetIsNotCalledAJump) {
-  // The law the 250 D data fit (q~ = 0.39 (theta - 0.0034)), and the zero moved across a grid
-  // step so that it falls anywhere between two theta.
-  for (double zero : {0.0034, 0.0037, 0.0041, 0.0048}) {
-    const Tally t = run_many({0, 0.39, zero}, 300, 11);
-    SCOPED_TRACE("theta_0 = " + std::to_string(zero));
-    // Never a jump, and where it cannot tell, the bound on a jump is well below the 0.0012 the
-    // retired estimator reported.
-    EXPECT_LE(t.jump, 0.05 * t.n);
-    std::printf(
-        "theta_0 = %.4f: %d continuous, %d jump, %d not yet known of %d; bound on a jump: "
-        "median %.2g, 90%% below %.2g\n",
-        zero, t.continuous, t.jump, t.unknown, t.n, t.bound_quantile(0.5), t.bound_quantile(0.9));
-    // The jump the retired estimator reported for these boxes is excluded in 90% of sweeps.
-    EXPECT_LT(t.bound_quantile(0.9), 0.0012);
+  // The laws the data fit (q~ = 0.39 (theta - 0.0034) through the surviving 250 D points; theta_0
+  // = 0.0026 and 0.0030 from the 1000 D and 500 D live flux), with the zero moved across grid
+  // steps so that it falls anywhere between two theta; in the three boxes measured so far and with
+  // the 2000 D box on its own grid.
+  for (const std::vector<Box>* design : {&kThreeBoxes, &kFourBoxes}) {
+    for (double zero : {0.0026, 0.003, 0.0034, 0.0037, 0.0041, 0.0048}) {
+      const Tally t = run_many({0, 0.39, zero}, 300, 11, *design);
+      SCOPED_TRACE(std::to_string(design->size()) + " boxes, theta_0 = " + std::to_string(zero));
+      // Hardly ever a jump, and where it cannot tell, the bound on a jump is well below the
+      // 0.0012 the retired estimator reported.
+      EXPECT_LE(t.jump, 0.05 * t.n);
+      std::printf(
+          "%zu boxes, theta_0 = %.4f: %d continuous, %d jump, %d not yet known of %d; bound on a "
+          "jump: median %.2g, 90%% below %.2g\n",
+          design->size(), zero, t.continuous, t.jump, t.unknown, t.n, t.bound_quantile(0.5),
+          t.bound_quantile(0.9));
+      // The jump the retired estimator reported for these boxes is excluded in 90% of sweeps.
+      EXPECT_LT(t.bound_quantile(0.9), 0.0012);
+    }
   }
 }
 
 TEST(OnsetEstimator, ATrueJumpIsFound) {
   // The size the retired estimator reported for the 500 D box, at theta_c on and between grid
-  // points.
-  for (double theta_c : {0.006, 0.0062, 0.0049}) {
-    const Tally t = run_many({0.0012, 0.39, theta_c}, 300, 12);
-    SCOPED_TRACE("theta_c = " + std::to_string(theta_c));
-    std::printf("theta_c = %.4f: %d jump, %d continuous, %d not yet known of %d\n", theta_c, t.jump,
-                t.continuous, t.unknown, t.n);
-    EXPECT_GE(t.jump, 0.9 * t.n);
-    EXPECT_LE(t.continuous, 0.05 * t.n);
+  // points, and a jump of 0.0005 (1.25 grains' flux in 250 D) where the 1000 D box stops.
+  for (const std::vector<Box>* design : {&kThreeBoxes, &kFourBoxes}) {
+    for (const Law law : {Law{0.0012, 0.39, 0.006}, Law{0.0012, 0.39, 0.0062},
+                          Law{0.0012, 0.39, 0.0049}, Law{0.0005, 0.39, 0.0035}}) {
+      const Tally t = run_many(law, 300, 12, *design);
+      SCOPED_TRACE(std::to_string(design->size()) + " boxes, q0 = " + std::to_string(law.q0) +
+                   ", theta_c = " + std::to_string(law.theta_c));
+      std::printf(
+          "%zu boxes, jump %.4f at theta_c = %.4f: %d jump, %d continuous, %d not yet "
+          "known of %d\n",
+          design->size(), law.q0, law.theta_c, t.jump, t.continuous, t.unknown, t.n);
+      EXPECT_GE(t.jump, 0.9 * t.n);
+      EXPECT_LE(t.continuous, 0.05 * t.n);
+    }
   }
 }
 
@@ -178,12 +208,13 @@ TEST(OnsetEstimator, OneBoxBoundsTheJump) {
 TEST(OnsetEstimator, TheRetiredExtrapolationCallsAContinuousOnsetAJump) {
   // Why jump_at_onset is no longer a headline: with "sustained" meaning "alive at the cap", the
   // continuous law's finite lifetimes push the bracket up, and the law fixed at its lower end
-  // reports q~0 > 0 at 2 sigma or more in most 250 D sweeps.
+  // reports q~0 > 0 at 2 sigma or more in most 500 D sweeps (where it reported 0.0012). In 250 D
+  // the continuous law lives to the cap at too few theta for its fit, as the real 250 D runs did.
   std::mt19937_64 rng(14);
   int old_jump = 0, n = 0;
   for (int k = 0; k < 200; ++k) {
     std::vector<Cell> cells;
-    sweep({0, 0.39, 0.0034}, 250, rng, &cells);
+    sweep({0, 0.39, 0.0034}, 500, rng, &cells);
     const JumpAtOnset j = jump_at_onset(cells, "down");
     ++n;
     old_jump += j.ok && j.sigmas >= 2;
