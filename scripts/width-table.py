@@ -5,6 +5,7 @@ widths (runs brought down from established saltation, branch "down"):
   scripts/width-table.py docs/reproduction/lifetime_w250 docs/reproduction/lifetime_w500 \\
       docs/reproduction/lifetime_w1000
   scripts/width-table.py FOLDER FOLDER [...] --synthetic 2000
+  scripts/width-table.py FOLDER [...] --population
 
 Per θ and box: deaths / runs and the exposure (seconds alive after the ramp, summed over the
 runs; a run alive at the cap counts its seconds and no death), and the exponential lifetime
@@ -19,7 +20,14 @@ convolution of the θs' binomial laws).
 With --synthetic N it checks the stratified test on N synthetic copies of the design (the same
 θs, run counts and cap, exponential lifetimes censored at the cap): with one lifetime per θ for
 both boxes (the pooled τ) it must say p < 0.05 in at most 5% of them; with each box at its own
-τ, how often it does is its power at this size. Standard library only.
+τ, how often it does is its power at this size.
+
+With --population it fits instead how long a small population of grains lives: τ = exp(a + b n)
+with n the grains airborne (above h0) while alive, per θ and box the mean over its runs with a
+live flux weighted by their live seconds (as `saltation compare` pools them), by maximum
+likelihood of the cells' deaths against their exposure (cells with more than one grain airborne;
+cells where no run died count by their exposure). The synthetic populations of
+tests/app/analysis/test_onset_estimator.cpp live by this law. Standard library only.
 """
 import csv
 import math
@@ -48,19 +56,59 @@ def stratified_one_sided(strata):
     return sum(law[observed:])
 
 
+def down_runs(folder):
+    """The finished runs of the folder's down branch, and its box width."""
+    with open(f"{folder}/results.csv") as f:
+        rows = [r for r in csv.DictReader(f) if r["branch"] == "down" and r["status"] == "ok"]
+    if not rows:
+        sys.exit(f"width-table: {folder}/results.csv has no finished run of the down branch")
+    return float(rows[0]["width"]), rows
+
+
 def lifetimes(folder):
     """Per θ: (width, [(lifetime, died)]) of the folder's down branch."""
-    by_theta, width = defaultdict(list), None
-    with open(f"{folder}/results.csv") as f:
-        for r in csv.DictReader(f):
-            if r["branch"] != "down" or r["status"] != "ok":
-                continue
-            width = float(r["width"])
-            by_theta[float(r["theta"])].append(
-                (float(r["lifetime"]), r["lifetime_censored"] != "true"))
-    if width is None:
-        sys.exit(f"width-table: {folder}/results.csv has no finished run of the down branch")
+    width, rows = down_runs(folder)
+    by_theta = defaultdict(list)
+    for r in rows:
+        by_theta[float(r["theta"])].append((float(r["lifetime"]), r["lifetime_censored"] != "true"))
     return width, by_theta
+
+
+def population_law(folders):
+    """The fit of τ = exp(a + b n) to the cells (θ, box) with more than one grain airborne."""
+    cells = []
+    for folder in folders:
+        by_theta = defaultdict(list)
+        for r in down_runs(folder)[1]:
+            by_theta[float(r["theta"])].append(r)
+        for runs in by_theta.values():
+            live = [(float(r["live_seconds"]), float(r["airborne_mean"])) for r in runs
+                    if float(r["live_seconds"] or 0) > 0 and math.isfinite(float(r["airborne_mean"]))]
+            seconds = sum(s for s, _ in live)
+            if seconds <= 0:
+                continue
+            n = sum(s * a for s, a in live) / seconds
+            if n > 1:
+                d, e = tally([(float(r["lifetime"]), r["lifetime_censored"] != "true") for r in runs])
+                cells.append((n, d, e))
+    # Newton's method on the log-likelihood sum(-d (a + b n) - e exp(-(a + b n))).
+    a, b = 0.0, 0.0
+    for _ in range(100):
+        ga = gb = haa = hab = hbb = 0.0
+        for n, d, e in cells:
+            w = e * math.exp(-(a + b * n))
+            ga += w - d
+            gb += (w - d) * n
+            haa -= w
+            hab -= w * n
+            hbb -= w * n * n
+        det = haa * hbb - hab * hab
+        da, db = (hbb * ga - hab * gb) / det, (haa * gb - hab * ga) / det
+        a, b = a - da, b - db
+        if abs(da) + abs(db) < 1e-12:
+            break
+    print(f"tau = exp(a + b n): a = {a:.3f}, b = {b:.3f} over {len(cells)} cells "
+          f"(n = 4: {math.exp(a + 4 * b):.2g} s, n = 6: {math.exp(a + 6 * b):.2g} s)")
 
 
 def tally(runs):
@@ -105,6 +153,9 @@ def synthetic(design, cap, copies):
 
 def main():
     args, copies = sys.argv[1:], 0
+    if "--population" in args:
+        args.remove("--population")
+        return population_law(args)
     if "--synthetic" in args:
         at = args.index("--synthetic")
         copies = int(args[at + 1])

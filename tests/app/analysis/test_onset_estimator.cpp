@@ -27,9 +27,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // 0.008), 2.0e-4 in 500 D and 1.07e-4 in 1000 D (theta = 0.004-0.005), about 4e-4 x 250 D / width.
 constexpr double kOneGrain250 = 4e-4;
 // The lifetime of a small population, as measured: tau = exp(a + b n) with n grains airborne,
-// fitted (Poisson likelihood of deaths against exposure) to the 14 cells of lifetime_w250, _w500
-// and _w1000 with a live flux: a = -3.34, b = 1.1 (n = 4: 2.9 s; n = 6: 26 s).
-constexpr double kLifeA = -3.34, kLifeB = 1.1;
+// fitted by `scripts/width-table.py --population` (likelihood of deaths against exposure) to the
+// 19 cells of lifetime_w250, _w500 and _w1000 (its first 21 runs) with more than one grain
+// airborne: a = -3.44, b = 1.13 (n = 4: 2.9 s; n = 6: 28 s).
+constexpr double kLifeA = -3.44, kLifeB = 1.13;
 
 // Either law: q = q0 + slope (theta - theta_c) from theta_c up. Continuous (q0 = 0): a
 // population of n = q / kOneGrain grains lives exp(kLifeA + kLifeB n) on average (exponentially
