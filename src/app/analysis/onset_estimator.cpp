@@ -127,12 +127,11 @@ std::string live_onset_verdict(const LiveOnset& o) {
       std::snprintf(buf, sizeof buf,
                     "saltation stops between theta = %g and %g; the live flux, %s at %g, "
                     "extrapolates to %s at %g (%.1f grains' flux) and to 0 at theta_0 = %s: any "
-                    "jump lies between about %.2g and %.2g",
+                    "jump is below %.2g",
                     o.theta_dead, o.theta_alive,
                     format_plus_minus(o.q_alive, o.q_alive_error).c_str(), o.theta_alive,
                     format_plus_minus(o.q_dead, o.q_dead_error).c_str(), o.theta_dead, o.n_dead,
-                    format_plus_minus(o.theta_zero, o.theta_zero_error).c_str(),
-                    std::max(0.0, o.q_dead - kSigmas * o.q_dead_error), o.jump_upper);
+                    format_plus_minus(o.theta_zero, o.theta_zero_error).c_str(), o.jump_upper);
       return buf;
   }
   return "";
@@ -160,7 +159,8 @@ nlohmann::json live_onset_json(const LiveOnset& o) {
       "line q~ = a (theta - theta_0) through the live flux (runs from established saltation; q~ "
       "while alive) of the lowest living theta up to 2 theta_alive (at least 3), weighted least "
       "squares, covariance scaled by max(1, chi2/dof); q_tilde_dead is the line at theta_dead, the "
-      "highest theta below theta_alive at which no run lived (a lower bound on a jump), "
+      "highest theta below theta_alive at which no run lived (a lower bound on a jump only when "
+      "the jump's flux is many grains: a small population dies by chance above theta_c), "
       "grains_dead the same in units of one airborne grain's flux (q~ / airborne at theta_alive)";
   return j;
 }
@@ -234,9 +234,13 @@ FiniteSizeOnset finite_size_onset(const std::vector<BoxOnset>& boxes) {
 
 std::string finite_size_verdict(const FiniteSizeOnset& f) {
   char buf[512];
-  const char* what = f.verdict == FiniteSizeVerdict::kContinuous ? "continuous onset"
-                     : f.verdict == FiniteSizeVerdict::kJump     ? "a jump"
-                                                                 : "not yet known";
+  // "Continuous" is what these boxes show, not an exclusion of a jump: a jump whose flux is a few
+  // grains in them dies by chance the same way (test_onset_estimator.cpp); the bound says how
+  // large a jump can still hide.
+  const char* what = f.verdict == FiniteSizeVerdict::kContinuous
+                         ? "continuous in these boxes (a smaller jump looks the same)"
+                     : f.verdict == FiniteSizeVerdict::kJump ? "a jump"
+                                                             : "not yet known";
   if (f.boxes < 2 || !std::isfinite(f.jump_chi2)) return std::string(what) + ": " + f.message;
   std::snprintf(buf, sizeof buf,
                 "%s: chi2 %.1f for the same flux in every box (a jump, q~ = %s) against %.1f for "
@@ -263,7 +267,8 @@ nlohmann::json finite_size_json(const FiniteSizeOnset& f) {
       "c w0 / w (continuous: the "
       "same number of grains); the verdict names a law whose chi2 is lower by 4 or more and "
       "whose chi2 probability is above 1% (a jump also needs c >= 3 sigma with the grid's spread "
-      "counted once)";
+      "counted once); continuous means continuous in these boxes, where a jump below jump_bound "
+      "whose flux is a few grains dies by chance the same way";
   return j;
 }
 

@@ -17,8 +17,9 @@
 //  - Jump: saltation stops while its flux is still finite, so theta_0 lies below theta_dead. The
 //    line is then positive at theta_dead, where there are no living states.
 // q~_dead = a (theta_dead - theta_0), the line one grid step below the lowest living theta, is
-// the flux saltation still carries where it can no longer live: a lower bound on any jump, read
-// next to the data, never an extrapolation of a law to where it was not measured. In grains:
+// the flux saltation still carries where it can no longer live, read next to the data, never an
+// extrapolation of a law to where it was not measured; a lower bound on a jump only when the
+// jump's flux is many grains (a small population dies by chance above theta_c). In grains:
 // n_dead = q~_dead / q~_1, with q~_1 = q~ / airborne at theta_alive, the flux of one grain.
 // The live flux at theta_alive (+ 2 sigma) bounds any jump from above. Where in the bracket
 // saltation stops the grid does not say: q~_stop, the line at the bracket's middle with the
@@ -99,7 +100,9 @@ enum class FiniteSizeVerdict { kCannotTell, kContinuous, kJump };
 /// below the grid's resolution is no jump; at 2 sigma, synthetic continuous onsets whose boxes
 /// all stopped in the same bracket by chance were called a jump in 6-7% of the sweeps).
 /// Otherwise it cannot tell yet. Either way any jump is
-/// below jump_bound = c + 2 sigma (that sigma). Needs 2 or more boxes.
+/// below jump_bound = c + 2 sigma (that sigma). "Continuous" says what these boxes show: a jump
+/// below the bound whose flux is a few grains in them dies by chance as a continuous onset does,
+/// and is called continuous as often as not. Needs 2 or more boxes.
 struct FiniteSizeOnset {
   FiniteSizeVerdict verdict = FiniteSizeVerdict::kCannotTell;
   std::string message;

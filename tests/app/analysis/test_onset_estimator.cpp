@@ -32,9 +32,10 @@ constexpr double kOneGrain250 = 4e-4;
 // airborne: a = -3.44, b = 1.13 (n = 4: 2.9 s; n = 6: 28 s).
 constexpr double kLifeA = -3.44, kLifeB = 1.13;
 
-// Either law: q = q0 + slope (theta - theta_c) from theta_c up. Continuous (q0 = 0): a
-// population of n = q / kOneGrain grains lives exp(kLifeA + kLifeB n) on average (exponentially
-// distributed). Jump (q0 > 0): the living state never dies above theta_c, below it established
+// Either law: q = q0 + slope (theta - theta_c) from theta_c up, carried by n = q / kOneGrain
+// grains that live exp(kLifeA + kLifeB n) on average (exponentially distributed): a small
+// population dies by chance whether the onset is continuous (q0 = 0) or jumps (q0 > 0), so a jump
+// whose flux is a few grains in a box looks continuous there. Below theta_c established
 // saltation dies within 0.3 s.
 struct Law {
   double q0, slope, theta_c;
@@ -45,7 +46,7 @@ std::vector<RunLifetime> runs_at(const Law& law, double theta, double width, std
   const double kOneGrain = kOneGrain250 * 250 / width;
   const double q = law.q0 + law.slope * (theta - law.theta_c);
   const bool exists = theta >= law.theta_c && q > 0;
-  const double tau = !exists ? 0.3 : law.q0 > 0 ? 1e9 : std::exp(kLifeA + kLifeB * q / kOneGrain);
+  const double tau = !exists ? 0.3 : std::exp(kLifeA + kLifeB * q / kOneGrain);
   std::exponential_distribution<double> death(1 / tau);
   std::normal_distribution<double> unit;
   const LiveWindow w;
@@ -169,10 +170,10 @@ TEST(OnsetEstimator, AContinuousOnsetIsNotCalledAJump) {
 
 TEST(OnsetEstimator, ATrueJumpIsFound) {
   // The size the retired estimator reported for the 500 D box, at theta_c on and between grid
-  // points, and a jump of 0.0005 (1.25 grains' flux in 250 D) where the 1000 D box stops.
+  // points, and a larger one where the 1000 D box stops.
   for (const std::vector<Box>* design : {&kThreeBoxes, &kFourBoxes}) {
     for (const Law law : {Law{0.0012, 0.39, 0.006}, Law{0.0012, 0.39, 0.0062},
-                          Law{0.0012, 0.39, 0.0049}, Law{0.0005, 0.39, 0.0035}}) {
+                          Law{0.0012, 0.39, 0.0049}, Law{0.002, 0.39, 0.0035}}) {
       const Tally t = run_many(law, 300, 12, *design);
       SCOPED_TRACE(std::to_string(design->size()) + " boxes, q0 = " + std::to_string(law.q0) +
                    ", theta_c = " + std::to_string(law.theta_c));
@@ -186,23 +187,48 @@ TEST(OnsetEstimator, ATrueJumpIsFound) {
   }
 }
 
-TEST(OnsetEstimator, OneBoxBoundsTheJump) {
-  // A true jump lies between the line at theta_dead and the live flux at theta_alive (+ 2 sigma):
-  // the lower bound (- 2 sigma) is below it and the upper bound above it in 95% of the sweeps.
-  for (double q0 : {3e-4, 0.0012}) {
-    std::mt19937_64 rng(13);
-    int n = 0, below = 0, above = 0;
-    for (int k = 0; k < 300; ++k) {
-      const LiveOnset o = live_onset(sweep({q0, 0.39, 0.006}, 500, rng));
-      if (o.verdict != OnsetVerdict::kMeasured) continue;
-      ++n;
-      below += o.q_dead - 2 * o.q_dead_error <= q0;
-      above += o.jump_upper >= q0;
+TEST(OnsetEstimator, ASmallJumpIsBoundedButNotResolved) {
+  // A jump of a few grains' flux in these boxes (0.0005 is 1.25 grains in 250 D, 5 in 1000 D)
+  // dies by chance as a continuous onset does: the verdict is often "continuous" or "not yet
+  // known", never a reason to exclude such a jump. What holds is the bound: any jump is below
+  // jump_bound, which covers the true jump in 95% of the sweeps or more.
+  for (const std::vector<Box>* design : {&kThreeBoxes, &kFourBoxes}) {
+    for (double q0 : {0.0003, 0.0005, 0.0008}) {
+      const Tally t = run_many({q0, 0.39, 0.0035}, 300, 21, *design);
+      SCOPED_TRACE(std::to_string(design->size()) + " boxes, q0 = " + std::to_string(q0));
+      const auto covered =
+          std::count_if(t.bounds.begin(), t.bounds.end(), [&](double b) { return b >= q0; });
+      std::printf(
+          "%zu boxes, jump %.4f: %d jump, %d continuous, %d not yet known of %d; the "
+          "bound covers it in %ld\n",
+          design->size(), q0, t.jump, t.continuous, t.unknown, t.n, static_cast<long>(covered));
+      EXPECT_GE(static_cast<double>(covered), 0.95 * t.n);
     }
-    SCOPED_TRACE("q0 = " + std::to_string(q0));
-    EXPECT_GE(n, 290);
-    EXPECT_GE(below, 0.95 * n);
-    EXPECT_GE(above, 0.95 * n);
+  }
+}
+
+TEST(OnsetEstimator, OneBoxBoundsTheJumpFromAbove) {
+  // The live flux at theta_alive (+ 2 sigma) lies above a true jump in 95% of the sweeps. The line
+  // at theta_dead (- 2 sigma) lies below it only when the jump's flux is many grains: a jump of
+  // 3e-4 (1.5 grains in 500 D) stops above theta_c by chance, where the line is above the jump,
+  // so the one-box sentence claims no lower bound.
+  for (double width : {500.0, 1000.0}) {
+    for (double q0 : {3e-4, 0.0012}) {
+      std::mt19937_64 rng(13);
+      int n = 0, below = 0, above = 0;
+      for (int k = 0; k < 300; ++k) {
+        const LiveOnset o = live_onset(sweep({q0, 0.39, 0.006}, width, rng));
+        if (o.verdict != OnsetVerdict::kMeasured) continue;
+        ++n;
+        below += o.q_dead - 2 * o.q_dead_error <= q0;
+        above += o.jump_upper >= q0;
+      }
+      SCOPED_TRACE(std::to_string(width) + " D, q0 = " + std::to_string(q0));
+      EXPECT_GE(n, 230);
+      EXPECT_GE(above, 0.95 * n);
+      if (q0 > 1e-3) EXPECT_GE(below, 0.95 * n);
+      if (q0 < 1e-3 && width == 500) EXPECT_LT(below, 0.9 * n);
+    }
   }
 }
 
