@@ -1,10 +1,11 @@
 // The jump estimators (app/analysis/onset_estimator.h) on synthetic sweeps with the real data's
 // grid (the lifetime plans' theta), seed count (4), cap (20 s) and noise (per-run live flux
 // scattered by 7% + 2e-5, as the 250-1000 D runs near the onset scatter; more for short lives), in
-// boxes of 250, 500 and 1000 D (and 2000 D on its plan's grid): they must tell a continuous onset
-// from a jump, or say they cannot. A continuous onset here dies out the way a small population
-// does, with the lifetimes measured: its lifetime grows with the number of grains airborne, and
-// one grain's flux per width falls as 1 / width.
+// boxes of 250, 500 and 1000 D (and 2000 D on its plan's grid): they must not call a continuous
+// onset a jump, must find a jump of many grains' flux, and must bound any jump they cannot resolve
+// (one of a few grains' flux dies by chance as a continuous onset does). Populations die out with
+// the lifetimes measured: they grow with the number of grains airborne, and one grain's flux per
+// width falls as 1 / width.
 #include <gtest/gtest.h>
 
 #include <algorithm>
