@@ -60,6 +60,25 @@ TEST(World, SameSceneAndSeedGiveBitIdenticalStates) {
   EXPECT_NE(a.world->grains().x, c.world->grains().x);
 }
 
+// A world copied mid-run goes on exactly as the original: every part of its state (grains, the
+// neighbour list, the wind and its feedback, the random stream, the timeline) is a value, none a
+// reference into the original. A sweep may branch runs from one copied state.
+TEST(World, ACopiedWorldGoesOnBitForBitAsTheOriginal) {
+  Built a =
+      build({"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.02"});
+  advance(*a.world, 0.03);
+  World copy = *a.world;
+  advance(*a.world, 0.07);
+  advance(copy, 0.07);
+  EXPECT_GT(a.world->perturbations(), 1);
+  EXPECT_EQ(copy.steps(), a.world->steps());
+  EXPECT_EQ(copy.perturbations(), a.world->perturbations());
+  EXPECT_EQ(copy.grains().x, a.world->grains().x);
+  EXPECT_EQ(copy.grains().vx, a.world->grains().vx);
+  EXPECT_EQ(copy.grains().vy, a.world->grains().vy);
+  EXPECT_EQ(copy.flux(), a.world->flux());
+}
+
 TEST(World, SettledBedStaysAtRestWithoutTriggerLiftOrPerturbation) {
   // theta = 0.1 is far above onset, yet no grain sticks out above h0, so the wind touches none.
   Built b = build({"wind.shields=0.1"}, /*triggers=*/false);
