@@ -29,8 +29,9 @@ namespace {
 
 const char* const kVerdictRule =
     "n = q0 / sigma(q0), both from the fit of q~ = q~0 + A (theta - theta_c) theta^(1/2) to the "
-    "sustained points; n >= 2: \"q~0 > 0 at n σ\" (a jump at the onset); |n| < 2: \"q~0 "
-    "consistent with 0 (continuous onset)\"; n <= -2: \"q~0 < 0 at |n| σ\" (the law does not "
+    "sustained points; n >= 2: \"q~0 > 0 at n σ\" (a jump by this fit); |n| < 2: \"q~0 "
+    "consistent with 0 (no jump resolved by this fit)\"; n <= -2: \"q~0 < 0 at |n| σ\" (the law "
+    "does not "
     "describe the points). q~0 and theta_c are strongly correlated when the data lie above "
     "theta_c only: read the verdict with the thresholds taken off the runs.";
 
@@ -173,7 +174,7 @@ std::string jump_verdict(double q0, double sigma) {
   if (n >= kJumpSigmas) return "q~0 > 0 at " + format("%.1f", n) + " σ";
   if (n <= -kJumpSigmas)
     return "q~0 < 0 at " + format("%.1f", -n) + " σ (the flux law does not describe these points)";
-  return "q~0 consistent with 0 (continuous onset)";
+  return "q~0 consistent with 0 (no jump resolved by this fit)";
 }
 
 std::vector<std::string> default_labels(const std::vector<nlohmann::json>& parameters,

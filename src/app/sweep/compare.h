@@ -8,8 +8,10 @@
 //   compare.csv       per folder and theta: runs, sustained runs, mean q~ and its error;
 //   compare_fits.csv  per folder: theta_c, q~0, A with 1-sigma uncertainties, chi^2/dof, the
 //   compare.json      thresholds read off the runs, and the verdict on the jump (below).
-// Verdict: n = q~0 / sigma(q~0); n >= 2 reads "q~0 > 0 at n σ" (a jump at the onset), |n| < 2
-// "q~0 consistent with 0 (continuous onset)", n <= -2 "q~0 < 0 at |n| σ" (the law misfits).
+// Verdict: n = q~0 / sigma(q~0); n >= 2 reads "q~0 > 0 at n σ" (a jump by this fit), |n| < 2
+// "q~0 consistent with 0 (no jump resolved by this fit)", n <= -2 "q~0 < 0 at |n| σ" (the law
+// misfits). The free fit is degenerate near the onset (q~0 and theta_c trade off): the onset
+// estimators of app/analysis/onset_estimator.h are the ones to read.
 //
 // Labels: --label in the order of the folders; else the parameters (summary.json "parameters" of
 // each folder's first run) whose values differ between the folders ("width 500 D",

@@ -180,7 +180,8 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
   EXPECT_GT(a["q0_sigmas"].get<double>(), 2.0);
   EXPECT_EQ(a["verdict"].get<std::string>().rfind("q~0 > 0 at ", 0), 0u) << a["verdict"];
   EXPECT_TRUE(a["jump"].get<bool>());
-  EXPECT_EQ(b["verdict"], "q~0 consistent with 0 (continuous onset)") << b["q0_sigmas"] << " sigma";
+  EXPECT_EQ(b["verdict"], "q~0 consistent with 0 (no jump resolved by this fit)")
+      << b["q0_sigmas"] << " sigma";
   EXPECT_FALSE(b["jump"].get<bool>());
   EXPECT_NEAR(b["fit"]["theta_c"]["value"].get<double>(), 0.006,
               3 * b["fit"]["theta_c"]["uncertainty"].get<double>());
@@ -272,7 +273,7 @@ TEST(Compare, JumpAndContinuousOnsetGetTheirVerdicts) {
     EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << col;
   ASSERT_EQ(fits.size(), 2u);
   EXPECT_EQ(fits[0].at("verdict"), a["verdict"].get<std::string>());
-  EXPECT_EQ(fits[1].at("verdict"), "q~0 consistent with 0 (continuous onset)");
+  EXPECT_EQ(fits[1].at("verdict"), "q~0 consistent with 0 (no jump resolved by this fit)");
   if (r.output.find("without the renderer") == std::string::npos)
     EXPECT_TRUE(fs::exists(out / "compare.png"));
   for (const auto& d : {narrow, wide, out}) fs::remove_all(d);
@@ -432,8 +433,8 @@ TEST(Compare, VerdictRule) {
   using saltation::sweep::jump_verdict;
   EXPECT_EQ(jump_verdict(0.01, 0.002), "q~0 > 0 at 5.0 σ");
   EXPECT_EQ(jump_verdict(0.004, 0.002), "q~0 > 0 at 2.0 σ");
-  EXPECT_EQ(jump_verdict(0.0039, 0.002), "q~0 consistent with 0 (continuous onset)");
-  EXPECT_EQ(jump_verdict(-0.001, 0.002), "q~0 consistent with 0 (continuous onset)");
+  EXPECT_EQ(jump_verdict(0.0039, 0.002), "q~0 consistent with 0 (no jump resolved by this fit)");
+  EXPECT_EQ(jump_verdict(-0.001, 0.002), "q~0 consistent with 0 (no jump resolved by this fit)");
   EXPECT_EQ(jump_verdict(-0.01, 0.002).rfind("q~0 < 0 at 5.0 σ", 0), 0u);
   EXPECT_NE(jump_verdict(0.01, 0).find("without an uncertainty"), std::string::npos);
 }
