@@ -19,13 +19,14 @@ Mantel–Haenszel kind: the sum of established runs alive against its null law, 
 the θs' hypergeometric laws). Standard library only.
 """
 import csv
-import math
 import sys
 from collections import defaultdict
 
+from exact_tests import binomial, hypergeometric, tail_of_sum
+
 
 def binom_cdf(k, n, p):
-    return sum(math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(k + 1))
+    return sum(binomial(n, p)[:k + 1])
 
 
 def clopper_pearson(k, n, alpha=0.05):
@@ -63,30 +64,13 @@ def share(x):
 
 def fisher_one_sided(a, n1, b, n2):
     """P(the first group has >= a successes) under the hypergeometric law with the margins."""
-    k, n = a + b, n1 + n2
-    total = math.comb(n, k)
-    return sum(math.comb(n1, i) * math.comb(n2, k - i) for i in range(a, min(n1, k) + 1)) / total
-
-
-def hypergeometric(n1, n2, k):
-    """The law of the first group's successes, k successes among n1 + n2 drawn at random."""
-    total = math.comb(n1 + n2, k)
-    return {i: math.comb(n1, i) * math.comb(n2, k - i) / total
-            for i in range(max(0, k - n2), min(n1, k) + 1)}
+    return tail_of_sum([hypergeometric(n1, n2, a + b)], a)
 
 
 def stratified_one_sided(strata):
     """P(sum of the first groups' successes >= observed) over independent strata (a, n1, b, n2)."""
-    law, observed = {0: 1.0}, 0
-    for a, n1, b, n2 in strata:
-        observed += a
-        step = hypergeometric(n1, n2, a + b)
-        new = {}
-        for x, px in law.items():
-            for y, py in step.items():
-                new[x + y] = new.get(x + y, 0.0) + px * py
-        law = new
-    return sum(p for x, p in law.items() if x >= observed)
+    return tail_of_sum([hypergeometric(n1, n2, a + b) for a, n1, b, n2 in strata],
+                       sum(a for a, _, _, _ in strata))
 
 
 def runs(folder, branch):

@@ -35,25 +35,14 @@ import random
 import sys
 from collections import defaultdict
 
-
-def binomial(n, p):
-    """The law of a Binomial(n, p) count, as a list of probabilities."""
-    return [math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(n + 1)]
+from exact_tests import binomial, tail_of_sum
 
 
 def stratified_one_sided(strata):
     """P(the sum of the narrower boxes' deaths >= observed) over independent strata
     (deaths_narrow, exposure_narrow, deaths_wide, exposure_wide), each conditional on its total."""
-    law, observed = [1.0], 0
-    for d1, e1, d2, e2 in strata:
-        observed += d1
-        step = binomial(d1 + d2, e1 / (e1 + e2))
-        new = [0.0] * (len(law) + len(step) - 1)
-        for x, px in enumerate(law):
-            for y, py in enumerate(step):
-                new[x + y] += px * py
-        law = new
-    return sum(law[observed:])
+    return tail_of_sum([binomial(d1 + d2, e1 / (e1 + e2)) for d1, e1, d2, e2 in strata],
+                       sum(d1 for d1, _, _, _ in strata))
 
 
 def down_runs(folder):

@@ -857,6 +857,13 @@ Scene parse_scene(const std::string& toml_text, const std::string& path,
   return s;
 }
 
+int mobile_grain_count(const Scene& scene) {
+  const auto& grains = scene.grains.explicit_grains;
+  const auto fixed =
+      std::count_if(grains.begin(), grains.end(), [](const GrainSpec& g) { return g.fixed; });
+  return scene.grains.count + static_cast<int>(grains.size() - fixed) + scene.trigger.count;
+}
+
 std::string caption_at(const Scene& scene, double t) {
   std::vector<const Event*> captions;
   for (const Event& e : scene.events)

@@ -215,6 +215,10 @@ Scene parse_scene(const std::string& toml_text, const std::string& path,
 /// starts (or the run ends); where shown windows overlap, the one that started last wins.
 std::string caption_at(const Scene& scene, double t);
 
+/// The mobile grains a run of the scene moves: grains.count, the explicit grains that are not
+/// fixed, and the trigger grains (what the cost of a step grows with; summary.json's N).
+int mobile_grain_count(const Scene& scene);
+
 /// Whether render.movie names a format the movie writer makes: .mp4, .mkv, .mov or .gif (any
 /// case). The scene reader refuses others, so a bad name never gets as far as ffmpeg.
 bool movie_format_supported(const std::string& file);

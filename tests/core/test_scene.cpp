@@ -193,6 +193,8 @@ perturb = true
 )",
                               "x.toml");
   ASSERT_EQ(s.grains.explicit_grains.size(), 2u);
+  // 500 generated, the second explicit grain (the first is fixed: floor) and 10 trigger grains.
+  EXPECT_EQ(mobile_grain_count(s), 500 + 1 + 10);
   EXPECT_DOUBLE_EQ(s.grains.explicit_grains[0].vx, 1.5);
   EXPECT_TRUE(s.grains.explicit_grains[0].fixed);
   EXPECT_DOUBLE_EQ(s.grains.explicit_grains[0].d, 0);  // 0: grains.d_mean

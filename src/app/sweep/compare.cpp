@@ -31,8 +31,8 @@ const char* const kVerdictRule =
     "n = q0 / sigma(q0), both from the fit of q~ = q~0 + A (theta - theta_c) theta^(1/2) to the "
     "sustained points; n >= 2: \"q~0 > 0 at n σ\" (a jump by this fit); |n| < 2: \"q~0 "
     "consistent with 0 (no jump resolved by this fit)\"; n <= -2: \"q~0 < 0 at |n| σ\" (the law "
-    "does not "
-    "describe the points). q~0 and theta_c are strongly correlated when the data lie above "
+    "does not describe the points). q~0 and theta_c are strongly correlated when the data lie "
+    "above "
     "theta_c only: read the verdict with the thresholds taken off the runs.";
 
 // Keys of summary.json "parameters" that change from run to run of one sweep: never a label.

@@ -30,14 +30,11 @@ namespace saltation::sweep {
 
 namespace {
 
-// What a run costs: its mobile grains (bed, explicit and trigger grains) times its steps. The cost
-// of a step grows about in proportion to the grains, so a 2000 D box costs 4x a 500 D one.
+// What a run costs: its mobile grains times its steps. The cost of a step grows about in
+// proportion to the grains, so a 2000 D box costs 4x a 500 D one.
 double planned_particle_steps(const Plan& plan, const RunSpec& run) {
   const Scene scene = scene_for(plan, run);
-  const double grains = static_cast<double>(scene.grains.count) +
-                        static_cast<double>(scene.grains.explicit_grains.size()) +
-                        static_cast<double>(scene.trigger.count);
-  return grains * run.duration / resolve_model(scene).dt;
+  return mobile_grain_count(scene) * run.duration / resolve_model(scene).dt;
 }
 
 // `--list`: the shard's runs, which are finished, and the time still to run at `rate`
