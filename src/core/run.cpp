@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "core/output.h"
 #include "core/provenance.h"
@@ -148,7 +150,10 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
     return false;
   };
   try {
-    advance_to(duration, pause);
+    if (!keep_at_ || advance_to(*keep_at_, pause)) {
+      if (keep_at_) keep_state();
+      advance_to(duration, pause);
+    }
   } catch (const NumericalError& e) {
     fail(e.what());
   }
@@ -157,8 +162,36 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
   return write_outputs(out_dir);
 }
 
+void Run::keep_state() {
+  if (world_->events_acted() > 0)
+    throw std::logic_error(
+        "keep_state_at: an event has acted by t = " + std::to_string(world_->time()) + " s");
+  kept_ = RunState{*world_, *recorder_, next_out_, next_prof_, next_frame_, ""};
+}
+
+void Run::resume(const RunState& state) {
+  const Grains& mine = world_->grains();
+  const Grains& theirs = state.world.grains();
+  if (started_ || theirs.size() != mine.size() || theirs.n_fixed != mine.n_fixed ||
+      state.world.model().dt != model_.dt || state.world.model().seed != model_.seed)
+    throw std::logic_error("resume: the state of " + state.origin + " is not this run's");
+  if (scene_.output.grains)
+    throw std::logic_error("resume: grains.csv would miss the time before the state");
+  world_ = std::make_unique<World>(state.world);
+  world_->replace_timeline(model_.effects.events, model_.theta_max);
+  recorder_ = std::make_unique<Recorder>(state.recorder);
+  next_out_ = state.next_out;
+  next_prof_ = state.next_prof;
+  next_frame_ = state.next_frame;
+  resumed_ =
+      nlohmann::json{{"t", world_->time()}, {"steps", world_->steps()}, {"state_of", state.origin}};
+}
+
 bool Run::advance_to(double t, const std::function<bool()>& pause) {
-  if (!started_) started_ = std::chrono::steady_clock::now();
+  if (!started_) {
+    started_ = std::chrono::steady_clock::now();
+    first_step_ = world_->steps();
+  }
   const double eps = 0.5 * model_.dt;  // a time is reached when within half a step
   World& w = *world_;
   for (;;) {
@@ -250,7 +283,9 @@ nlohmann::json Run::summary() const {
   const Grains& g = w.grains();
   const SaturatedFlux sat = recorder_->saturated_flux();
   const auto ts = recorder_->settling_time();
-  const double particle_steps = static_cast<double>(g.mobile()) * static_cast<double>(w.steps());
+  // This process's steps: a resumed run did not make those before its state.
+  const double particle_steps =
+      static_cast<double>(g.mobile()) * static_cast<double>(w.steps() - first_step_);
   json j;
   j["scene"] = scene_.name;
   j["source"] = scene_.source;
@@ -315,6 +350,7 @@ nlohmann::json Run::summary() const {
   j["t_end"] = w.time();
   j["steps"] = w.steps();
   j["neighbor_rebuilds"] = w.neighbors().builds();
+  if (resumed_) j["resumed_from"] = *resumed_;
   j["wall_seconds"] = wall_seconds;
   j["particle_steps_per_second"] = wall_seconds > 0 ? particle_steps / wall_seconds : 0.0;
   return j;

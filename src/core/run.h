@@ -40,6 +40,16 @@ struct RunOptions {
   bool frames = false;
 };
 
+/// A run's state in the middle (the world, what the recorder holds, what is due next), kept to
+/// go on from in another run: runs that differ only in events after it (the down branch's
+/// ramps to different targets after the same hold) need not simulate it again.
+struct RunState {
+  World world;
+  Recorder recorder;
+  long next_out = 0, next_prof = 0, next_frame = 0;
+  std::string origin;  // the run it was taken from (the caller's name for it)
+};
+
 /// Takes a copy of the state for a sink.
 Snapshot take_snapshot(const World& world, long frame, double q_tilde);
 
@@ -55,6 +65,18 @@ class Run {
   /// out_dir, which must exist. Returns the summary (also written as summary.json).
   nlohmann::json execute(const std::string& out_dir, const std::vector<SnapshotSink*>& sinks = {},
                          const std::function<void(const Progress&)>& progress = {});
+
+  /// execute() keeps a copy of the state when it reaches time t (s), which must come before the
+  /// scene's first event (std::logic_error if one has acted by then): kept_state() after.
+  void keep_state_at(double t) { keep_at_ = t; }
+  /// The state kept (empty when the run ended before that time), to be moved away.
+  std::optional<RunState>& kept_state() { return kept_; }
+  /// Goes on from `state`, taken from a run whose scene differs from this one only in events
+  /// after the state's time (the caller vouches for that; the grains, dt and seed are checked):
+  /// this scene's events replace the world's. Before execute(). The summary says where it
+  /// resumed; its wall time and speed count this run's own steps. std::logic_error when the
+  /// state cannot be this run's (or grains.csv would miss the part not simulated here).
+  void resume(const RunState& state);
 
   /// Steps until time t (s) is reached, doing everything due on the way: time-series rows,
   /// profile samples, frames for the sinks. `pause`, asked every 64 steps, can end it early.
@@ -107,6 +129,7 @@ class Run {
   /// written (the last 60% of the time reached); until then profiles are taken from the start.
   bool window_at_end() const { return options_.open_ended && scene_.measure.start < 0; }
   nlohmann::json summary() const;
+  void keep_state();
 
   Scene scene_;
   RunOptions options_;
@@ -122,6 +145,10 @@ class Run {
   std::function<bool()> stop_requested_;
   long next_out_ = 0, next_prof_ = 0, next_frame_ = 0;
   long frame_limit_ = 0;  // frames 0 .. frame_limit_ - 1 are due
+  std::optional<double> keep_at_;
+  std::optional<RunState> kept_;
+  std::optional<nlohmann::json> resumed_;  // where the run went on from another's state
+  long first_step_ = 0;                    // the world's steps at the first step made here
   std::optional<std::chrono::steady_clock::time_point> started_;  // at the first step
 };
 

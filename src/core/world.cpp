@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "core/bed_surface.h"
 #include "core/contacts.h"
@@ -296,6 +298,20 @@ void World::apply_due_events() {
       set_shields(e.shields);
     }
   }
+}
+
+void World::replace_timeline(const std::vector<Event>& events, double theta_max) {
+  if (next_event_ > 0)
+    throw std::logic_error("replace_timeline: an event has acted already, at t = " +
+                           std::to_string(model_.effects.events.front().t) + " s");
+  for (const Event& e : events)
+    if (!(e.t > t_))
+      throw std::logic_error("replace_timeline: an event at t = " + std::to_string(e.t) +
+                             " s is not ahead of the world's t = " + std::to_string(t_) + " s");
+  model_.effects.events = events;
+  model_.theta_max = theta_max;
+  schedule();
+  list_effects();
 }
 
 void World::set_shields(double theta) {

@@ -38,6 +38,10 @@ class World {
   int perturb(double probability);
   /// Sets a new Shields number now (and ends any ramp in progress).
   void set_shields(double theta);
+  /// Puts another timeline in place of the model's events (for a copy of this world that goes
+  /// on as another scene, one that differs from this only in its events: Run::resume). Allowed
+  /// only while no event has acted and when every new event lies ahead; std::logic_error else.
+  void replace_timeline(const std::vector<Event>& events, double theta_max);
   /// Effects switched on the running world (model().effects follows). Lift (c_l, 0 = off) and
   /// feedback need a drag law (std::invalid_argument without); switching feedback starts the
   /// profile's relaxed grain stress again from zero. The periodic perturbation (probability 0 =
@@ -74,6 +78,8 @@ class World {
   int wind_interval() const { return wind_interval_; }
   /// Names of the effects built into the step, in the order the step applies them.
   const std::vector<std::string>& effects() const { return effects_; }
+  /// Events of the model's timeline that have acted so far.
+  std::size_t events_acted() const { return next_event_; }
   /// Number of perturbations applied so far (periodic and scheduled), and grains they lifted.
   int perturbations() const { return perturbations_; }
   /// Impacts on a wall too fast for its spring (the grain would sink past its diameter, or pass

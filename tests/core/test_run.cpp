@@ -166,3 +166,72 @@ TEST(WholeRun, SaturatedFluxBarelyDependsOnTheFeedbackRelaxationTime) {
               q_slow, e_slow);
   EXPECT_LT(std::abs(q_fast - q_slow), 0.05 * mean);
 }
+
+namespace {
+
+// The down branch's shape on the small bed: a hold at theta = 0.1, then a ramp to `target` from
+// 0.12 s to 0.16 s. Lift, feedback and a periodic perturbation (the generator) all carry state.
+Scene hold_then_ramp(double target, std::vector<std::string> sets = {}) {
+  sets.insert(sets.begin(),
+              {"wind.lift=0.425", "perturbation.probability=0.2", "perturbation.interval=0.03",
+               "run.duration=0.25", "measure.start=0.05"});
+  Scene s = load_scene(scene_path("test_small_bed.toml"), sets);
+  Event e;
+  e.kind = EventKind::kShields;
+  e.t = 0.12;
+  e.t_end = 0.16;
+  e.shields = target;
+  s.events.push_back(e);
+  return s;
+}
+
+}  // namespace
+
+TEST(WholeRun, ARunResumedFromAnothersHoldIsBitIdenticalToItsRunInFull) {
+  const fs::path full = fresh_dir("full"), other = fresh_dir("other"), resumed = fresh_dir("res");
+  saltation::Run a(hold_then_ramp(0.05), RunOptions{bed_cache()});
+  const nlohmann::json sa = a.execute(full.string());
+
+  saltation::Run b(hold_then_ramp(0.02), RunOptions{bed_cache()});
+  b.keep_state_at(0.1);
+  b.execute(other.string());
+  ASSERT_TRUE(b.kept_state().has_value());
+  RunState state = std::move(*b.kept_state());
+  state.origin = "the 0.02 run";
+  EXPECT_NEAR(state.world.time(), 0.1, 0.5 * b.model().dt);  // reached within half a step
+  EXPECT_GT(state.world.perturbations(), 2) << "the generator has been drawn from";
+  EXPECT_GT(state.recorder.profiles().samples, 0) << "profiles were sampled in the hold";
+
+  saltation::Run c(hold_then_ramp(0.05), RunOptions{bed_cache()});
+  c.resume(state);
+  const nlohmann::json sc = c.execute(resumed.string());
+  for (const char* f : {"timeseries.csv", "profiles.csv"})
+    EXPECT_EQ(read_text(full / f), read_text(resumed / f)) << f;
+  EXPECT_NE(read_text(full / "timeseries.csv"), read_text(other / "timeseries.csv"));
+  // The summary is the full run's, but for the wall time and where it resumed.
+  nlohmann::json same_a = sa, same_c = sc;
+  for (auto* j : {&same_a, &same_c})
+    for (const char* k : {"wall_seconds", "particle_steps_per_second", "resumed_from"}) j->erase(k);
+  EXPECT_EQ(same_a, same_c);
+  EXPECT_EQ(sc["resumed_from"]["state_of"], "the 0.02 run");
+  EXPECT_EQ(sc["resumed_from"]["steps"], state.world.steps());
+  EXPECT_FALSE(sa.contains("resumed_from"));
+  for (const auto& p : {full, other, resumed}) fs::remove_all(p);
+}
+
+TEST(WholeRun, AStateIsKeptOnlyBeforeEveryEventAndResumedOnlyByItsKindOfRun) {
+  const fs::path out = fresh_dir("keep");
+  saltation::Run late(hold_then_ramp(0.05), RunOptions{bed_cache()});
+  late.keep_state_at(0.13);  // the ramp has started: a run to another target would differ
+  EXPECT_THROW(late.execute(out.string()), std::logic_error);
+
+  saltation::Run b(hold_then_ramp(0.02), RunOptions{bed_cache()});
+  b.keep_state_at(0.1);
+  b.execute(out.string());
+  const RunState& state = *b.kept_state();
+  saltation::Run grains_csv(hold_then_ramp(0.05, {"output.grains=true"}), RunOptions{bed_cache()});
+  EXPECT_THROW(grains_csv.resume(state), std::logic_error) << "grains.csv would miss the hold";
+  saltation::Run other_seed(hold_then_ramp(0.05, {"run.seed=8"}), RunOptions{bed_cache()});
+  EXPECT_THROW(other_seed.resume(state), std::logic_error);
+  fs::remove_all(out);
+}

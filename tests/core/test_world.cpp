@@ -79,6 +79,35 @@ TEST(World, ACopiedWorldGoesOnBitForBitAsTheOriginal) {
   EXPECT_EQ(copy.flux(), a.world->flux());
 }
 
+TEST(World, AReplacedTimelineActsInPlaceOfTheOldOneAndOnlyAheadOfNow) {
+  // Two Shields steps at 0.02 s: the copy given the other one ends at its value; a timeline is
+  // replaced only while no event has acted and only with events still ahead.
+  auto step_to = [](double theta) {
+    Event e;
+    e.kind = EventKind::kShields;
+    e.t = 0.02;
+    e.shields = theta;
+    return e;
+  };
+  Built a = build({});
+  a.model.effects.events = {step_to(0.05)};
+  World w(a.model, a.world->grains());
+  advance(w, 0.01);
+  World copy = w;
+  copy.replace_timeline({step_to(0.07)}, 0.1);
+  advance(w, 0.03);
+  advance(copy, 0.03);
+  EXPECT_EQ(w.theta(), 0.05);
+  EXPECT_EQ(copy.theta(), 0.07);
+  EXPECT_EQ(w.events_acted(), 1u);
+  EXPECT_THROW(w.replace_timeline({}, 0.1), std::logic_error) << "an event has acted";
+  World early(a.model, a.world->grains());
+  advance(early, 0.01);
+  Event past = step_to(0.07);
+  past.t = 0.005;
+  EXPECT_THROW(early.replace_timeline({past}, 0.1), std::logic_error) << "not ahead of now";
+}
+
 TEST(World, SettledBedStaysAtRestWithoutTriggerLiftOrPerturbation) {
   // theta = 0.1 is far above onset, yet no grain sticks out above h0, so the wind touches none.
   Built b = build({"wind.shields=0.1"}, /*triggers=*/false);

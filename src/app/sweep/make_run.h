@@ -1,16 +1,22 @@
 // One run of a sweep, made: claimed (another sweep into the same folder may be making it),
 // simulated into its temporary folder, recorded in run.json, and renamed into place when
 // complete, so that a folder seed_<n> always holds a finished run. A run that a signal stopped is
-// dropped; one that failed is counted.
+// dropped; one that failed is counted. The down branch's runs of one seed share their hold (the
+// same seconds at down.from before each ramps to its target): the first keeps its state at the
+// hold's end and the others go on from it, with the same outputs bit for bit.
 #pragma once
 
 #include <atomic>
 #include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include "app/sweep/plan.h"
 #include "app/sweep/progress.h"
 #include "app/sweep/run_list.h"
+#include "core/run.h"
 
 namespace saltation::sweep {
 
@@ -32,6 +38,12 @@ class RunMaker {
   std::string scene_print_;  // the fingerprint of the plan's scene text, kept in run.json
   bool quiet_;
   Board& board_;
+  /// The state at the end of the hold `r` shares with the runs of its seed (null: none kept yet).
+  std::shared_ptr<const RunState> hold_of(const RunSpec& r);
+  void keep_hold(const RunSpec& r, RunState state);
+
+  std::mutex holds_mutex_;
+  std::map<std::string, std::shared_ptr<const RunState>> holds_;  // by hold_key()
   std::atomic<bool> warned_{false};  // the scene's warnings are said once a sweep
   std::atomic<int> errors_{0};
 };

@@ -776,6 +776,52 @@ TEST(Sweep, RestartBranchPerturbsABedAtRestOnce) {
     EXPECT_FALSE(q.identity().contains("perturb")) << q.rel;
 }
 
+TEST(Sweep, DownRunsOfASeedShareTheirHoldAndGiveTheOutputsOfRunsMadeInFull) {
+  // Two targets and two seeds with one job: the second target's runs go on from the states the
+  // first's kept at the end of their hold. Each must match its run made in full by a sweep of
+  // that target alone, bit for bit.
+  auto plan = [](const std::string& name, const std::string& shields) {
+    const fs::path p = temp(name + ".toml");
+    std::ofstream(p) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                     << "\"\nshields = " << shields
+                     << "\nseeds = [1, 2]\nduration = 0.15\nmeasure_start = 0.05\n"
+                        "branches = [\"down\"]\nset = [\"wind.lift=0.425\", "
+                        "\"perturbation.probability=0.2\", \"perturbation.interval=0.03\"]\n"
+                        "[down]\nfrom = 0.1\nhold = 0.2\nramp = 0.05\n";
+    return p;
+  };
+  const fs::path shared = temp("holds-shared"), alone = temp("holds-alone");
+  for (const auto& d : {shared, alone}) fs::remove_all(d);
+  const Result a = run_saltation("sweep " + plan("holds2", "[0.02, 0.05]").string() + " --out " +
+                                 shared.string() + " --jobs 1 --no-merge" + bed_cache());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const Result b = run_saltation("sweep " + plan("holds1", "[0.05]").string() + " --out " +
+                                 alone.string() + " --jobs 1 --no-merge" + bed_cache());
+  ASSERT_EQ(b.status, 0) << b.output;
+  for (const char* seed : {"seed_1", "seed_2"}) {
+    const std::string first = "runs/down/theta_0.02/" + std::string(seed);
+    const std::string run = "runs/down/theta_0.05/" + std::string(seed);
+    auto summary = [](const fs::path& f) { return nlohmann::json::parse(read_text(f)); };
+    nlohmann::json resumed = summary(shared / run / "summary.json");
+    nlohmann::json full = summary(alone / run / "summary.json");
+    ASSERT_TRUE(resumed.contains("resumed_from")) << seed;
+    EXPECT_EQ(resumed["resumed_from"]["state_of"], first);
+    EXPECT_NEAR(resumed["resumed_from"]["t"].get<double>(), 0.19, 1e-4);
+    EXPECT_FALSE(full.contains("resumed_from"));
+    EXPECT_FALSE(summary(shared / first / "summary.json").contains("resumed_from"));
+    for (const char* f : {"timeseries.csv", "profiles.csv"})
+      EXPECT_EQ(read_text(shared / run / f), read_text(alone / run / f)) << seed << " " << f;
+    for (auto* j : {&resumed, &full})
+      for (const char* k : {"wall_seconds", "particle_steps_per_second", "resumed_from"})
+        j->erase(k);
+    EXPECT_EQ(resumed, full) << seed;
+  }
+  EXPECT_NE(read_text(shared / "runs/down/theta_0.05/seed_1/timeseries.csv"),
+            read_text(shared / "runs/down/theta_0.05/seed_2/timeseries.csv"))
+      << "each seed has a hold of its own";
+  for (const auto& d : {shared, alone}) fs::remove_all(d);
+}
+
 TEST(Sweep, FiguresNeverOverwriteCommittedFilesUnlessAsked) {
   // docs/reproduction/onset_250/figures is committed; its runs' folders are not, so a redraw
   // there would replace the figures with fewer rows.
