@@ -16,7 +16,6 @@
 #include "core/atomic_file.h"
 #include "core/provenance.h"
 #include "core/run.h"
-#include "core/text.h"
 
 namespace fs = std::filesystem;
 
@@ -60,34 +59,18 @@ nlohmann::json run_info(const Plan& plan, const RunSpec& r, const std::string& s
   return info;
 }
 
-// The state is kept a hundredth of a second before the ramp: far more than a step (the ramp acts
-// at the first step at or past its start), and a small part of the hold.
-constexpr double kHoldMargin = 0.01;  // s
-
-bool shares_a_hold(const RunSpec& r) {
-  return r.ramp && r.ramp_t0 > kHoldMargin;
-}
-
-// What makes the hold: every override (seed, down.from, duration, ...) and when the ramp starts.
-// The target is only in the ramp's event, which acts after the hold.
-std::string hold_key(const RunSpec& r) {
-  std::string key = shortest(r.ramp_t0);
-  for (const std::string& s : r.sets) key += "\n" + s;
-  return key;
-}
-
 }  // namespace
 
 std::shared_ptr<const RunState> RunMaker::hold_of(const RunSpec& r) {
   const std::lock_guard<std::mutex> lock(holds_mutex_);
-  const auto it = holds_.find(hold_key(r));
+  const auto it = holds_.find(r.hold_key());
   return it == holds_.end() ? nullptr : it->second;
 }
 
 void RunMaker::keep_hold(const RunSpec& r, RunState state) {
   state.origin = r.rel;
   const std::lock_guard<std::mutex> lock(holds_mutex_);
-  holds_.emplace(hold_key(r), std::make_shared<const RunState>(std::move(state)));
+  holds_.emplace(r.hold_key(), std::make_shared<const RunState>(std::move(state)));
 }
 
 RunMaker::RunMaker(const Plan& plan, fs::path dir, std::string bed_cache, bool quiet, Board& board)
@@ -124,12 +107,12 @@ void RunMaker::make(const RunSpec& r, int slot) {
       for (const auto& w : run->warnings())
         std::fprintf(stderr, "saltation sweep: warning: %s\n", w.c_str());
     // grains.csv wants every sample from t = 0, so such a scene makes its holds in full.
-    const bool hold = shares_a_hold(r) && !scene.output.grains;
+    const bool hold = !r.hold_key().empty() && !scene.output.grains;
     const std::shared_ptr<const RunState> held = hold ? hold_of(r) : nullptr;
     if (held)
       run->resume(*held);
     else if (hold)
-      run->keep_state_at(r.ramp_t0 - kHoldMargin);
+      run->keep_state_at(r.hold_end());
     run->stop_when([] { return term::pending_signal() != 0; });
     const nlohmann::json summary =
         run->execute(tmp.string(), {}, [&](const Progress& p) { board_.progress(slot, p.t); });

@@ -43,7 +43,7 @@ class RunMaker {
   void keep_hold(const RunSpec& r, RunState state);
 
   std::mutex holds_mutex_;
-  std::map<std::string, std::shared_ptr<const RunState>> holds_;  // by hold_key()
+  std::map<std::string, std::shared_ptr<const RunState>> holds_;  // by RunSpec::hold_key()
   std::atomic<bool> warned_{false};  // the scene's warnings are said once a sweep
   std::atomic<int> errors_{0};
 };

@@ -26,6 +26,14 @@ nlohmann::json RunSpec::identity() const {
   return id;
 }
 
+std::string RunSpec::hold_key() const {
+  if (!ramp || hold_end() <= 0) return "";
+  // Every override (seed, down.from, duration, ...) and when the ramp starts.
+  std::string key = shortest(ramp_t0);
+  for (const std::string& s : sets) key += "\n" + s;
+  return key;
+}
+
 namespace {
 
 /// The plan's base scene with overrides, from the text read with the plan (the file when the

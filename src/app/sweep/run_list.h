@@ -28,6 +28,12 @@ struct RunSpec {
   double perturb_probability = 0;
   /// What identifies the run (kept in its run.json; a finished run is reused only if it matches).
   nlohmann::json identity() const;
+  /// The down runs of a seed share their hold, the time before the ramp: the target enters only
+  /// through the ramp. Runs with the same key have the same hold ("" : a run that shares none).
+  std::string hold_key() const;
+  /// s, where a shared hold's state is kept: a hundredth of a second before the ramp, far more
+  /// than a step (the ramp acts at the first step at or past its start).
+  double hold_end() const { return ramp_t0 - 0.01; }
 };
 
 /// Folder name of a Shields number: theta_0.05 (shortest text that reads back the same).

@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
+#include <string>
 #include <thread>
 
 #include "app/live/terminal.h"
@@ -31,22 +33,28 @@ namespace saltation::sweep {
 namespace {
 
 // What a run costs: its mobile grains times its steps. The cost of a step grows about in
-// proportion to the grains, so a 2000 D box costs 4x a 500 D one.
-double planned_particle_steps(const Plan& plan, const RunSpec& run) {
+// proportion to the grains, so a 2000 D box costs 4x a 500 D one. A run that goes on from a hold
+// the sweep has made already (`shared`) does not make its steps again.
+double planned_particle_steps(const Plan& plan, const RunSpec& run, bool shared) {
   const Scene scene = scene_for(plan, run);
-  return mobile_grain_count(scene) * run.duration / resolve_model(scene).dt;
+  // grains.csv wants a run's every sample: such a scene makes each hold in full (make_run).
+  const double t = shared && !scene.output.grains ? run.duration - run.hold_end() : run.duration;
+  return mobile_grain_count(scene) * t / resolve_model(scene).dt;
 }
 
 // `--list`: the shard's runs, which are finished, and the time still to run at `rate`
 // particle-steps per second and job.
 int list_runs(const Plan& plan, const Survey& survey, int jobs_option, double rate) {
   double total = 0, steps = 0;
+  std::set<std::string> holds;  // made by a run to run before (one per seed and process)
   for (const RunSpec* r : survey.mine) {
     const bool done = std::find(survey.todo.begin(), survey.todo.end(), r) == survey.todo.end();
     std::printf("%4d  %-8s %s  %s s\n", r->index, done ? "finished" : "to run", r->rel.c_str(),
                 shortest(r->duration).c_str());
     total += r->duration;
-    if (!done) steps += planned_particle_steps(plan, *r);
+    if (done) continue;
+    const std::string hold = r->hold_key();
+    steps += planned_particle_steps(plan, *r, !hold.empty() && !holds.insert(hold).second);
   }
   const int jobs =
       jobs_option > 0 ? jobs_option : std::max(1u, std::thread::hardware_concurrency());

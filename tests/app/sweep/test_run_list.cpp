@@ -76,8 +76,15 @@ TEST(RunList, RunsGoByBranchThenThetaThenSeed) {
   ASSERT_FALSE(scene.events.empty());
   EXPECT_EQ(scene.events.front().t, 0.5);
   EXPECT_EQ(scene.events.front().shields, 0.05);
+  // The down runs of a seed share their hold (down: runs 4-7, theta 0.1 and 0.05, seeds 1, 2).
+  EXPECT_EQ(runs[4].hold_key(), down.hold_key());
+  EXPECT_NE(runs[5].hold_key(), down.hold_key()) << "another seed";
+  EXPECT_EQ(runs[5].hold_key(), runs[7].hold_key());
+  EXPECT_DOUBLE_EQ(down.hold_end(), 0.49);
+  EXPECT_EQ(runs[0].hold_key(), "") << "a trigger run holds nothing";
   // restart: no trigger grains, one perturbation at restart.at.
   const RunSpec& restart = runs[8];
+  EXPECT_EQ(restart.hold_key(), "");
   EXPECT_EQ(restart.branch, "restart");
   EXPECT_TRUE(has(restart.sets, "trigger.count=0"));
   EXPECT_EQ(restart.perturb_at, 0.1);

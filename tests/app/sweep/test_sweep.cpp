@@ -558,7 +558,8 @@ TEST(Sweep, ListPlansTheTimeFromTheGrainsAndStepsOfEachRun) {
     return at == std::string::npos ? 0.0 : std::stod(r.output.substr(at + key.size()));
   };
   const saltation::sweep::Plan p = saltation::sweep::load_plan(plan.string());
-  const auto runs = saltation::sweep::expand(p, {});
+  using saltation::sweep::expand;
+  const auto runs = expand(p, {});
   ASSERT_EQ(runs.size(), 2u);
   const saltation::Scene scene = saltation::sweep::scene_for(p, runs[0]);
   const double grains = scene.grains.count + static_cast<double>(scene.trigger.count) +
@@ -569,6 +570,16 @@ TEST(Sweep, ListPlansTheTimeFromTheGrainsAndStepsOfEachRun) {
   const double twice = listed(" --set grains.count=" + std::to_string(2 * scene.grains.count) +
                               " --set trigger.count=" + std::to_string(2 * scene.trigger.count));
   EXPECT_NEAR(twice / one, 2.0, 0.01);
+  // Down runs of one seed share their hold: the second target's run costs its steps after it.
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.05, 0.1]\nseeds = [1]\nduration = 0.5\n"
+                         "branches = [\"down\"]\n[down]\nfrom = 0.1\nhold = 0.3\nramp = 0.2\n";
+  const auto down = expand(saltation::sweep::load_plan(plan.string()), {});
+  ASSERT_EQ(down.size(), 2u);
+  ASSERT_EQ(down[0].hold_key(), down[1].hold_key());
+  EXPECT_DOUBLE_EQ(down[0].hold_end(), 0.29);
+  const double shared = listed("");
+  EXPECT_NEAR(shared, grains * (2 * down[0].duration - down[0].hold_end()) / dt, 0.005 * shared);
   const Result bad = run_saltation("sweep " + plan.string() + " --list --rate 0");
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_NE(bad.output.find("--rate"), std::string::npos) << bad.output;
