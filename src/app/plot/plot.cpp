@@ -45,6 +45,15 @@ bool plotting_available() {
   return true;
 }
 
+std::vector<double> axis_ticks(const Axis& axis, double lo, double hi) {
+  if (axis.ticks.empty())
+    return axis.log ? render::log_ticks(lo, hi) : render::round_ticks(lo, hi, 7);
+  std::vector<double> in_range;
+  for (double v : axis.ticks)
+    if (v >= lo && v <= hi && (!axis.log || v > 0)) in_range.push_back(v);
+  return in_range;
+}
+
 namespace {
 
 using render::Align;
@@ -130,10 +139,6 @@ void resolve_range(const Axis& axis, std::vector<double> values, double& lo, dou
     hi = std::isfinite(axis.max) ? axis.max : dhi + pad;
   }
   if (!(hi > lo)) hi = lo + 1;
-}
-
-std::vector<double> ticks(double lo, double hi, bool log) {
-  return log ? render::log_ticks(lo, hi) : render::round_ticks(lo, hi, 7);
 }
 
 // 2 to 9 times the powers of ten in [lo, hi], when `ticks` are the decades alone.
@@ -272,7 +277,7 @@ void draw_panel(Canvas& canvas, const Panel& panel, double x0, double top, doubl
   Occupied occupied;
 
   // Grid.
-  const std::vector<double> xt = ticks(xlo, xhi, panel.x.log), yt = ticks(ylo, yhi, panel.y.log);
+  const std::vector<double> xt = axis_ticks(panel.x, xlo, xhi), yt = axis_ticks(panel.y, ylo, yhi);
   for (double v : xt) canvas.line({X(v), ptop}, {X(v), pbottom}, 1.0, kGrid);
   for (double v : yt) canvas.line({left, Y(v)}, {right, Y(v)}, 1.0, kGrid);
   if (!panel.y.log && ylo < 0 && yhi > 0) canvas.line({left, Y(0)}, {right, Y(0)}, 1.2, kGuide);

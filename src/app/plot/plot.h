@@ -63,7 +63,12 @@ struct Axis {
   double min = std::numeric_limits<double>::quiet_NaN();  // NaN: from the data
   double max = std::numeric_limits<double>::quiet_NaN();
   bool log = false;
+  std::vector<double> ticks;  // where the ticks go (empty: round values), e.g. the boxes' widths
 };
+
+/// The ticks of an axis over [lo, hi]: its own (those in the range), else round values (builds
+/// with the renderer only).
+std::vector<double> axis_ticks(const Axis& axis, double lo, double hi);
 
 /// A dashed grey line across the panel; a label names it in the panel's legend.
 struct Guide {

@@ -146,8 +146,10 @@ void add_pareto_front(plot::Panel& panel) {
 plot::Panel log_panel(std::string title, std::string y_label, std::string note) {
   plot::Panel p;
   p.title = std::move(title);
-  p.x = {"cost: seconds per simulated second (one core)", NAN, NAN, true};
-  p.y = {std::move(y_label), NAN, NAN, true};
+  p.x.label = "cost: seconds per simulated second (one core)";
+  p.x.log = true;
+  p.y.label = std::move(y_label);
+  p.y.log = true;
   p.notes = {std::move(note)};
   return p;
 }

@@ -186,6 +186,7 @@ std::optional<Panel> lifetime_panel(const std::vector<Folder>& folders) {
   p.title = "Lifetime of established saltation against the box width";
   p.x.label = "box width [D]";
   p.x.log = true;
+  p.x.ticks.assign(widths.begin(), widths.end());  // 250 D is no round value of a log axis
   p.y.label = "lifetime [s] (exponential fit, 95% interval)";
   p.y.log = true;
   // The transition only: theta at which some box's runs died and some box's runs lived.

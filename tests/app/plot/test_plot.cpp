@@ -124,6 +124,16 @@ TEST(Plot, LogAxesSkipValuesTheyCannotShow) {
   EXPECT_EQ(image.height, 300);
 }
 
+TEST(Plot, AnAxisTicksItsOwnValuesInItsRangeElseRoundOnes) {
+  plot::Axis x;
+  x.log = true;
+  EXPECT_EQ(plot::axis_ticks(x, 200, 2200), (std::vector<double>{200, 500, 1000, 2000}));
+  x.ticks = {250, 500, 1000, 2000, 4000};
+  EXPECT_EQ(plot::axis_ticks(x, 200, 2200), (std::vector<double>{250, 500, 1000, 2000}));
+  plot::Axis y;
+  EXPECT_EQ(plot::axis_ticks(y, 0, 1).size(), 6u);  // 0, 0.2, ..., 1
+}
+
 #else
 
 TEST(Plot, WithoutTheRendererThereIsNoPng) {
