@@ -36,7 +36,7 @@ if(APP_TESTS)
                              SALTATION_EXE="$<TARGET_FILE:saltation>")
   add_dependencies(saltation_app_tests saltation)
   saltation_discover(saltation_app_tests app. cli
-                     "Lifetime.*:Survival.*:PoolLive.*:LifetimeLaw.*:OnsetEstimator.*:Fit.*:TrajectoryFile.*:Script.*:Results.*:WorkPool.*:SweepPlan.*:RunList.*:RunFolder.*:SweepLocks.*:SweepProgress.*:FigureCommon.*:Control.*:ServerToken.*:RateMeter.*")
+                     "Lifetime.*:Survival.*:PoolLive.*:LifetimeLaw.*:OnsetEstimator.*:Fit.*:TrajectoryFile.*:Script.*:Results.*:WorkPool.*:SweepPlan.*:RunList.*:RunFolder.*:ComparePanels.*:SweepLocks.*:SweepProgress.*:FigureCommon.*:Control.*:ServerToken.*:RateMeter.*")
 endif()
 
 file(GLOB RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp)

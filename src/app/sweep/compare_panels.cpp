@@ -113,8 +113,14 @@ std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::
       "Per folder: the highest θ with a stopped run, the θ from which every run kept "
       "going, and q̃ at the lowest θ with a sustained run:");
   for (const Folder& f : folders) {
-    std::string line = f.label + ": stopped up to θ = " + format("%.4g", f.thr.highest_stopped) +
-                       ", all kept going from θ = " + format("%.4g", f.thr.lowest_all_sustained);
+    // A sampled theta or none ("nan" is no answer for a reader).
+    const auto at = [](const char* what, double theta, const char* none) {
+      return std::isfinite(theta) ? std::string(what) + " θ = " + format("%.4g", theta)
+                                  : std::string(none);
+    };
+    std::string line =
+        f.label + ": " + at("stopped up to", f.thr.highest_stopped, "none stopped") + ", " +
+        at("all kept going from", f.thr.lowest_all_sustained, "at no θ did all keep going");
     if (std::isfinite(f.onset_q))
       line += ", q̃ = " + format_plus_minus(f.onset_q, f.onset_q_err) +
               " at θ = " + format("%.4g", f.thr.lowest_sustained);
