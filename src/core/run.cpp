@@ -178,7 +178,7 @@ void Run::resume(const RunState& state) {
   if (scene_.output.grains)
     throw std::logic_error("resume: grains.csv would miss the time before the state");
   world_ = std::make_unique<World>(state.world);
-  world_->replace_timeline(model_.effects.events, model_.theta_max);
+  world_->replace_timeline(model_);
   recorder_ = std::make_unique<Recorder>(state.recorder);
   next_out_ = state.next_out;
   next_prof_ = state.next_prof;

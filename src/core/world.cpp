@@ -300,7 +300,8 @@ void World::apply_due_events() {
   }
 }
 
-void World::replace_timeline(const std::vector<Event>& events, double theta_max) {
+void World::replace_timeline(const Model& other) {
+  const std::vector<Event>& events = other.effects.events;
   if (next_event_ > 0)
     throw std::logic_error("replace_timeline: an event has acted already, at t = " +
                            std::to_string(model_.effects.events.front().t) + " s");
@@ -309,7 +310,7 @@ void World::replace_timeline(const std::vector<Event>& events, double theta_max)
       throw std::logic_error("replace_timeline: an event at t = " + std::to_string(e.t) +
                              " s is not ahead of the world's t = " + std::to_string(t_) + " s");
   model_.effects.events = events;
-  model_.theta_max = theta_max;
+  model_.theta_max = other.theta_max;
   schedule();
   list_effects();
 }

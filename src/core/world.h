@@ -38,10 +38,11 @@ class World {
   int perturb(double probability);
   /// Sets a new Shields number now (and ends any ramp in progress).
   void set_shields(double theta);
-  /// Puts another timeline in place of the model's events (for a copy of this world that goes
-  /// on as another scene, one that differs from this only in its events: Run::resume). Allowed
-  /// only while no event has acted and when every new event lies ahead; std::logic_error else.
-  void replace_timeline(const std::vector<Event>& events, double theta_max);
+  /// Puts the timeline of `other` (its events and the Shields range they reach) in place of this
+  /// world's (for a copy of this world that goes on as another scene, one that differs from this
+  /// only in its events: Run::resume). Allowed only while no event has acted and when every new
+  /// event lies ahead; std::logic_error else.
+  void replace_timeline(const Model& other);
   /// Effects switched on the running world (model().effects follows). Lift (c_l, 0 = off) and
   /// feedback need a drag law (std::invalid_argument without); switching feedback starts the
   /// profile's relaxed grain stress again from zero. The periodic perturbation (probability 0 =

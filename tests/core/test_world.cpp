@@ -94,18 +94,21 @@ TEST(World, AReplacedTimelineActsInPlaceOfTheOldOneAndOnlyAheadOfNow) {
   World w(a.model, a.world->grains());
   advance(w, 0.01);
   World copy = w;
-  copy.replace_timeline({step_to(0.07)}, 0.1);
+  Model other = a.model;
+  other.effects.events = {step_to(0.07)};
+  copy.replace_timeline(other);
   advance(w, 0.03);
   advance(copy, 0.03);
   EXPECT_EQ(w.theta(), 0.05);
   EXPECT_EQ(copy.theta(), 0.07);
   EXPECT_EQ(w.events_acted(), 1u);
-  EXPECT_THROW(w.replace_timeline({}, 0.1), std::logic_error) << "an event has acted";
+  EXPECT_THROW(w.replace_timeline(a.model), std::logic_error) << "an event has acted";
   World early(a.model, a.world->grains());
   advance(early, 0.01);
   Event past = step_to(0.07);
   past.t = 0.005;
-  EXPECT_THROW(early.replace_timeline({past}, 0.1), std::logic_error) << "not ahead of now";
+  other.effects.events = {past};
+  EXPECT_THROW(early.replace_timeline(other), std::logic_error) << "not ahead of now";
 }
 
 TEST(World, SettledBedStaysAtRestWithoutTriggerLiftOrPerturbation) {

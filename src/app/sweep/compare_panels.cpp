@@ -112,12 +112,12 @@ std::optional<Panel> onset_panel(const std::vector<Folder>& folders, const std::
   p.notes.push_back(
       "Per folder: the highest θ with a stopped run, the θ from which every run kept "
       "going, and q̃ at the lowest θ with a sustained run:");
+  // A sampled theta or none ("nan" is no answer for a reader).
+  const auto at = [](const char* what, double theta, const char* none) {
+    return std::isfinite(theta) ? std::string(what) + " θ = " + format("%.4g", theta)
+                                : std::string(none);
+  };
   for (const Folder& f : folders) {
-    // A sampled theta or none ("nan" is no answer for a reader).
-    const auto at = [](const char* what, double theta, const char* none) {
-      return std::isfinite(theta) ? std::string(what) + " θ = " + format("%.4g", theta)
-                                  : std::string(none);
-    };
     std::string line =
         f.label + ": " + at("stopped up to", f.thr.highest_stopped, "none stopped") + ", " +
         at("all kept going from", f.thr.lowest_all_sustained, "at no θ did all keep going");

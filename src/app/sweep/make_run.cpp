@@ -106,8 +106,7 @@ void RunMaker::make(const RunSpec& r, int slot) {
     if (!quiet_ && !run->warnings().empty() && !warned_.exchange(true))
       for (const auto& w : run->warnings())
         std::fprintf(stderr, "saltation sweep: warning: %s\n", w.c_str());
-    // grains.csv wants every sample from t = 0, so such a scene makes its holds in full.
-    const bool hold = !r.hold_key().empty() && !scene.output.grains;
+    const bool hold = shares_hold(r, scene);
     const std::shared_ptr<const RunState> held = hold ? hold_of(r) : nullptr;
     if (held)
       run->resume(*held);

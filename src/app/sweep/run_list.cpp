@@ -34,6 +34,10 @@ std::string RunSpec::hold_key() const {
   return key;
 }
 
+bool shares_hold(const RunSpec& run, const Scene& scene) {
+  return !run.hold_key().empty() && !scene.output.grains;
+}
+
 namespace {
 
 /// The plan's base scene with overrides, from the text read with the plan (the file when the

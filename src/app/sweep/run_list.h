@@ -36,6 +36,10 @@ struct RunSpec {
   double hold_end() const { return ramp_t0 - 0.01; }
 };
 
+/// Whether the run shares its hold with its seed's other down runs: it has a hold key and its
+/// scene (scene_for) writes no grains.csv, which wants every sample from t = 0.
+bool shares_hold(const RunSpec& run, const Scene& scene);
+
 /// Folder name of a Shields number: theta_0.05 (shortest text that reads back the same).
 std::string theta_folder(double theta);
 

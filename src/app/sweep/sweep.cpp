@@ -34,11 +34,11 @@ namespace {
 
 // What a run costs: its mobile grains times its steps. The cost of a step grows about in
 // proportion to the grains, so a 2000 D box costs 4x a 500 D one. A run that goes on from a hold
-// the sweep has made already (`shared`) does not make its steps again.
-double planned_particle_steps(const Plan& plan, const RunSpec& run, bool shared) {
+// the sweep has made already (`made` holds their keys) does not make its steps again.
+double planned_particle_steps(const Plan& plan, const RunSpec& run, std::set<std::string>& made) {
   const Scene scene = scene_for(plan, run);
-  // grains.csv wants a run's every sample: such a scene makes each hold in full (make_run).
-  const double t = shared && !scene.output.grains ? run.duration - run.hold_end() : run.duration;
+  const bool shared = shares_hold(run, scene) && !made.insert(run.hold_key()).second;
+  const double t = shared ? run.duration - run.hold_end() : run.duration;
   return mobile_grain_count(scene) * t / resolve_model(scene).dt;
 }
 
@@ -52,9 +52,7 @@ int list_runs(const Plan& plan, const Survey& survey, int jobs_option, double ra
     std::printf("%4d  %-8s %s  %s s\n", r->index, done ? "finished" : "to run", r->rel.c_str(),
                 shortest(r->duration).c_str());
     total += r->duration;
-    if (done) continue;
-    const std::string hold = r->hold_key();
-    steps += planned_particle_steps(plan, *r, !hold.empty() && !holds.insert(hold).second);
+    if (!done) steps += planned_particle_steps(plan, *r, holds);
   }
   const int jobs =
       jobs_option > 0 ? jobs_option : std::max(1u, std::thread::hardware_concurrency());
