@@ -24,7 +24,7 @@ add_executable(saltation_core_tests ${CORE_TESTS})
 target_link_libraries(saltation_core_tests PRIVATE saltation_core GTest::gtest_main)
 target_compile_definitions(saltation_core_tests PRIVATE ${SALTATION_TEST_DEFS})
 saltation_discover(saltation_core_tests core. physics
-                   "Scene.*:SceneError.*:ScenePreset.*:Model.*:Provenance.*:AtomicFile.*:Errors.*:Text.*")
+                   "Scene.*:SceneError.*:ScenePreset.*:Model.*:Provenance.*:AtomicFile.*:Errors.*:Text.*:StateIo.*")
 
 file(GLOB_RECURSE APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 if(APP_TESTS)

@@ -317,4 +317,18 @@ FluidAccel FluidForces::accel(const Grains& g, const WindProfile& wind, std::siz
                                               : with(ChengDrag(rho_a_, mu_, d_mean_));
 }
 
+template <class Self, class Archive>
+void FluidForces::transfer(Self& self, Archive& ar) {
+  ar(self.lift_, self.lift_scale_, self.feedback_, self.drag_scale_, self.other_x_, self.other_y_,
+     self.exposed_, self.exposed_scale_);
+}
+
+void FluidForces::save(StateWriter& out) const {
+  transfer(*this, out);
+}
+void FluidForces::load(StateReader& in) {
+  transfer(*this, in);
+  pick_passes();  // for the lift and feedback loaded
+}
+
 }  // namespace saltation

@@ -57,7 +57,14 @@ class FluidForces {
   /// Per-mass drag factor 3 rho_a / (4 rho_s d) of each grain (set when grains change).
   void set_grains(const Grains& g);
 
+  /// The evolving state, for a checkpoint (state_io.h): load() into an object built from the
+  /// same model restores it exactly.
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
+
  private:
+  template <class Self, class Archive>
+  static void transfer(Self& self, Archive& ar);
   // kMode: what a pass is for (add(), or step() with either integrator).
   static constexpr int kForces = 0, kExplicitStep = 1, kExponentialStep = 2;
   template <class Law, bool kLift, bool kFeedback, bool kExposure, int kMode>

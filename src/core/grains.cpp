@@ -23,4 +23,18 @@ void Grains::add(double x_, double y_, double vx_, double vy_, double d_, double
   if (fixed) ++n_fixed;
 }
 
+namespace {
+template <class Self, class Archive>
+void transfer(Self& g, Archive& ar) {
+  ar(g.n_fixed, g.x, g.y, g.vx, g.vy, g.ax, g.ay, g.ax_old, g.ay_old, g.d, g.m);
+}
+}  // namespace
+
+void Grains::save(StateWriter& out) const {
+  transfer(*this, out);
+}
+void Grains::load(StateReader& in) {
+  transfer(*this, in);
+}
+
 }  // namespace saltation

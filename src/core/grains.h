@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/state_io.h"
+
 namespace saltation {
 
 struct Grains {
@@ -22,6 +24,10 @@ struct Grains {
 
   /// Appends a grain (fixed grains must all be added before the first mobile one).
   void add(double x_, double y_, double vx_, double vy_, double d_, double density, bool fixed);
+
+  /// The state, for a checkpoint (state_io.h); load() replaces every field.
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
 };
 
 }  // namespace saltation

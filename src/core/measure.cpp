@@ -160,4 +160,17 @@ Profiles Recorder::profiles() const {
   return p;
 }
 
+template <class Self, class Archive>
+void Recorder::transfer(Self& self, Archive& ar) {
+  ar(self.window_start_, self.samples_, self.profile_samples_, self.h0_sum_, self.u_sum_,
+     self.ulog_sum_, self.utau_sum_, self.conc_sum_, self.mom_sum_);
+}
+
+void Recorder::save(StateWriter& out) const {
+  transfer(*this, out);
+}
+void Recorder::load(StateReader& in) {
+  transfer(*this, in);
+}
+
 }  // namespace saltation

@@ -83,7 +83,14 @@ class Recorder {
   bool settled_for(double window) const;
   Profiles profiles() const;
 
+  /// The evolving state, for a checkpoint (state_io.h): load() into an object built from the
+  /// same model restores it exactly.
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
+
  private:
+  template <class Self, class Archive>
+  static void transfer(Self& self, Archive& ar);
   Model model_;
   double window_start_;
   int blocks_;

@@ -178,4 +178,19 @@ void NeighborList::find_dilute_pairs(const Grains& g) {
   }
 }
 
+template <class Self, class Archive>
+void NeighborList::transfer(Self& self, Archive& ar) {
+  ar(self.mobile_, self.fixed_, self.disp_x_, self.disp_y_, self.dilute_speed2_, self.dilute_,
+     self.by_x_, self.keep_, self.dense_mobile_, self.dense_fixed_, self.nx_, self.ny_, self.cw_,
+     self.ch_, self.y_lo_, self.far_, self.builds_, self.cell_start_, self.cell_items_,
+     self.grain_cell_);
+}
+
+void NeighborList::save(StateWriter& out) const {
+  transfer(*this, out);
+}
+void NeighborList::load(StateReader& in) {
+  transfer(*this, in);
+}
+
 }  // namespace saltation

@@ -55,7 +55,14 @@ class NeighborList {
   long builds() const { return builds_; }
   double skin() const { return skin_; }
 
+  /// The evolving state, for a checkpoint (state_io.h): load() into an object built from the
+  /// same model restores it exactly.
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
+
  private:
+  template <class Self, class Archive>
+  static void transfer(Self& self, Archive& ar);
   void find_dilute_pairs(const Grains& g);
   // Adds (dx, dy) to grain i's displacement since the build; true if it is now beyond skin/2 or
   // not a number (!(d2 <= ...) is true for NaN). Dilute grains (keep_ = 0) never are, unless NaN.

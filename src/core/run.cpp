@@ -132,14 +132,21 @@ nlohmann::json Run::execute(const std::string& out_dir, const std::vector<Snapsh
     grains_out_ = std::make_unique<GrainsWriter>((fs::path(out_dir) / "grains.csv").string());
   set_sinks(sinks);
   const double duration = scene_.run.duration;
-  auto last_progress = clock::now();
+  auto last_progress = clock::now(), last_checkpoint = clock::now();
+  // Between steps (a step made, its outputs not yet due): the state a checkpoint holds.
   auto pause = [&] {
     if (stop_requested_ && stop_requested_()) {
       std::ostringstream what;
       what << "interrupted at t = " << world_->time() << " s (step " << world_->steps() << ") of "
            << duration << " s";
       interrupt(what.str());
+      if (checkpoint_) write_checkpoint();
       return true;
+    }
+    if (checkpoint_ &&
+        clock::now() - last_checkpoint > std::chrono::duration<double>(checkpoint_->every)) {
+      write_checkpoint();
+      last_checkpoint = clock::now();
     }
     if (progress && clock::now() - last_progress > std::chrono::milliseconds(500)) {
       last_progress = clock::now();
@@ -190,7 +197,7 @@ void Run::resume(const RunState& state) {
 bool Run::advance_to(double t, const std::function<bool()>& pause) {
   if (!started_) {
     started_ = std::chrono::steady_clock::now();
-    first_step_ = world_->steps();
+    if (!first_step_) first_step_ = world_->steps();  // (a checkpoint says where it was)
   }
   const double eps = 0.5 * model_.dt;  // a time is reached when within half a step
   World& w = *world_;
@@ -275,17 +282,19 @@ std::string Run::window_warning(const SaturatedFlux& sat) const {
 nlohmann::json Run::summary() const {
   using nlohmann::json;
   const double wall_seconds =
-      started_ ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *started_).count()
-               : 0.0;
+      wall_before_ +
+      (started_
+           ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *started_).count()
+           : 0.0);
   const std::string& error = error_;
   const std::string& interruption = interruption_;
   const World& w = *world_;
   const Grains& g = w.grains();
   const SaturatedFlux sat = recorder_->saturated_flux();
   const auto ts = recorder_->settling_time();
-  // This process's steps: a resumed run did not make those before its state.
+  // The run's own steps: a resumed run did not make those before its state.
   const double particle_steps =
-      static_cast<double>(g.mobile()) * static_cast<double>(w.steps() - first_step_);
+      static_cast<double>(g.mobile()) * static_cast<double>(w.steps() - first_step_.value_or(0));
   json j;
   j["scene"] = scene_.name;
   j["source"] = scene_.source;
@@ -351,6 +360,7 @@ nlohmann::json Run::summary() const {
   j["steps"] = w.steps();
   j["neighbor_rebuilds"] = w.neighbors().builds();
   if (resumed_) j["resumed_from"] = *resumed_;
+  if (!restarts_.empty()) j["checkpoint_restarts"] = restarts_;
   j["wall_seconds"] = wall_seconds;
   j["particle_steps_per_second"] = wall_seconds > 0 ? particle_steps / wall_seconds : 0.0;
   return j;

@@ -78,6 +78,18 @@ class Run {
   /// state cannot be this run's (or grains.csv would miss the part not simulated here).
   void resume(const RunState& state);
 
+  /// execute() writes the run's state to `path` (atomically) every `every` seconds of wall time
+  /// and when it is interrupted, for restore_checkpoint() after a kill or the end of a session.
+  /// `tag` names the run for its caller (the scene and the run in a plan). Before execute().
+  /// std::invalid_argument unless every > 0; std::logic_error for a run that renders frames or
+  /// writes grains.csv: a checkpoint does not hold what those wrote before it.
+  void checkpoint_to(std::string path, std::string tag, double every);
+  /// Goes on from the checkpoint at `path` if this build wrote it for the run `tag`, before
+  /// execute(): the steps after it, and so the outputs, are those the checkpointed run would have
+  /// made, and the summary lists each restart (checkpoint_restarts). Returns "" when restored;
+  /// else why not (no file, another build's or another run's, damaged), and the run is unchanged.
+  std::string restore_checkpoint(const std::string& path, const std::string& tag);
+
   /// Steps until time t (s) is reached, doing everything due on the way: time-series rows,
   /// profile samples, frames for the sinks. `pause`, asked every 64 steps, can end it early.
   /// Returns true when t was reached; false when paused or (stop_when_settled) settled.
@@ -130,6 +142,7 @@ class Run {
   bool window_at_end() const { return options_.open_ended && scene_.measure.start < 0; }
   nlohmann::json summary() const;
   void keep_state();
+  void write_checkpoint() const;  // run_checkpoint.cpp, with restore_checkpoint
 
   Scene scene_;
   RunOptions options_;
@@ -148,8 +161,17 @@ class Run {
   std::optional<double> keep_at_;
   std::optional<RunState> kept_;
   std::optional<nlohmann::json> resumed_;  // where the run went on from another's state
-  long first_step_ = 0;                    // the world's steps at the first step made here
-  std::optional<std::chrono::steady_clock::time_point> started_;  // at the first step
+  std::optional<long> first_step_;         // the world's steps at the first step it made itself
+  std::optional<std::chrono::steady_clock::time_point> started_;  // at this process's first step
+  // Checkpoints: where and how often to write them; the wall time of the run's pieces before the
+  // checkpoint it went on from (s), and where it went on from checkpoints.
+  struct CheckpointPlan {
+    std::string path, tag;
+    double every = 0;  // s of wall time
+  };
+  std::optional<CheckpointPlan> checkpoint_;
+  double wall_before_ = 0;
+  nlohmann::json restarts_ = nlohmann::json::array();
 };
 
 }  // namespace saltation

@@ -105,4 +105,17 @@ void WindProfile::rebuild(double elapsed) {
   }
 }
 
+template <class Self, class Archive>
+void WindProfile::transfer(Self& self, Archive& ar) {
+  ar(self.feedback_, self.u_star_, self.h0_bed_, self.h0_, self.k_h0_, self.steps_, self.force_,
+     self.tau_, self.base_u_, self.slope_, self.inv_base_);
+}
+
+void WindProfile::save(StateWriter& out) const {
+  transfer(*this, out);
+}
+void WindProfile::load(StateReader& in) {
+  transfer(*this, in);
+}
+
 }  // namespace saltation

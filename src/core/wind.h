@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/model.h"
+#include "core/state_io.h"
 
 namespace saltation {
 
@@ -77,7 +78,14 @@ class WindProfile {
   double grid() const { return grid_; }
   bool feedback() const { return feedback_; }
 
+  /// The evolving state, for a checkpoint (state_io.h): load() into an object built from the
+  /// same model restores it exactly.
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
+
  private:
+  template <class Self, class Archive>
+  static void transfer(Self& self, Archive& ar);
   int cell_of(double y) const { return std::clamp(static_cast<int>(y * inv_grid_), 0, cells_ - 1); }
   // u in cell k >= k_h0_ at z = y - h0 + y0.
   double u_above(int k, double z) const {

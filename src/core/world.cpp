@@ -484,4 +484,20 @@ double World::kinetic_energy() const {
   return e;
 }
 
+template <class Self, class Archive>
+void World::transfer(Self& self, Archive& ar) {
+  ar(self.grains_, self.neighbors_, self.wind_, self.fluid_, self.next_event_, self.next_perturb_,
+     self.next_due_, self.rng_, self.effects_, self.t_, self.steps_, self.theta_, self.h0_,
+     self.wind_interval_, self.touching_, self.last_wind_update_, self.settling_damping_,
+     self.perturbations_, self.wall_rescues_, self.fastest_rescue_, self.last_rescue_step_,
+     self.last_rescued_, self.ramp_t0_, self.ramp_t1_, self.ramp_from_, self.ramp_to_);
+}
+
+void World::save(StateWriter& out) const {
+  transfer(*this, out);
+}
+void World::load(StateReader& in) {
+  transfer(*this, in);
+}
+
 }  // namespace saltation

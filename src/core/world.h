@@ -102,7 +102,16 @@ class World {
   /// "gravity", "contacts", "walls", "fluid" (drag and lift together). Does not advance time.
   void forces_only(bool gravity, bool contacts, bool walls, bool fluid);
 
+  /// The evolving state, for a checkpoint (state_io.h): load() into a world built from the same
+  /// model restores it exactly, so that the steps after it are those the saved world would have
+  /// made. The model is not in it (it is the scene's): effects switched on a running world
+  /// (the live session) are not saved.
+  void save(StateWriter& out) const;
+  void load(StateReader& in);
+
  private:
+  template <class Self, class Archive>
+  static void transfer(Self& self, Archive& ar);
   void move_grains();
   void hard_wall_collisions();
   void start_forces();

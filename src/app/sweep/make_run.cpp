@@ -73,18 +73,21 @@ void RunMaker::keep_hold(const RunSpec& r, RunState state) {
   holds_.emplace(r.hold_key(), std::make_shared<const RunState>(std::move(state)));
 }
 
-RunMaker::RunMaker(const Plan& plan, fs::path dir, std::string bed_cache, bool quiet, Board& board)
+RunMaker::RunMaker(const Plan& plan, fs::path dir, std::string bed_cache, bool quiet, Board& board,
+                   double checkpoint_every)
     : plan_(plan),
       dir_(std::move(dir)),
       cache_(std::move(bed_cache)),
       scene_print_(fingerprint_hex(plan.scene_text)),
       quiet_(quiet),
-      board_(board) {}
+      board_(board),
+      checkpoint_every_(checkpoint_every) {}
 
 void RunMaker::make(const RunSpec& r, int slot) {
   if (term::pending_signal() != 0) return;  // no new run once a signal asked the sweep to end
   const fs::path final_dir = dir_ / r.rel;
   const fs::path tmp = final_dir.string() + temporary_suffix();
+  const fs::path checkpoint = final_dir.string() + ".checkpoint";
   board_.started(slot, r.duration);
   try {
     const RunClaim claim(final_dir);
@@ -106,19 +109,32 @@ void RunMaker::make(const RunSpec& r, int slot) {
     if (!quiet_ && !run->warnings().empty() && !warned_.exchange(true))
       for (const auto& w : run->warnings())
         std::fprintf(stderr, "saltation sweep: warning: %s\n", w.c_str());
+    // Where a killed sweep left this run, if it was this build making this run of this plan.
+    bool restored = false;
+    if (checkpoint_every_ > 0 && !scene.output.grains) {
+      const std::string tag = r.rel + " of " + plan_.name + " (scene " + scene_print_ + ")";
+      run->checkpoint_to(checkpoint.string(), tag, checkpoint_every_);
+      if (std::error_code ec; fs::exists(checkpoint, ec)) {
+        const std::string why_not = run->restore_checkpoint(checkpoint.string(), tag);
+        restored = why_not.empty();
+        if (!restored && !quiet_)
+          std::fprintf(stderr, "saltation sweep: %s made from its start: %s\n", r.rel.c_str(),
+                       why_not.c_str());
+      }
+    }
     const bool hold = shares_hold(r, scene);
-    const std::shared_ptr<const RunState> held = hold ? hold_of(r) : nullptr;
+    const std::shared_ptr<const RunState> held = hold && !restored ? hold_of(r) : nullptr;
     if (held)
       run->resume(*held);
-    else if (hold)
+    else if (hold && run->world().time() < r.hold_end())
       run->keep_state_at(r.hold_end());
     run->stop_when([] { return term::pending_signal() != 0; });
     const nlohmann::json summary =
         run->execute(tmp.string(), {}, [&](const Progress& p) { board_.progress(slot, p.t); });
     if (run->kept_state()) keep_hold(r, std::move(*run->kept_state()));
-    if (run->interrupted()) {  // half a run is no finished run
+    if (run->interrupted()) {  // half a run is no finished run (but its checkpoint is kept)
       fs::remove_all(tmp);
-      board_.abandoned(slot, r.rel);
+      board_.abandoned(slot, r.rel, checkpoint_every_ > 0 && fs::exists(checkpoint));
       return;
     }
     write_file_atomically((tmp / "run.json").string(),
@@ -136,6 +152,7 @@ void RunMaker::make(const RunSpec& r, int slot) {
     if (rename_error)
       throw std::runtime_error("cannot move the finished run into " + final_dir.string() + ": " +
                                rename_error.message());
+    fs::remove(checkpoint, rename_error);  // the run is whole: its checkpoint has served
     board_.finished(slot, run_line(r, summary), summary.value("t_end", 0.0),
                     summary.value("wall_seconds", 0.0), run->failed());
   } catch (const std::exception& e) {

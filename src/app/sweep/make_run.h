@@ -3,7 +3,10 @@
 // complete, so that a folder seed_<n> always holds a finished run. A run that a signal stopped is
 // dropped; one that failed is counted. The down branch's runs of one seed share their hold (the
 // same seconds at down.from before each ramps to its target): the first keeps its state at the
-// hold's end and the others go on from it, with the same outputs bit for bit.
+// hold's end and the others go on from it, with the same outputs bit for bit. A run under way
+// checkpoints its state beside its folder (seed_<n>.checkpoint) every so often and when a signal
+// stops it, and the next sweep into the folder goes on from there: a sweep killed, or cut off at
+// the end of a session, loses minutes rather than its runs.
 #pragma once
 
 #include <atomic>
@@ -23,9 +26,10 @@ namespace saltation::sweep {
 class RunMaker {
  public:
   /// Runs of `plan` into `dir`, with beds from `bed_cache` ("" : every bed settled anew), told to
-  /// the board.
+  /// the board; a checkpoint every `checkpoint_every` seconds of wall time (0: none, and none
+  /// is read).
   RunMaker(const Plan& plan, std::filesystem::path dir, std::string bed_cache, bool quiet,
-           Board& board);
+           Board& board, double checkpoint_every);
   /// Makes the run on the worker `slot` (from every worker at once).
   void make(const RunSpec& r, int slot);
   /// Runs that could not be made (an error, not a numerical failure of the simulation).
@@ -38,6 +42,7 @@ class RunMaker {
   std::string scene_print_;  // the fingerprint of the plan's scene text, kept in run.json
   bool quiet_;
   Board& board_;
+  double checkpoint_every_;
   /// The state at the end of the hold `r` shares with the runs of its seed (null: none kept yet).
   std::shared_ptr<const RunState> hold_of(const RunSpec& r);
   void keep_hold(const RunSpec& r, RunState state);

@@ -86,13 +86,14 @@ void Board::left_to_another(int slot, const std::string& line) {
   }
 }
 
-void Board::abandoned(int slot, const std::string& line) {
+void Board::abandoned(int slot, const std::string& line, bool checkpointed) {
   std::lock_guard lock(mutex_);
   slots_[slot].busy = false;
-  abandoned_.push_back(line);
+  abandoned_.push_back(checkpointed ? line + " (checkpointed)" : line);
   if (!quiet_) {
     if (tty_) std::fputs("\r\033[K", out_);
-    std::fprintf(out_, "  %s: stopped before its end, not kept\n", line.c_str());
+    std::fprintf(out_, "  %s: stopped before its end, %s\n", line.c_str(),
+                 checkpointed ? "its state checkpointed" : "not kept");
   }
 }
 

@@ -34,8 +34,9 @@ class Board {
   void finished(int slot, const std::string& line, double sim, double wall, bool failed);
   /// The run was another process's (a second sweep into the same folder): not run here.
   void left_to_another(int slot, const std::string& line);
-  /// The run was stopped by a signal before its end: not kept (a restart makes it again).
-  void abandoned(int slot, const std::string& line);
+  /// The run was stopped by a signal before its end: not kept as a run; a restart goes on from
+  /// its checkpoint, or makes it again without one.
+  void abandoned(int slot, const std::string& line, bool checkpointed);
   /// The progress line, now.
   void print();
   int done() const { return done_; }
@@ -60,7 +61,7 @@ class Board {
   std::chrono::steady_clock::time_point start_;
   std::vector<Slot> slots_;
   int done_ = 0, failed_ = 0, others_ = 0;
-  std::vector<std::string> abandoned_;  // runs a signal stopped
+  std::vector<std::string> abandoned_;  // runs a signal stopped ("<run> (checkpointed)")
   double sim_done_ = 0, wall_done_ = 0, planned_left_ = 0;
 };
 

@@ -98,10 +98,10 @@ int report_interruption(int signal, const Plan& plan, const Survey& survey, cons
     finished += read_record(dir / r->rel).state == RunRecord::kFinished;
   std::fprintf(stderr,
                "saltation sweep %s: %s: kept %d finished run%s of %zu in %s; %zu stopped under "
-               "way and dropped%s; the same command resumes\n",
+               "way%s; the same command resumes\n",
                plan.name.c_str(), term::signal_name(signal).c_str(), finished,
                finished == 1 ? "" : "s", survey.mine.size(), dir.c_str(), board.abandoned().size(),
-               board.abandoned().empty() ? "" : (" (" + join(board.abandoned()) + ")").c_str());
+               board.abandoned().empty() ? "" : (": " + join(board.abandoned())).c_str());
   return 128 + signal;
 }
 
@@ -146,6 +146,11 @@ SweepCommands::SweepCommands(CLI::App& app) {
       "--bed-cache", bed_cache_,
       "Folder of settled beds (default: $SALTATION_BED_CACHE or ~/.cache/saltation/beds)");
   sweep_->add_flag("--no-bed-cache", no_bed_cache_, "Settle every bed anew");
+  sweep_
+      ->add_option("--checkpoint-every", checkpoint_every_,
+                   "Seconds of wall time between a run's checkpoints, from which a killed sweep "
+                   "goes on (default 600; 0: none)")
+      ->check(CLI::NonNegativeNumber);
   sweep_->add_flag("--list", list_,
                    "List the runs (and which are finished) and the planned time; run nothing");
   sweep_
@@ -277,11 +282,11 @@ int SweepCommands::sweep() const {
         survey.skipped, survey.todo.size(), jobs, jobs == 1 ? "" : "s");
   }
   // Ctrl-C or SIGTERM ends the sweep between steps: finished runs stay, runs under way are
-  // stopped and dropped (a restart makes them again); a second one leaves at once.
+  // stopped and checkpointed (a restart goes on from there); a second one leaves at once.
   term::install_signal_handlers();
   Board board(plan.name, static_cast<int>(survey.mine.size()), survey.skipped, jobs, tty, quiet_);
   board.set_planned(survey.planned);
-  RunMaker maker(plan, dir, no_bed_cache_ ? "" : bed_cache_, quiet_, board);
+  RunMaker maker(plan, dir, no_bed_cache_ ? "" : bed_cache_, quiet_, board, checkpoint_every_);
   // The board is printed every second on a terminal, else every minute, while the runs go on.
   const auto every = tty ? std::chrono::seconds(1) : std::chrono::seconds(60);
   run_jobs(

@@ -64,7 +64,8 @@ class SweepCommands {
   std::vector<std::string> sets_;
   int jobs_ = 0;
   bool no_bed_cache_ = false, list_ = false, no_merge_ = false, quiet_ = false;
-  double rate_ = 3e7;  // --list: particle-steps per second of one job
+  double checkpoint_every_ = 600;  // s of wall time
+  double rate_ = 3e7;              // --list: particle-steps per second of one job
   // merge / figures
   std::vector<std::string> dirs_;
   std::string merge_out_, figures_dir_, figures_out_;

@@ -74,19 +74,24 @@ TEST(SweepProgress, TheLineCountsTheRunsAndEstimatesTheTimeLeft) {
   board.finished(0, "trigger theta=0.1 seed=1: kept going", 10, 20, false);
   // 2 wall s per simulated s, 20 s still to simulate on two lanes.
   board.started(1, 10);
-  board.abandoned(1, "runs/trigger/theta_0.1/seed_2");
+  board.abandoned(1, "runs/trigger/theta_0.1/seed_2", /*checkpointed=*/false);
+  board.started(0, 10);
+  board.abandoned(0, "runs/trigger/theta_0.1/seed_3", /*checkpointed=*/true);
   const std::regex expected(
       "sweep quick: 1/4 done \\(1 before\\), 0 running, 3 left; [0-9]+ s elapsed, about \\? "
       "left\n"
       "  trigger theta=0.1 seed=1: kept going\n"
       "sweep quick: 2/4 done \\(1 before\\), 0 running, 2 left; [0-9]+ s elapsed, about 20 s "
       "left\n"
-      "  runs/trigger/theta_0.1/seed_2: stopped before its end, not kept\n");
+      "  runs/trigger/theta_0.1/seed_2: stopped before its end, not kept\n"
+      "  runs/trigger/theta_0.1/seed_3: stopped before its end, its state checkpointed\n");
   const std::string text = text_of(f);
   EXPECT_TRUE(std::regex_match(text, expected)) << text;
   EXPECT_EQ(board.done(), 1);
   EXPECT_EQ(board.failed(), 0);
-  EXPECT_EQ(board.abandoned(), std::vector<std::string>{"runs/trigger/theta_0.1/seed_2"});
+  EXPECT_EQ(board.abandoned(),
+            (std::vector<std::string>{"runs/trigger/theta_0.1/seed_2",
+                                      "runs/trigger/theta_0.1/seed_3 (checkpointed)"}));
   std::fclose(f);
 }
 

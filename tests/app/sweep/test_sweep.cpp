@@ -224,8 +224,9 @@ TEST(Sweep, KilledSweepRestartsWithoutLosingOrRepeatingARun) {
 
 // Ctrl-C killed a sweep where it stood (its half runs left for the next start to clear, nothing
 // said). Now SIGINT or SIGTERM stop it between steps: the finished runs stay, the run under way is
-// dropped, not recorded as finished, the sweep says what it kept and exits 128 + the signal, and
-// the same command resumes. Started with SIGHUP ignored (nohup), it stays ignored.
+// checkpointed, not recorded as finished, the sweep says what it kept and exits 128 + the signal,
+// and the same command resumes, the stopped run from its checkpoint. Started with SIGHUP ignored
+// (nohup), it stays ignored.
 TEST(Sweep, InterruptedSweepKeepsItsFinishedRunsAndResumes) {
   const fs::path plan = temp("interrupted.toml"), dir = temp("interrupted"),
                  log = temp("interrupted.log");
@@ -263,9 +264,10 @@ TEST(Sweep, InterruptedSweepKeepsItsFinishedRunsAndResumes) {
   EXPECT_EQ(status, 128 + SIGINT) << output;
   EXPECT_NE(output.find("SIGINT: kept 1 finished run of 3 in " + dir.string()), std::string::npos)
       << output;
-  EXPECT_NE(output.find("1 stopped under way and dropped (runs/trigger/theta_0.08/seed_1)"),
+  EXPECT_NE(output.find("1 stopped under way: runs/trigger/theta_0.08/seed_1 (checkpointed)"),
             std::string::npos)
       << output;
+  EXPECT_TRUE(fs::exists(dir / "runs/trigger/theta_0.08/seed_1.checkpoint"));
   EXPECT_EQ(finished_runs(dir), done);
   EXPECT_TRUE(temporary_runs(dir).empty());
   EXPECT_FALSE(fs::exists(dir / "results.csv")) << "an interrupted sweep does not merge";
@@ -277,7 +279,50 @@ TEST(Sweep, InterruptedSweepKeepsItsFinishedRunsAndResumes) {
       << restart.output;
   EXPECT_EQ(finished_runs(dir).size(), 3u);
   EXPECT_EQ(results(dir / "results.csv").size(), 3u);
+  nlohmann::json summary;
+  std::ifstream(dir / "runs/trigger/theta_0.08/seed_1/summary.json") >> summary;
+  EXPECT_EQ(summary["checkpoint_restarts"].size(), 1u) << "it went on from its checkpoint";
+  EXPECT_FALSE(fs::exists(dir / "runs/trigger/theta_0.08/seed_1.checkpoint")) << "served";
   fs::remove_all(dir);
+  fs::remove(plan), fs::remove(log);
+}
+
+// A sweep killed outright (SIGKILL: the end of a session, a machine that went down) in the middle
+// of a run: the next start goes on from the run's last periodic checkpoint, and the run's
+// outputs are those of the same run made in one go.
+TEST(Sweep, ARunKilledInTheMiddleGoesOnFromItsCheckpointWithTheOutputsOfARunInOneGo) {
+  const fs::path plan = temp("checkpointed.toml"), dir = temp("checkpointed"),
+                 whole = temp("checkpointed-whole"), log = temp("checkpointed.log");
+  for (const auto& d : {dir, whole}) fs::remove_all(d);
+  std::ofstream(plan) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
+                      << "\"\nshields = [0.1]\nseeds = [1]\nduration = 1.0\n"
+                         "branches = [\"trigger\"]\nstop_when_settled = false\n";
+  const std::string sweep = "sweep " + plan.string() + " --jobs 1" + bed_cache();
+  const Result in_one_go = run_saltation(sweep + " --out " + whole.string());
+  ASSERT_EQ(in_one_go.status, 0) << in_one_go.output;
+
+  const std::string run = "runs/trigger/theta_0.1/seed_1";
+  const pid_t child = spawn({"sweep", plan.string(), "--out", dir.string(), "--jobs", "1",
+                             "--bed-cache", temp("beds").string(), "--checkpoint-every", "0.05"},
+                            log);
+  for (int i = 0; i < 30000 && !fs::exists(dir / (run + ".checkpoint")); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(child, SIGKILL);
+  EXPECT_EQ(wait_for(child), -1);
+  ASSERT_TRUE(finished_runs(dir).empty()) << "the run ended before it was killed";
+  ASSERT_TRUE(fs::exists(dir / (run + ".checkpoint"))) << read_text(log);
+
+  const Result restart = run_saltation(sweep + " --out " + dir.string());
+  ASSERT_EQ(restart.status, 0) << restart.output;
+  for (const char* f : {"timeseries.csv", "profiles.csv"})
+    EXPECT_EQ(read_text(dir / run / f), read_text(whole / run / f)) << f;
+  nlohmann::json summary;
+  std::ifstream(dir / run / "summary.json") >> summary;
+  ASSERT_EQ(summary["checkpoint_restarts"].size(), 1u);
+  EXPECT_GT(summary["checkpoint_restarts"][0]["t"].get<double>(), 0.0);
+  EXPECT_LT(summary["checkpoint_restarts"][0]["t"].get<double>(), 1.0);
+  EXPECT_FALSE(fs::exists(dir / (run + ".checkpoint"))) << "a finished run's checkpoint is gone";
+  for (const auto& d : {dir, whole}) fs::remove_all(d);
   fs::remove(plan), fs::remove(log);
 }
 

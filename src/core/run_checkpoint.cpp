@@ -1,0 +1,106 @@
+// A run's checkpoints: its state between two steps written to a file, so that a run killed (or
+// cut off at the end of a session) goes on from there instead of from its start. The file is
+// whole or absent (written atomically), and is read back only by the build that wrote it and
+// only for the run it names: a restored run then makes the very steps the killed one would have.
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "core/provenance.h"
+#include "core/run.h"
+#include "core/state_io.h"
+
+namespace saltation {
+
+namespace {
+
+// The first line names the file and its layout; the layout's number changes with any change to
+// what the classes' transfer() lists (a build of another commit is refused anyway).
+constexpr std::string_view kMagic = "saltation checkpoint 1\n";
+constexpr std::string_view kEnd = "end of checkpoint";
+
+// The summary's account of the bed (the settling or the cache read the first piece did).
+template <class Self, class Archive>
+void transfer_bed(Self& b, Archive& ar) {
+  ar(b.from_cache, b.cache_file, b.settle_time, b.settle_steps, b.cache_problem, b.wall_rescues,
+     b.fastest_wall_rescue);
+}
+
+}  // namespace
+
+void Run::checkpoint_to(std::string path, std::string tag, double every) {
+  if (!(every > 0)) throw std::invalid_argument("checkpoint_to: every must be > 0 s");
+  if (scene_.output.grains || options_.frames)
+    throw std::logic_error("checkpoint_to: a checkpoint does not hold the " +
+                           std::string(scene_.output.grains ? "grains.csv rows" : "frames") +
+                           " written before it");
+  checkpoint_ = CheckpointPlan{std::move(path), std::move(tag), every};
+}
+
+void Run::write_checkpoint() const {
+  StateWriter out;
+  const double wall =
+      wall_before_ +
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - *started_).count();
+  out(provenance().commit, provenance().build_type, checkpoint_->tag);
+  out(world_->time(), world_->steps());
+  out(next_out_, next_prof_, next_frame_, *first_step_, wall);
+  out(resumed_ ? resumed_->dump() : std::string(), restarts_.dump());
+  transfer_bed(bed_, out);
+  out(warnings_, *world_, *recorder_, std::string(kEnd));
+  write_file_atomically(checkpoint_->path, [&](std::FILE* f) {
+    return std::fwrite(kMagic.data(), 1, kMagic.size(), f) == kMagic.size() &&
+           std::fwrite(out.bytes().data(), 1, out.bytes().size(), f) == out.bytes().size();
+  });
+}
+
+std::string Run::restore_checkpoint(const std::string& path, const std::string& tag) {
+  if (started_) throw std::logic_error("restore_checkpoint: the run has started");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return "no checkpoint at " + path;
+  std::ostringstream read;
+  read << file.rdbuf();
+  const std::string bytes = read.str();
+  if (bytes.compare(0, kMagic.size(), kMagic) != 0) return path + " is no checkpoint of this kind";
+  try {
+    StateReader in(std::string_view(bytes).substr(kMagic.size()), path);
+    std::string commit, build_type, its_tag;
+    in(commit, build_type, its_tag);
+    if (commit != provenance().commit || build_type != provenance().build_type)
+      return path + " was written by build " + commit + " (" + build_type + "), this is " +
+             provenance().commit + " (" + provenance().build_type + ")";
+    if (its_tag != tag) return path + " is the checkpoint of " + its_tag + ", not of " + tag;
+    double t = 0;
+    long steps = 0, out = 0, prof = 0, frame = 0, first = 0;
+    double wall = 0;
+    std::string resumed, restarts, end;
+    BedInfo bed;
+    std::vector<std::string> warnings;
+    in(t, steps, out, prof, frame, first, wall, resumed, restarts);
+    transfer_bed(bed, in);
+    // Into copies: a damaged file leaves this run as it was.
+    auto world = std::make_unique<World>(*world_);
+    auto recorder = std::make_unique<Recorder>(*recorder_);
+    in(warnings, *world, *recorder, end);
+    if (end != kEnd || !in.at_end()) in.fail("its end is not where it should be");
+    world_ = std::move(world);
+    recorder_ = std::move(recorder);
+    next_out_ = out, next_prof_ = prof, next_frame_ = frame;
+    first_step_ = first;
+    wall_before_ = wall;
+    if (!resumed.empty()) resumed_ = nlohmann::json::parse(resumed);
+    restarts_ = nlohmann::json::parse(restarts);
+    restarts_.push_back({{"t", t}, {"steps", steps}});
+    bed_ = bed;
+    warnings_ = warnings;
+    return "";
+  } catch (const StateError& e) {
+    return std::string("damaged: ") + e.what();
+  } catch (const nlohmann::json::exception& e) {
+    return "damaged: " + path + ": " + e.what();
+  }
+}
+
+}  // namespace saltation
