@@ -50,6 +50,14 @@ struct RunState {
   std::string origin;  // the run it was taken from (the caller's name for it)
 };
 
+/// Writes a kept state to `path` (atomically), for the runs of other processes: a sweep's hold,
+/// shared beyond the sweep that made it.
+void save_state(const RunState& state, const std::string& path, const std::string& tag);
+/// Reads a state that this build wrote for `tag` into `state`, which must hold a world and a
+/// recorder built from the same scene (their evolving parts are replaced). Returns "" when read;
+/// else why not (no file, another build's or another tag's, damaged), and `state` is unchanged.
+std::string load_state(const std::string& path, const std::string& tag, RunState& state);
+
 /// Takes a copy of the state for a sink.
 Snapshot take_snapshot(const World& world, long frame, double q_tilde);
 

@@ -1,5 +1,6 @@
 // A run's checkpoints: its state between two steps written to a file, so that a run killed (or
-// cut off at the end of a session) goes on from there instead of from its start. The file is
+// cut off at the end of a session) goes on from there instead of from its start; and a kept
+// RunState (a sweep's hold) written the same way, for the runs of later processes. The file is
 // whole or absent (written atomically), and is read back only by the build that wrote it and
 // only for the run it names: a restored run then makes the very steps the killed one would have.
 #include <fstream>
@@ -28,7 +29,66 @@ void transfer_bed(Self& b, Archive& ar) {
      b.fastest_wall_rescue);
 }
 
+// Writes the header (this build, the tag) and the body atomically.
+void write_state_file(const std::string& path, const std::string& tag, const StateWriter& body) {
+  StateWriter head;
+  head(provenance().commit, provenance().build_type, tag);
+  write_file_atomically(path, [&](std::FILE* f) {
+    auto put = [&](std::string_view s) {
+      return std::fwrite(s.data(), 1, s.size(), f) == s.size();
+    };
+    return put(kMagic) && put(head.bytes()) && put(body.bytes());
+  });
+}
+
+// The file's bytes after its first line, or why not: no file, not a checkpoint.
+std::string read_state_file(const std::string& path, std::string& bytes) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return "no checkpoint at " + path;
+  std::ostringstream read;
+  read << file.rdbuf();
+  bytes = read.str();
+  if (bytes.compare(0, kMagic.size(), kMagic) != 0) return path + " is no checkpoint of this kind";
+  bytes.erase(0, kMagic.size());
+  return "";
+}
+
+// Reads the header: "" when this build wrote the file for `tag`, else why not.
+std::string check_header(StateReader& in, const std::string& path, const std::string& tag) {
+  std::string commit, build_type, its_tag;
+  in(commit, build_type, its_tag);
+  if (commit != provenance().commit || build_type != provenance().build_type)
+    return path + " was written by build " + commit + " (" + build_type + "), this is " +
+           provenance().commit + " (" + provenance().build_type + ")";
+  if (its_tag != tag) return path + " is the checkpoint of " + its_tag + ", not of " + tag;
+  return "";
+}
+
 }  // namespace
+
+void save_state(const RunState& state, const std::string& path, const std::string& tag) {
+  StateWriter out;
+  out(state.world, state.recorder, state.next_out, state.next_prof, state.next_frame, state.origin,
+      std::string(kEnd));
+  write_state_file(path, tag, out);
+}
+
+std::string load_state(const std::string& path, const std::string& tag, RunState& state) {
+  std::string bytes;
+  if (std::string why = read_state_file(path, bytes); !why.empty()) return why;
+  try {
+    StateReader in(bytes, path);
+    if (std::string why = check_header(in, path, tag); !why.empty()) return why;
+    RunState read = state;  // a damaged file leaves `state` as it was
+    std::string end;
+    in(read.world, read.recorder, read.next_out, read.next_prof, read.next_frame, read.origin, end);
+    if (end != kEnd || !in.at_end()) in.fail("its end is not where it should be");
+    state = std::move(read);
+    return "";
+  } catch (const StateError& e) {
+    return std::string("damaged: ") + e.what();
+  }
+}
 
 void Run::checkpoint_to(std::string path, std::string tag, double every) {
   if (!(every > 0)) throw std::invalid_argument("checkpoint_to: every must be > 0 s");
@@ -44,34 +104,21 @@ void Run::write_checkpoint() const {
   const double wall =
       wall_before_ +
       std::chrono::duration<double>(std::chrono::steady_clock::now() - *started_).count();
-  out(provenance().commit, provenance().build_type, checkpoint_->tag);
   out(world_->time(), world_->steps());
   out(next_out_, next_prof_, next_frame_, *first_step_, wall);
   out(resumed_ ? resumed_->dump() : std::string(), restarts_.dump());
   transfer_bed(bed_, out);
   out(warnings_, *world_, *recorder_, std::string(kEnd));
-  write_file_atomically(checkpoint_->path, [&](std::FILE* f) {
-    return std::fwrite(kMagic.data(), 1, kMagic.size(), f) == kMagic.size() &&
-           std::fwrite(out.bytes().data(), 1, out.bytes().size(), f) == out.bytes().size();
-  });
+  write_state_file(checkpoint_->path, checkpoint_->tag, out);
 }
 
 std::string Run::restore_checkpoint(const std::string& path, const std::string& tag) {
   if (started_) throw std::logic_error("restore_checkpoint: the run has started");
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return "no checkpoint at " + path;
-  std::ostringstream read;
-  read << file.rdbuf();
-  const std::string bytes = read.str();
-  if (bytes.compare(0, kMagic.size(), kMagic) != 0) return path + " is no checkpoint of this kind";
+  std::string bytes;
+  if (std::string why = read_state_file(path, bytes); !why.empty()) return why;
   try {
-    StateReader in(std::string_view(bytes).substr(kMagic.size()), path);
-    std::string commit, build_type, its_tag;
-    in(commit, build_type, its_tag);
-    if (commit != provenance().commit || build_type != provenance().build_type)
-      return path + " was written by build " + commit + " (" + build_type + "), this is " +
-             provenance().commit + " (" + provenance().build_type + ")";
-    if (its_tag != tag) return path + " is the checkpoint of " + its_tag + ", not of " + tag;
+    StateReader in(bytes, path);
+    if (std::string why = check_header(in, path, tag); !why.empty()) return why;
     double t = 0;
     long steps = 0, out = 0, prof = 0, frame = 0, first = 0;
     double wall = 0;

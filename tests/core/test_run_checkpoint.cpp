@@ -1,6 +1,7 @@
 // Checkpoints: a run stopped in the middle and gone on from its checkpoint (once or twice, after
-// a hold taken from another run, from a periodic one) writes the outputs of the run made in one
-// go, bit for bit; a checkpoint goes back only into the run and the build that wrote it.
+// a hold taken from another run through its file, from a periodic one) writes the outputs of the
+// run made in one go, bit for bit; a checkpoint goes back only into the run and the build that
+// wrote it.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -99,15 +100,17 @@ TEST(Checkpoint, ARunGoneOnFromItsCheckpointsIsBitIdenticalToItsRunInOneGo) {
   fs::remove(file), fs::remove(file2);
 }
 
-TEST(Checkpoint, APeriodicCheckpointOfARunResumedFromAHoldGoesOnAsTheRunInOneGo) {
+TEST(Checkpoint, APeriodicCheckpointOfARunResumedFromAHoldFileGoesOnAsTheRunInOneGo) {
   const fs::path full = fresh_dir("ckh-full"), other = fresh_dir("ckh-other"),
                  resumed = fresh_dir("ckh-res"), last = fresh_dir("ckh-last");
-  const fs::path file = full.parent_path() / "ckh.checkpoint";
+  const fs::path file = full.parent_path() / "ckh.checkpoint",
+                 hold = full.parent_path() / "ckh.state";
   saltation::Run whole(busy_scene(), RunOptions{bed_cache()});
   const nlohmann::json s_full = whole.execute(full.string());
 
-  // The hold from a run that ramps elsewhere; the run resumed from it checkpoints at every
-  // chance (every 64 steps) to its end, so its last checkpoint is a few steps before the end.
+  // The hold from a run that ramps elsewhere, through its file; the run resumed from it
+  // checkpoints at every chance (every 64 steps) to its end, so its last checkpoint is a few
+  // steps before the end.
   Scene elsewhere = busy_scene();
   elsewhere.events.back().shields = 0.02;
   saltation::Run holder(elsewhere, RunOptions{bed_cache()});
@@ -115,8 +118,16 @@ TEST(Checkpoint, APeriodicCheckpointOfARunResumedFromAHoldGoesOnAsTheRunInOneGo)
   holder.execute(other.string());
   ASSERT_TRUE(holder.kept_state().has_value());
   holder.kept_state()->origin = "the 0.02 run";
+  save_state(*holder.kept_state(), hold.string(), "hold");
   saltation::Run from_hold(busy_scene(), RunOptions{bed_cache()});
-  from_hold.resume(*holder.kept_state());
+  RunState state{from_hold.world(), from_hold.recorder(), 0, 0, 0, ""};
+  EXPECT_NE(load_state(hold.string(), "another hold", state).find("not of another hold"),
+            std::string::npos);
+  EXPECT_EQ(state.world.time(), 0.0) << "a refused file leaves the state as it was";
+  ASSERT_EQ(load_state(hold.string(), "hold", state), "");
+  EXPECT_EQ(state.origin, "the 0.02 run");
+  EXPECT_EQ(state.world.steps(), holder.kept_state()->world.steps());
+  from_hold.resume(state);
   from_hold.checkpoint_to(file.string(), "busy", 1e-9);
   const nlohmann::json s_hold = from_hold.execute(resumed.string());
   expect_same_outputs(full, resumed);
@@ -132,7 +143,7 @@ TEST(Checkpoint, APeriodicCheckpointOfARunResumedFromAHoldGoesOnAsTheRunInOneGo)
   b.erase("resumed_from");
   EXPECT_EQ(a, b);
   for (const auto& p : {full, other, resumed, last}) fs::remove_all(p);
-  fs::remove(file);
+  fs::remove(file), fs::remove(hold);
 }
 
 TEST(Checkpoint, ACheckpointGoesBackOnlyIntoTheRunAndTheBuildThatWroteIt) {

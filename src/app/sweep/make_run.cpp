@@ -61,14 +61,41 @@ nlohmann::json run_info(const Plan& plan, const RunSpec& r, const std::string& s
 
 }  // namespace
 
-std::shared_ptr<const RunState> RunMaker::hold_of(const RunSpec& r) {
+fs::path RunMaker::hold_file(const RunSpec& r) const {
+  return dir_ / "holds" / ("hold-" + fingerprint_hex(r.hold_key()) + ".state");
+}
+
+std::string RunMaker::hold_tag(const RunSpec& r) const {
+  return "the hold of " + plan_.name + " (scene " + scene_print_ + ") ending at " +
+         r.hold_key();  // the key: the ramp's start and every override, the seed among them
+}
+
+std::shared_ptr<const RunState> RunMaker::hold_of(const RunSpec& r, const Run& run) {
+  {
+    const std::lock_guard<std::mutex> lock(holds_mutex_);
+    if (const auto it = holds_.find(r.hold_key()); it != holds_.end()) return it->second;
+  }
+  std::error_code ec;
+  if (checkpoint_every_ <= 0 || !fs::exists(hold_file(r), ec)) return nullptr;
+  RunState state{run.world(), run.recorder(), 0, 0, 0, ""};
+  if (const std::string why_not = load_state(hold_file(r).string(), hold_tag(r), state);
+      !why_not.empty()) {
+    if (!quiet_)
+      std::fprintf(stderr, "saltation sweep: %s makes its hold itself: %s\n", r.rel.c_str(),
+                   why_not.c_str());
+    return nullptr;
+  }
   const std::lock_guard<std::mutex> lock(holds_mutex_);
-  const auto it = holds_.find(r.hold_key());
-  return it == holds_.end() ? nullptr : it->second;
+  return holds_.emplace(r.hold_key(), std::make_shared<const RunState>(std::move(state)))
+      .first->second;
 }
 
 void RunMaker::keep_hold(const RunSpec& r, RunState state) {
   state.origin = r.rel;
+  if (checkpoint_every_ > 0) {
+    fs::create_directories(hold_file(r).parent_path());
+    save_state(state, hold_file(r).string(), hold_tag(r));
+  }
   const std::lock_guard<std::mutex> lock(holds_mutex_);
   holds_.emplace(r.hold_key(), std::make_shared<const RunState>(std::move(state)));
 }
@@ -123,7 +150,7 @@ void RunMaker::make(const RunSpec& r, int slot) {
       }
     }
     const bool hold = shares_hold(r, scene);
-    const std::shared_ptr<const RunState> held = hold && !restored ? hold_of(r) : nullptr;
+    const std::shared_ptr<const RunState> held = hold && !restored ? hold_of(r, *run) : nullptr;
     if (held)
       run->resume(*held);
     else if (hold && run->world().time() < r.hold_end())

@@ -3,10 +3,11 @@
 // complete, so that a folder seed_<n> always holds a finished run. A run that a signal stopped is
 // dropped; one that failed is counted. The down branch's runs of one seed share their hold (the
 // same seconds at down.from before each ramps to its target): the first keeps its state at the
-// hold's end and the others go on from it, with the same outputs bit for bit. A run under way
-// checkpoints its state beside its folder (seed_<n>.checkpoint) every so often and when a signal
-// stops it, and the next sweep into the folder goes on from there: a sweep killed, or cut off at
-// the end of a session, loses minutes rather than its runs.
+// hold's end and the others go on from it, with the same outputs bit for bit; the state is also
+// kept in DIR/holds/, for the sweeps into the folder that come later (a restart, a second
+// process). A run under way checkpoints its state beside its folder (seed_<n>.checkpoint) every
+// so often and when a signal stops it, and the next sweep into the folder goes on from there: a
+// sweep killed, or cut off at the end of a session, loses minutes rather than its runs.
 #pragma once
 
 #include <atomic>
@@ -26,8 +27,8 @@ namespace saltation::sweep {
 class RunMaker {
  public:
   /// Runs of `plan` into `dir`, with beds from `bed_cache` ("" : every bed settled anew), told to
-  /// the board; a checkpoint every `checkpoint_every` seconds of wall time (0: none, and none
-  /// is read).
+  /// the board; a checkpoint every `checkpoint_every` seconds of wall time (0: none, and no
+  /// checkpoint or hold file is written or read).
   RunMaker(const Plan& plan, std::filesystem::path dir, std::string bed_cache, bool quiet,
            Board& board, double checkpoint_every);
   /// Makes the run on the worker `slot` (from every worker at once).
@@ -43,9 +44,12 @@ class RunMaker {
   bool quiet_;
   Board& board_;
   double checkpoint_every_;
-  /// The state at the end of the hold `r` shares with the runs of its seed (null: none kept yet).
-  std::shared_ptr<const RunState> hold_of(const RunSpec& r);
+  /// The state at the end of the hold `r` shares with the runs of its seed (null: none kept yet),
+  /// from memory or from its file (read into a copy of `run`'s world and recorder).
+  std::shared_ptr<const RunState> hold_of(const RunSpec& r, const Run& run);
   void keep_hold(const RunSpec& r, RunState state);
+  std::filesystem::path hold_file(const RunSpec& r) const;
+  std::string hold_tag(const RunSpec& r) const;
 
   std::mutex holds_mutex_;
   std::map<std::string, std::shared_ptr<const RunState>> holds_;  // by RunSpec::hold_key()

@@ -110,6 +110,8 @@ void merge_when_complete(const std::vector<RunSpec>& runs, const fs::path& dir, 
                          bool quiet) {
   int finished = 0;
   for (const RunSpec& r : runs) finished += fs::exists(dir / r.rel / "summary.json");
+  std::error_code ec;
+  if (finished == static_cast<int>(runs.size())) fs::remove_all(dir / "holds", ec);  // served
   if (finished == static_cast<int>(runs.size()) && merge) {
     try {
       merge_runs({dir.string()}, dir.string(), quiet);

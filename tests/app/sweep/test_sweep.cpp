@@ -836,11 +836,12 @@ TEST(Sweep, DownRunsOfASeedShareTheirHoldAndGiveTheOutputsOfRunsMadeInFull) {
   // Two targets and two seeds with one job: the second target's runs go on from the states the
   // first's kept at the end of their hold. Each must match its run made in full by a sweep of
   // that target alone, bit for bit.
-  auto plan = [](const std::string& name, const std::string& shields) {
+  auto plan = [](const std::string& name, const std::string& shields,
+                 const std::string& seeds = "[1, 2]") {
     const fs::path p = temp(name + ".toml");
     std::ofstream(p) << "[plan]\nscene = \"" << source("assets/scenes/test_small_bed.toml")
-                     << "\"\nshields = " << shields
-                     << "\nseeds = [1, 2]\nduration = 0.15\nmeasure_start = 0.05\n"
+                     << "\"\nshields = " << shields << "\nseeds = " << seeds
+                     << "\nduration = 0.15\nmeasure_start = 0.05\n"
                         "branches = [\"down\"]\nset = [\"wind.lift=0.425\", "
                         "\"perturbation.probability=0.2\", \"perturbation.interval=0.03\"]\n"
                         "[down]\nfrom = 0.1\nhold = 0.2\nramp = 0.05\n";
@@ -875,7 +876,27 @@ TEST(Sweep, DownRunsOfASeedShareTheirHoldAndGiveTheOutputsOfRunsMadeInFull) {
   EXPECT_NE(read_text(shared / "runs/down/theta_0.05/seed_1/timeseries.csv"),
             read_text(shared / "runs/down/theta_0.05/seed_2/timeseries.csv"))
       << "each seed has a hold of its own";
-  for (const auto& d : {shared, alone}) fs::remove_all(d);
+  EXPECT_FALSE(fs::exists(shared / "holds")) << "the plan is finished: its hold files are gone";
+
+  // Through its file, to a later process: shard 0 makes the 0.02 run of seed 1 (and its hold),
+  // shard 1 the 0.05 run from that hold.
+  const fs::path shards = temp("holds-shards");
+  fs::remove_all(shards);
+  const std::string two = "sweep " + plan("holds-seed1", "[0.02, 0.05]", "[1]").string() +
+                          " --out " + shards.string() + " --jobs 1 --no-merge" + bed_cache();
+  const Result s0 = run_saltation(two + " --shard 0/2");
+  ASSERT_EQ(s0.status, 0) << s0.output;
+  ASSERT_TRUE(fs::is_directory(shards / "holds"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(shards / "holds"), fs::directory_iterator()), 1);
+  const Result s1 = run_saltation(two + " --shard 1/2");
+  ASSERT_EQ(s1.status, 0) << s1.output;
+  const std::string run = "runs/down/theta_0.05/seed_1";
+  const nlohmann::json resumed = nlohmann::json::parse(read_text(shards / run / "summary.json"));
+  EXPECT_EQ(resumed["resumed_from"]["state_of"], "runs/down/theta_0.02/seed_1");
+  for (const char* f : {"timeseries.csv", "profiles.csv"})
+    EXPECT_EQ(read_text(shards / run / f), read_text(alone / run / f)) << f;
+  EXPECT_FALSE(fs::exists(shards / "holds")) << "the plan is finished: its hold files are gone";
+  for (const auto& d : {shared, alone, shards}) fs::remove_all(d);
 }
 
 TEST(Sweep, FiguresNeverOverwriteCommittedFilesUnlessAsked) {
