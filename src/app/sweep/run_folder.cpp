@@ -89,17 +89,25 @@ void remove_stale(const fs::path& final_dir) {
   const fs::path parent = final_dir.parent_path();
   if (!fs::is_directory(parent, ec)) return;
   const std::string prefix = final_dir.filename().string() + ".tmp-";
+  // A checkpoint's temporary file (<checkpoint>.tmp-<pid>, no host: write_file_atomically's).
+  const std::string checkpoint = final_dir.filename().string() + ".checkpoint.tmp-";
   const std::string mine = temporary_suffix();
   const std::string host = mine.substr(mine.find('@'));
+  auto gone = [](const char* pid_text) {
+    const long pid = std::strtol(pid_text, nullptr, 10);
+    return !(pid > 0 && pid != ::getpid() &&
+             (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM));
+  };
   for (const auto& e : fs::directory_iterator(parent, ec)) {
     const std::string name = e.path().filename().string();
+    if (name.rfind(checkpoint, 0) == 0) {
+      if (gone(name.c_str() + checkpoint.size())) fs::remove(e.path(), ec);
+      continue;
+    }
     if (name.rfind(prefix, 0) != 0) continue;
     const auto at = name.find('@', prefix.size());
     if (at == std::string::npos || name.substr(at) != host) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    const bool alive =
-        pid > 0 && pid != ::getpid() && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
-    if (!alive) fs::remove_all(e.path(), ec);
+    if (gone(name.c_str() + prefix.size())) fs::remove_all(e.path(), ec);
   }
 }
 

@@ -41,7 +41,9 @@ std::filesystem::path set_aside(const std::filesystem::path& final_dir);
 std::string temporary_suffix();
 
 /// Leftovers of interrupted runs: seed_<n>.tmp-<pid>@<host> of a process of this host that is gone
-/// (or of this process). Those of other hosts are left alone (and ignored by merge).
+/// (or of this process), and seed_<n>.checkpoint.tmp-<pid> of a process killed while it wrote the
+/// checkpoint (the caller holds the run's claim). Folders of other hosts are left alone (and
+/// ignored by merge).
 void remove_stale(const std::filesystem::path& final_dir);
 
 /// A number of a JSON object, or `fallback` when the key is missing or not a number.

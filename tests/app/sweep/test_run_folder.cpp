@@ -68,12 +68,20 @@ TEST(RunFolder, LeftoversOfGoneProcessesOfThisHostAreRemoved) {
   const fs::path elsewhere = run.string() + ".tmp-" + std::to_string(child) + "@another-host";
   const fs::path other_run = (dir / "seed_2").string() + ".tmp-" + std::to_string(child) + host;
   for (const fs::path& p : {mine, gone, alive, elsewhere, other_run}) fs::create_directories(p);
+  // A checkpoint's temporary file, of a process killed while it wrote it, and of one alive.
+  const fs::path checkpoint = run.string() + ".checkpoint",
+                 torn = checkpoint.string() + ".tmp-" + std::to_string(child),
+                 writing = checkpoint.string() + ".tmp-1";
+  for (const fs::path& p : {checkpoint, torn, writing}) std::ofstream(p) << "bytes";
   remove_stale(run);
   EXPECT_FALSE(fs::exists(mine));
   EXPECT_FALSE(fs::exists(gone));
   EXPECT_TRUE(fs::exists(alive));
   EXPECT_TRUE(fs::exists(elsewhere));
   EXPECT_TRUE(fs::exists(other_run));
+  EXPECT_FALSE(fs::exists(torn));
+  EXPECT_TRUE(fs::exists(writing));
+  EXPECT_TRUE(fs::exists(checkpoint)) << "the checkpoint itself is the next start's";
   fs::remove_all(dir);
 }
 
