@@ -174,6 +174,7 @@ void Run::keep_state() {
     throw std::logic_error(
         "keep_state_at: an event has acted by t = " + std::to_string(world_->time()) + " s");
   kept_ = RunState{*world_, *recorder_, next_out_, next_prof_, next_frame_, ""};
+  if (on_kept_) on_kept_(*kept_);
 }
 
 void Run::resume(const RunState& state) {

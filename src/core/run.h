@@ -75,8 +75,12 @@ class Run {
                          const std::function<void(const Progress&)>& progress = {});
 
   /// execute() keeps a copy of the state when it reaches time t (s), which must come before the
-  /// scene's first event (std::logic_error if one has acted by then): kept_state() after.
-  void keep_state_at(double t) { keep_at_ = t; }
+  /// scene's first event (std::logic_error if one has acted by then): kept_state() after, and
+  /// `kept` (if given) is called with it at once, while the run goes on (a sweep shares it then).
+  void keep_state_at(double t, std::function<void(const RunState&)> kept = {}) {
+    keep_at_ = t;
+    on_kept_ = std::move(kept);
+  }
   /// The state kept (empty when the run ended before that time), to be moved away.
   std::optional<RunState>& kept_state() { return kept_; }
   /// Goes on from `state`, taken from a run whose scene differs from this one only in events
@@ -150,7 +154,9 @@ class Run {
   bool window_at_end() const { return options_.open_ended && scene_.measure.start < 0; }
   nlohmann::json summary() const;
   void keep_state();
-  void write_checkpoint() const;  // run_checkpoint.cpp, with restore_checkpoint
+  // run_checkpoint.cpp, with restore_checkpoint. A checkpoint that cannot be written (a full
+  // disk) costs the run nothing but a warning: it goes on, and the next one is tried as planned.
+  void write_checkpoint();
 
   Scene scene_;
   RunOptions options_;
@@ -167,6 +173,7 @@ class Run {
   long next_out_ = 0, next_prof_ = 0, next_frame_ = 0;
   long frame_limit_ = 0;  // frames 0 .. frame_limit_ - 1 are due
   std::optional<double> keep_at_;
+  std::function<void(const RunState&)> on_kept_;
   std::optional<RunState> kept_;
   std::optional<nlohmann::json> resumed_;  // where the run went on from another's state
   std::optional<long> first_step_;         // the world's steps at the first step it made itself
@@ -178,6 +185,7 @@ class Run {
     double every = 0;  // s of wall time
   };
   std::optional<CheckpointPlan> checkpoint_;
+  bool checkpoint_failed_ = false;  // warned of once
   double wall_before_ = 0;
   nlohmann::json restarts_ = nlohmann::json::array();
 };

@@ -99,7 +99,7 @@ void Run::checkpoint_to(std::string path, std::string tag, double every) {
   checkpoint_ = CheckpointPlan{std::move(path), std::move(tag), every};
 }
 
-void Run::write_checkpoint() const {
+void Run::write_checkpoint() {
   StateWriter out;
   const double wall =
       wall_before_ +
@@ -109,7 +109,14 @@ void Run::write_checkpoint() const {
   out(resumed_ ? resumed_->dump() : std::string(), restarts_.dump());
   transfer_bed(bed_, out);
   out(warnings_, *world_, *recorder_, std::string(kEnd));
-  write_state_file(checkpoint_->path, checkpoint_->tag, out);
+  try {
+    write_state_file(checkpoint_->path, checkpoint_->tag, out);
+  } catch (const std::runtime_error& e) {
+    if (!checkpoint_failed_)
+      warnings_.push_back(std::string("a checkpoint was not written (the run went on): ") +
+                          e.what());
+    checkpoint_failed_ = true;
+  }
 }
 
 std::string Run::restore_checkpoint(const std::string& path, const std::string& tag) {

@@ -114,9 +114,15 @@ TEST(Checkpoint, APeriodicCheckpointOfARunResumedFromAHoldFileGoesOnAsTheRunInOn
   Scene elsewhere = busy_scene();
   elsewhere.events.back().shields = 0.02;
   saltation::Run holder(elsewhere, RunOptions{bed_cache()});
-  holder.keep_state_at(0.1);
+  double kept_at = -1, world_then = -1;  // told at once, while the run goes on
+  holder.keep_state_at(0.1, [&](const RunState& s) {
+    kept_at = s.world.time();
+    world_then = holder.world().time();
+  });
   holder.execute(other.string());
   ASSERT_TRUE(holder.kept_state().has_value());
+  EXPECT_NEAR(kept_at, 0.1, 0.5 * holder.model().dt);
+  EXPECT_EQ(world_then, kept_at) << "told when kept, not when the run ended";
   holder.kept_state()->origin = "the 0.02 run";
   save_state(*holder.kept_state(), hold.string(), "hold");
   saltation::Run from_hold(busy_scene(), RunOptions{bed_cache()});
@@ -184,4 +190,23 @@ TEST(Checkpoint, ACheckpointGoesBackOnlyIntoTheRunAndTheBuildThatWroteIt) {
   EXPECT_THROW(run.checkpoint_to(file.string(), "busy", 0), std::invalid_argument);
   fs::remove_all(out), fs::remove_all(full);
   fs::remove(file);
+}
+
+TEST(Checkpoint, ACheckpointThatCannotBeWrittenCostsTheRunNothingButAWarning) {
+  const fs::path out = fresh_dir("ck-unwritable"), full = fresh_dir("ck-unwritable-full");
+  saltation::Run whole(busy_scene({"run.duration=0.06"}), RunOptions{bed_cache()});
+  whole.execute(full.string());
+  saltation::Run run(busy_scene({"run.duration=0.06"}), RunOptions{bed_cache()});
+  run.checkpoint_to((out / "no such folder" / "run.checkpoint").string(), "busy", 1e-9);
+  const nlohmann::json s = run.execute(out.string());
+  EXPECT_EQ(s["status"], "ok");
+  expect_same_outputs(full, out);
+  int said = 0;
+  for (const auto& w : s["warnings"])
+    said += w.get<std::string>().rfind(
+                "a checkpoint was not written (the run went on): cannot "
+                "write ",
+                0) == 0;
+  EXPECT_EQ(said, 1) << "said once, not at every try: " << s["warnings"];
+  fs::remove_all(out), fs::remove_all(full);
 }

@@ -93,8 +93,15 @@ std::shared_ptr<const RunState> RunMaker::hold_of(const RunSpec& r, const Run& r
 void RunMaker::keep_hold(const RunSpec& r, RunState state) {
   state.origin = r.rel;
   if (checkpoint_every_ > 0) {
-    fs::create_directories(hold_file(r).parent_path());
-    save_state(state, hold_file(r).string(), hold_tag(r));
+    // Without its file the hold still serves this process: a full disk costs the run nothing.
+    try {
+      fs::create_directories(hold_file(r).parent_path());
+      save_state(state, hold_file(r).string(), hold_tag(r));
+    } catch (const std::exception& e) {
+      if (!quiet_)
+        std::fprintf(stderr, "saltation sweep: the hold of %s is not kept on disk: %s\n",
+                     r.rel.c_str(), e.what());
+    }
   }
   const std::lock_guard<std::mutex> lock(holds_mutex_);
   holds_.emplace(r.hold_key(), std::make_shared<const RunState>(std::move(state)));
@@ -153,12 +160,11 @@ void RunMaker::make(const RunSpec& r, int slot) {
     const std::shared_ptr<const RunState> held = hold && !restored ? hold_of(r, *run) : nullptr;
     if (held)
       run->resume(*held);
-    else if (hold && run->world().time() < r.hold_end())
-      run->keep_state_at(r.hold_end());
+    else if (hold && run->world().time() < r.hold_end())  // kept (and on disk) as soon as made
+      run->keep_state_at(r.hold_end(), [&](const RunState& s) { keep_hold(r, s); });
     run->stop_when([] { return term::pending_signal() != 0; });
     const nlohmann::json summary =
         run->execute(tmp.string(), {}, [&](const Progress& p) { board_.progress(slot, p.t); });
-    if (run->kept_state()) keep_hold(r, std::move(*run->kept_state()));
     if (run->interrupted()) {  // half a run is no finished run (but its checkpoint is kept)
       fs::remove_all(tmp);
       board_.abandoned(slot, r.rel, checkpoint_every_ > 0 && fs::exists(checkpoint));

@@ -4,10 +4,11 @@
 // dropped; one that failed is counted. The down branch's runs of one seed share their hold (the
 // same seconds at down.from before each ramps to its target): the first keeps its state at the
 // hold's end and the others go on from it, with the same outputs bit for bit; the state is also
-// kept in DIR/holds/, for the sweeps into the folder that come later (a restart, a second
-// process). A run under way checkpoints its state beside its folder (seed_<n>.checkpoint) every
-// so often and when a signal stops it, and the next sweep into the folder goes on from there: a
-// sweep killed, or cut off at the end of a session, loses minutes rather than its runs.
+// kept in DIR/holds/ as soon as it is made, for the sweeps into the folder that come later (a
+// restart, a second process). A run under way checkpoints its state beside its folder
+// (seed_<n>.checkpoint) every so often and when a signal stops it, and the next sweep into the
+// folder goes on from there: a sweep killed, or cut off at the end of a session, loses minutes
+// rather than its runs.
 #pragma once
 
 #include <atomic>
