@@ -58,6 +58,15 @@ void save_state(const RunState& state, const std::string& path, const std::strin
 /// else why not (no file, another build's or another tag's, damaged), and `state` is unchanged.
 std::string load_state(const std::string& path, const std::string& tag, RunState& state);
 
+/// The header of a checkpoint or state file, without reading it into a run (for `sweep --list`,
+/// whatever build it runs): who wrote it and for what; `t` is the time a run's checkpoint reached
+/// (meaningless for a state file). Nothing when there is no such file.
+struct StateFileHeader {
+  std::string commit, build_type, tag;
+  double t = 0;
+};
+std::optional<StateFileHeader> read_state_header(const std::string& path);
+
 /// Takes a copy of the state for a sink.
 Snapshot take_snapshot(const World& world, long frame, double q_tilde);
 

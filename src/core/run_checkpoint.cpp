@@ -66,6 +66,19 @@ std::string check_header(StateReader& in, const std::string& path, const std::st
 
 }  // namespace
 
+std::optional<StateFileHeader> read_state_header(const std::string& path) {
+  std::string bytes;
+  if (!read_state_file(path, bytes).empty()) return std::nullopt;
+  try {
+    StateReader in(bytes, path);
+    StateFileHeader h;
+    in(h.commit, h.build_type, h.tag, h.t);  // t: the first thing after a run's header
+    return h;
+  } catch (const StateError&) {
+    return std::nullopt;
+  }
+}
+
 void save_state(const RunState& state, const std::string& path, const std::string& tag) {
   StateWriter out;
   out(state.world, state.recorder, state.next_out, state.next_prof, state.next_frame, state.origin,

@@ -157,6 +157,14 @@ TEST(Checkpoint, ACheckpointGoesBackOnlyIntoTheRunAndTheBuildThatWroteIt) {
   const fs::path file = out.parent_path() / "ck-refuse.checkpoint";
   run_stopped_at(0.03, file, out);
   const std::string bytes = read_text(file);
+  // What `sweep --list` reads of it: who wrote it, for which run, and how far it got.
+  const auto header = read_state_header(file.string());
+  ASSERT_TRUE(header.has_value());
+  EXPECT_EQ(header->commit, provenance().commit);
+  EXPECT_EQ(header->build_type, provenance().build_type);
+  EXPECT_EQ(header->tag, "busy");
+  EXPECT_NEAR(header->t, 0.03, 0.002);
+  EXPECT_FALSE(read_state_header((out / "absent").string()).has_value());
   auto why_not = [&](const std::string& text, const std::string& tag = "busy") {
     const fs::path f = out.parent_path() / "ck-edited.checkpoint";
     std::ofstream(f, std::ios::binary) << text;

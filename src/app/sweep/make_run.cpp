@@ -61,13 +61,21 @@ nlohmann::json run_info(const Plan& plan, const RunSpec& r, const std::string& s
 
 }  // namespace
 
-fs::path RunMaker::hold_file(const RunSpec& r) const {
-  return dir_ / "holds" / ("hold-" + fingerprint_hex(r.hold_key()) + ".state");
+fs::path checkpoint_file(const fs::path& dir, const RunSpec& r) {
+  return (dir / r.rel).string() + ".checkpoint";
 }
 
-std::string RunMaker::hold_tag(const RunSpec& r) const {
-  return "the hold of " + plan_.name + " (scene " + scene_print_ + ") ending at " +
-         r.hold_key();  // the key: the ramp's start and every override, the seed among them
+std::string checkpoint_tag(const Plan& plan, const RunSpec& r) {
+  return r.rel + " of " + plan.name + " (scene " + fingerprint_hex(plan.scene_text) + ")";
+}
+
+fs::path hold_file(const fs::path& dir, const RunSpec& r) {
+  return dir / "holds" / ("hold-" + fingerprint_hex(r.hold_key()) + ".state");
+}
+
+std::string hold_tag(const Plan& plan, const RunSpec& r) {
+  return "the hold of " + plan.name + " (scene " + fingerprint_hex(plan.scene_text) +
+         ") ending at " + r.hold_key();  // the ramp's start and every override (the seed too)
 }
 
 std::shared_ptr<const RunState> RunMaker::hold_of(const RunSpec& r, const Run& run) {
@@ -76,9 +84,10 @@ std::shared_ptr<const RunState> RunMaker::hold_of(const RunSpec& r, const Run& r
     if (const auto it = holds_.find(r.hold_key()); it != holds_.end()) return it->second;
   }
   std::error_code ec;
-  if (checkpoint_every_ <= 0 || !fs::exists(hold_file(r), ec)) return nullptr;
+  if (checkpoint_every_ <= 0 || !fs::exists(hold_file(dir_, r), ec)) return nullptr;
   RunState state{run.world(), run.recorder(), 0, 0, 0, ""};
-  if (const std::string why_not = load_state(hold_file(r).string(), hold_tag(r), state);
+  if (const std::string why_not =
+          load_state(hold_file(dir_, r).string(), hold_tag(plan_, r), state);
       !why_not.empty()) {
     if (!quiet_)
       std::fprintf(stderr, "saltation sweep: %s makes its hold itself: %s\n", r.rel.c_str(),
@@ -95,8 +104,8 @@ void RunMaker::keep_hold(const RunSpec& r, RunState state) {
   if (checkpoint_every_ > 0) {
     // Without its file the hold still serves this process: a full disk costs the run nothing.
     try {
-      fs::create_directories(hold_file(r).parent_path());
-      save_state(state, hold_file(r).string(), hold_tag(r));
+      fs::create_directories(hold_file(dir_, r).parent_path());
+      save_state(state, hold_file(dir_, r).string(), hold_tag(plan_, r));
     } catch (const std::exception& e) {
       if (!quiet_)
         std::fprintf(stderr, "saltation sweep: the hold of %s is not kept on disk: %s\n",
@@ -121,7 +130,7 @@ void RunMaker::make(const RunSpec& r, int slot) {
   if (term::pending_signal() != 0) return;  // no new run once a signal asked the sweep to end
   const fs::path final_dir = dir_ / r.rel;
   const fs::path tmp = final_dir.string() + temporary_suffix();
-  const fs::path checkpoint = final_dir.string() + ".checkpoint";
+  const fs::path checkpoint = checkpoint_file(dir_, r);
   board_.started(slot, r.duration);
   try {
     const RunClaim claim(final_dir);
@@ -146,7 +155,7 @@ void RunMaker::make(const RunSpec& r, int slot) {
     // Where a killed sweep left this run, if it was this build making this run of this plan.
     bool restored = false;
     if (checkpoint_every_ > 0 && !scene.output.grains) {
-      const std::string tag = r.rel + " of " + plan_.name + " (scene " + scene_print_ + ")";
+      const std::string tag = checkpoint_tag(plan_, r);
       run->checkpoint_to(checkpoint.string(), tag, checkpoint_every_);
       if (std::error_code ec; fs::exists(checkpoint, ec)) {
         const std::string why_not = run->restore_checkpoint(checkpoint.string(), tag);

@@ -25,6 +25,14 @@
 
 namespace saltation::sweep {
 
+/// A run's checkpoint (beside its folder) and the tag it is written for: the run, the plan and the
+/// fingerprint of the plan's scene text.
+std::filesystem::path checkpoint_file(const std::filesystem::path& dir, const RunSpec& r);
+std::string checkpoint_tag(const Plan& plan, const RunSpec& r);
+/// The file of the hold `r` shares (DIR/holds/) and its tag (the plan, the scene and the key).
+std::filesystem::path hold_file(const std::filesystem::path& dir, const RunSpec& r);
+std::string hold_tag(const Plan& plan, const RunSpec& r);
+
 class RunMaker {
  public:
   /// Runs of `plan` into `dir`, with beds from `bed_cache` ("" : every bed settled anew), told to
@@ -49,8 +57,6 @@ class RunMaker {
   /// from memory or from its file (read into a copy of `run`'s world and recorder).
   std::shared_ptr<const RunState> hold_of(const RunSpec& r, const Run& run);
   void keep_hold(const RunSpec& r, RunState state);
-  std::filesystem::path hold_file(const RunSpec& r) const;
-  std::string hold_tag(const RunSpec& r) const;
 
   std::mutex holds_mutex_;
   std::map<std::string, std::shared_ptr<const RunState>> holds_;  // by RunSpec::hold_key()

@@ -24,6 +24,7 @@
 #include "core/bed.h"
 #include "core/errors.h"
 #include "core/model.h"
+#include "core/provenance.h"
 #include "core/text.h"
 
 namespace fs = std::filesystem;
@@ -32,27 +33,45 @@ namespace saltation::sweep {
 
 namespace {
 
-// What a run costs: its mobile grains times its steps. The cost of a step grows about in
-// proportion to the grains, so a 2000 D box costs 4x a 500 D one. A run that goes on from a hold
-// the sweep has made already (`made` holds their keys) does not make its steps again.
-double planned_particle_steps(const Plan& plan, const RunSpec& run, std::set<std::string>& made) {
+// What a run costs: its mobile grains times its steps from time `from` (its checkpoint's, or 0).
+// The cost of a step grows about in proportion to the grains, so a 2000 D box costs 4x a 500 D
+// one. A run that goes on from a hold made already (`made` holds their keys: by a run before it,
+// or kept on disk) does not make its steps again.
+double planned_particle_steps(const Plan& plan, const RunSpec& run, double from,
+                              std::set<std::string>& made) {
   const Scene scene = scene_for(plan, run);
-  const bool shared = shares_hold(run, scene) && !made.insert(run.hold_key()).second;
-  const double t = shared ? run.duration - run.hold_end() : run.duration;
+  const bool shared =
+      shares_hold(run, scene) && from < run.hold_end() && !made.insert(run.hold_key()).second;
+  const double t = run.duration - std::max(from, shared ? run.hold_end() : 0.0);
   return mobile_grain_count(scene) * t / resolve_model(scene).dt;
 }
 
-// `--list`: the shard's runs, which are finished, and the time still to run at `rate`
-// particle-steps per second and job.
-int list_runs(const Plan& plan, const Survey& survey, int jobs_option, double rate) {
+// `--list`: the shard's runs, which are finished (or checkpointed, and how far), and the time
+// still to run at `rate` particle-steps per second and job.
+int list_runs(const Plan& plan, const Survey& survey, const fs::path& dir, int jobs_option,
+              double rate) {
   double total = 0, steps = 0;
-  std::set<std::string> holds;  // made by a run to run before (one per seed and process)
+  std::set<std::string> holds;  // made by a run to run before, or on disk
+  // Checkpoints and holds on disk, by whichever build wrote them (the build of the sweep that will
+  // go on from them, which need not be this one).
+  for (const RunSpec* r : survey.todo) {
+    const auto hold =
+        r->hold_key().empty() ? std::nullopt : read_state_header(hold_file(dir, *r).string());
+    if (hold && hold->tag == hold_tag(plan, *r)) holds.insert(r->hold_key());
+  }
   for (const RunSpec* r : survey.mine) {
     const bool done = std::find(survey.todo.begin(), survey.todo.end(), r) == survey.todo.end();
-    std::printf("%4d  %-8s %s  %s s\n", r->index, done ? "finished" : "to run", r->rel.c_str(),
-                shortest(r->duration).c_str());
+    auto checkpoint = done ? std::nullopt : read_state_header(checkpoint_file(dir, *r).string());
+    if (checkpoint && checkpoint->tag != checkpoint_tag(plan, *r)) checkpoint.reset();
+    std::string note;
+    if (checkpoint)
+      note = " (checkpointed at t = " + format("%.2f", checkpoint->t) + " s" +
+             (checkpoint->commit != provenance().commit ? " by build " + checkpoint->commit : "") +
+             ")";
+    std::printf("%4d  %-8s %s  %s s%s\n", r->index, done ? "finished" : "to run", r->rel.c_str(),
+                shortest(r->duration).c_str(), note.c_str());
     total += r->duration;
-    if (!done) steps += planned_particle_steps(plan, *r, holds);
+    if (!done) steps += planned_particle_steps(plan, *r, checkpoint ? checkpoint->t : 0.0, holds);
   }
   const int jobs =
       jobs_option > 0 ? jobs_option : std::max(1u, std::thread::hardware_concurrency());
@@ -257,7 +276,7 @@ int SweepCommands::sweep() const {
   Survey survey;
   if (const int status = survey_runs(plan, runs, shard, dir, quiet_, survey); status != kExitOk)
     return status;
-  if (list_) return list_runs(plan, survey, jobs_, rate_);
+  if (list_) return list_runs(plan, survey, dir, jobs_, rate_);
 
   std::error_code ec;
   fs::create_directories(dir / "runs", ec);

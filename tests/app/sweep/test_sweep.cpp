@@ -268,6 +268,11 @@ TEST(Sweep, InterruptedSweepKeepsItsFinishedRunsAndResumes) {
             std::string::npos)
       << output;
   EXPECT_TRUE(fs::exists(dir / "runs/trigger/theta_0.08/seed_1.checkpoint"));
+  const Result list =
+      run_saltation("sweep " + plan.string() + " --out " + dir.string() + " --list" + bed_cache());
+  EXPECT_NE(list.output.find("runs/trigger/theta_0.08/seed_1  0.5 s (checkpointed at t = "),
+            std::string::npos)
+      << list.output;
   EXPECT_EQ(finished_runs(dir), done);
   EXPECT_TRUE(temporary_runs(dir).empty());
   EXPECT_FALSE(fs::exists(dir / "results.csv")) << "an interrupted sweep does not merge";
@@ -884,8 +889,18 @@ TEST(Sweep, DownRunsOfASeedShareTheirHoldAndGiveTheOutputsOfRunsMadeInFull) {
   fs::remove_all(shards);
   const std::string two = "sweep " + plan("holds-seed1", "[0.02, 0.05]", "[1]").string() +
                           " --out " + shards.string() + " --jobs 1 --no-merge" + bed_cache();
+  // --list counts a hold on disk as made: the 0.05 run then costs its steps after the hold only.
+  auto planned_steps = [&] {
+    const Result list = run_saltation(two + " --shard 1/2 --list");
+    const std::size_t at = list.output.find(" still to run, ");
+    EXPECT_NE(at, std::string::npos) << list.output;
+    return std::stod(list.output.substr(at + 15));
+  };
+  const double before = planned_steps();
   const Result s0 = run_saltation(two + " --shard 0/2");
   ASSERT_EQ(s0.status, 0) << s0.output;
+  // The down run lasts hold + ramp + duration = 0.4 s; its hold ends at 0.19 s.
+  EXPECT_NEAR(planned_steps() / before, (0.4 - 0.19) / 0.4, 0.01);
   ASSERT_TRUE(fs::is_directory(shards / "holds"));
   EXPECT_EQ(std::distance(fs::directory_iterator(shards / "holds"), fs::directory_iterator()), 1);
   const Result s1 = run_saltation(two + " --shard 1/2");
