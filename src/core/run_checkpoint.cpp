@@ -22,11 +22,30 @@ namespace {
 constexpr std::string_view kMagic = "saltation checkpoint 1\n";
 constexpr std::string_view kEnd = "end of checkpoint";
 
-// The summary's account of the bed (the settling or the cache read the first piece did).
+// What a run's checkpoint holds besides its world and recorder, listed once for writing and
+// reading: where it stood, the wall time of its pieces so far, where it went on from, and the
+// summary's account of its bed (the settling or the cache read its first piece did).
+struct RunPieces {
+  double t = 0;
+  long steps = 0, next_out = 0, next_prof = 0, next_frame = 0, first_step = 0;
+  double wall = 0;
+  std::string resumed, restarts;  // JSON ("" : not resumed from a hold)
+  BedInfo bed;
+  std::vector<std::string> warnings;
+};
+
 template <class Self, class Archive>
-void transfer_bed(Self& b, Archive& ar) {
-  ar(b.from_cache, b.cache_file, b.settle_time, b.settle_steps, b.cache_problem, b.wall_rescues,
-     b.fastest_wall_rescue);
+void transfer(Self& p, Archive& ar) {
+  ar(p.t, p.steps, p.next_out, p.next_prof, p.next_frame, p.first_step, p.wall, p.resumed,
+     p.restarts, p.bed.from_cache, p.bed.cache_file, p.bed.settle_time, p.bed.settle_steps,
+     p.bed.cache_problem, p.bed.wall_rescues, p.bed.fastest_wall_rescue, p.warnings);
+}
+
+// The end marker, then the end of the bytes: a file that is longer, or whose parts do not line up.
+void read_end(StateReader& in) {
+  std::string end;
+  in(end);
+  if (end != kEnd || !in.at_end()) in.fail("its end is not where it should be");
 }
 
 // Writes the header (this build, the tag) and the body atomically.
@@ -93,9 +112,8 @@ std::string load_state(const std::string& path, const std::string& tag, RunState
     StateReader in(bytes, path);
     if (std::string why = check_header(in, path, tag); !why.empty()) return why;
     RunState read = state;  // a damaged file leaves `state` as it was
-    std::string end;
-    in(read.world, read.recorder, read.next_out, read.next_prof, read.next_frame, read.origin, end);
-    if (end != kEnd || !in.at_end()) in.fail("its end is not where it should be");
+    in(read.world, read.recorder, read.next_out, read.next_prof, read.next_frame, read.origin);
+    read_end(in);
     state = std::move(read);
     return "";
   } catch (const StateError& e) {
@@ -113,15 +131,22 @@ void Run::checkpoint_to(std::string path, std::string tag, double every) {
 }
 
 void Run::write_checkpoint() {
-  StateWriter out;
-  const double wall =
+  const RunPieces pieces{
+      world_->time(),
+      world_->steps(),
+      next_out_,
+      next_prof_,
+      next_frame_,
+      *first_step_,
       wall_before_ +
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - *started_).count();
-  out(world_->time(), world_->steps());
-  out(next_out_, next_prof_, next_frame_, *first_step_, wall);
-  out(resumed_ ? resumed_->dump() : std::string(), restarts_.dump());
-  transfer_bed(bed_, out);
-  out(warnings_, *world_, *recorder_, std::string(kEnd));
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - *started_).count(),
+      resumed_ ? resumed_->dump() : std::string(),
+      restarts_.dump(),
+      bed_,
+      warnings_};
+  StateWriter out;
+  transfer(pieces, out);
+  out(*world_, *recorder_, std::string(kEnd));
   try {
     write_state_file(checkpoint_->path, checkpoint_->tag, out);
   } catch (const std::runtime_error& e) {
@@ -139,29 +164,26 @@ std::string Run::restore_checkpoint(const std::string& path, const std::string& 
   try {
     StateReader in(bytes, path);
     if (std::string why = check_header(in, path, tag); !why.empty()) return why;
-    double t = 0;
-    long steps = 0, out = 0, prof = 0, frame = 0, first = 0;
-    double wall = 0;
-    std::string resumed, restarts, end;
-    BedInfo bed;
-    std::vector<std::string> warnings;
-    in(t, steps, out, prof, frame, first, wall, resumed, restarts);
-    transfer_bed(bed, in);
+    RunPieces p;
+    transfer(p, in);
     // Into copies: a damaged file leaves this run as it was.
     auto world = std::make_unique<World>(*world_);
     auto recorder = std::make_unique<Recorder>(*recorder_);
-    in(warnings, *world, *recorder, end);
-    if (end != kEnd || !in.at_end()) in.fail("its end is not where it should be");
+    in(*world, *recorder);
+    read_end(in);
+    nlohmann::json restarts = nlohmann::json::parse(p.restarts);
+    restarts.push_back({{"t", p.t}, {"steps", p.steps}});
+    std::optional<nlohmann::json> resumed;
+    if (!p.resumed.empty()) resumed = nlohmann::json::parse(p.resumed);
     world_ = std::move(world);
     recorder_ = std::move(recorder);
-    next_out_ = out, next_prof_ = prof, next_frame_ = frame;
-    first_step_ = first;
-    wall_before_ = wall;
-    if (!resumed.empty()) resumed_ = nlohmann::json::parse(resumed);
-    restarts_ = nlohmann::json::parse(restarts);
-    restarts_.push_back({{"t", t}, {"steps", steps}});
-    bed_ = bed;
-    warnings_ = warnings;
+    next_out_ = p.next_out, next_prof_ = p.next_prof, next_frame_ = p.next_frame;
+    first_step_ = p.first_step;
+    wall_before_ = p.wall;
+    resumed_ = std::move(resumed);
+    restarts_ = std::move(restarts);
+    bed_ = p.bed;
+    warnings_ = p.warnings;
     return "";
   } catch (const StateError& e) {
     return std::string("damaged: ") + e.what();

@@ -84,10 +84,10 @@ std::shared_ptr<const RunState> RunMaker::hold_of(const RunSpec& r, const Run& r
     if (const auto it = holds_.find(r.hold_key()); it != holds_.end()) return it->second;
   }
   std::error_code ec;
-  if (checkpoint_every_ <= 0 || !fs::exists(hold_file(dir_, r), ec)) return nullptr;
+  const fs::path file = hold_file(dir_, r);
+  if (checkpoint_every_ <= 0 || !fs::exists(file, ec)) return nullptr;
   RunState state{run.world(), run.recorder(), 0, 0, 0, ""};
-  if (const std::string why_not =
-          load_state(hold_file(dir_, r).string(), hold_tag(plan_, r), state);
+  if (const std::string why_not = load_state(file.string(), hold_tag(plan_, r), state);
       !why_not.empty()) {
     if (!quiet_)
       std::fprintf(stderr, "saltation sweep: %s makes its hold itself: %s\n", r.rel.c_str(),
@@ -104,8 +104,9 @@ void RunMaker::keep_hold(const RunSpec& r, RunState state) {
   if (checkpoint_every_ > 0) {
     // Without its file the hold still serves this process: a full disk costs the run nothing.
     try {
-      fs::create_directories(hold_file(dir_, r).parent_path());
-      save_state(state, hold_file(dir_, r).string(), hold_tag(plan_, r));
+      const fs::path file = hold_file(dir_, r);
+      fs::create_directories(file.parent_path());
+      save_state(state, file.string(), hold_tag(plan_, r));
     } catch (const std::exception& e) {
       if (!quiet_)
         std::fprintf(stderr, "saltation sweep: the hold of %s is not kept on disk: %s\n",
